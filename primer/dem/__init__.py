@@ -1,0 +1,30 @@
+"""primer.dem — a Numba soft-sphere DEM (Hertz–Mindlin with history and Coulomb friction).
+
+Physics (pure ``@njit`` laws): :mod:`.contact` (normal Hertz/Hooke, damping, tangential history,
+rolling resistance), :mod:`.walls` (plates, rim, slab). Numerics: :mod:`.neighbours` (cell + Verlet
+lists), :mod:`.forces` (pair kernel), :mod:`.integrate` (velocity Verlet). Composition:
+:mod:`.simulation` (driver, observers, outputs), :mod:`.impact` (two-body impacts),
+:mod:`.packing` (random packings), :mod:`.state` (arrays, checkpoints, VTK).
+
+Stable interface::
+
+    from primer.dem import Material, impact
+    beads = Material(youngs_modulus=3e9, poisson_ratio=0.33, restitution=0.9, friction=0.3, density=1000.0)
+    res = impact(beads, radius=100e-6, speed=0.1, angle_deg=0.0, target="sphere")   # or "wall"
+    res.restitution, res.contact_time, res.max_overlap, res.tangential_velocity, res.spin
+"""
+
+from .impact import ImpactResult, impact
+from .material import (Material, TimeStepWarning, check_time_step, damping_ratio, hertz_contact_time,
+                       hertz_max_overlap, rayleigh_time)
+from .packing import GROWTH_REACH, RSA_REACH, Packing, pack_gap, pack_slab
+from .simulation import Recorder, Simulation, SimulationError
+from .state import State, write_vtk
+from .walls import Domain, free_space, periodic_slab, rheometer_gap
+
+__all__ = [
+    "Material", "impact", "ImpactResult", "TimeStepWarning", "check_time_step", "damping_ratio",
+    "hertz_contact_time", "hertz_max_overlap", "rayleigh_time", "Packing", "pack_gap", "pack_slab",
+    "RSA_REACH", "GROWTH_REACH", "Simulation", "SimulationError", "Recorder", "State", "write_vtk",
+    "Domain", "free_space", "periodic_slab", "rheometer_gap",
+]

@@ -1,0 +1,334 @@
+"""The DEM driver: composes material, contact laws, walls, neighbour list and integrator.
+
+>>> sim = Simulation(material, state, periodic_slab(L, L, H, U), dt=1e-7)      # doctest: +SKIP
+>>> sim.run(10_000, observers=[(100, recorder)])                                # doctest: +SKIP
+
+* :meth:`Simulation.step` advances N steps with an optional extra per-particle force [N] and torque
+  [N m] held constant over the N steps (the hook for the fluid coupling).
+* :meth:`Simulation.run` calls observers ``(every_k_steps, callable(sim))``; :class:`Recorder` is an
+  observer that stores :meth:`Simulation.outputs`. No prints inside the solver: the progress bar
+  (tqdm) is the only output, and only when asked for (or for runs of >= 20,000 steps).
+* NaN, a particle leaving the domain or a runaway overlap stop the run with :class:`SimulationError`
+  naming the step, the particle id and the cause, after writing a checkpoint.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from pathlib import Path
+from typing import Callable, Iterable
+
+import numpy as np
+
+from .contact import NORMAL_HERTZ, NORMAL_HOOKE
+from .forces import material_vector, pair_forces
+from .integrate import (STATUS_NAMES, STATUS_OK, STATUS_OVERLAP, gather_and_integrate, rebuild,
+                        run_steps)
+from .material import Material, check_time_step
+from .neighbours import cell_grid, pair_first_index, spatial_order
+from .state import State, write_vtk
+from .walls import WALL_BOTTOM, WALL_RIM, WALL_TOP, Domain
+
+__all__ = ["Simulation", "SimulationError", "Recorder"]
+
+NORMAL_MODELS = {"hertz": NORMAL_HERTZ, "hooke": NORMAL_HOOKE}
+
+
+class SimulationError(RuntimeError):
+    """A DEM run stopped: ``step``, ``particle_id``, ``cause`` and the ``checkpoint`` written."""
+
+    def __init__(self, step, particle_id, cause, checkpoint):
+        self.step, self.particle_id, self.cause, self.checkpoint = step, particle_id, cause, checkpoint
+        super().__init__(f"DEM run stopped at step {step}: {cause} (particle id {particle_id}); "
+                         f"checkpoint written to {checkpoint}")
+
+
+class Simulation:
+    """A DEM system of spheres of one :class:`Material` in a :class:`~primer.dem.walls.Domain`.
+
+    Parameters
+    ----------
+    material, state, domain
+    dt : time step [s]; checked against the Rayleigh time (warning > 0.2 T_R, ValueError > T_R).
+    skin : Verlet skin [m] (default 0.3 r_max).
+    gravity : (3,) [m/s^2].
+    normal_model : "hertz" (Eq 24, default) or "hooke" (Eq 12).
+    char_speed : characteristic impact speed [m/s] of the Hooke stiffness.
+    rolling : use the constant-directional-torque rolling resistance (default: material.rolling_friction > 0).
+    overlap_limit : stop if an overlap exceeds this fraction of r_i + r_j (default 0.1).
+    failure_dir : where the checkpoint of a failed run is written.
+    velocity_estimate : "predicted" (v(t) to O(dt^2), default) or "half_step" (LAMMPS/LIGGGHTS) for
+        the velocity-dependent contact terms; see :mod:`primer.dem.integrate`.
+    """
+
+    def __init__(self, material: Material, state: State, domain: Domain, dt: float,
+                 skin: float | None = None, gravity=(0.0, 0.0, 0.0), normal_model: str = "hertz",
+                 char_speed: float = 1.0, rolling: bool | None = None, overlap_limit: float = 0.1,
+                 failure_dir=".", velocity_estimate: str = "predicted"):
+        if normal_model not in NORMAL_MODELS:
+            raise ValueError(f"normal_model={normal_model!r} is outside the allowed range "
+                             f"{set(NORMAL_MODELS)}")
+        self.material = material
+        self.state = state
+        self.domain = domain
+        rmax = float(state.radius.max()) if state.n else 0.0
+        rmin = float(state.radius.min()) if state.n else 1.0
+        if domain.top_wall and 2 * rmax >= domain.gap:
+            raise ValueError(f"radius={rmax!r} m is larger than the gap allows: allowed range "
+                             f"(0, {domain.gap / 2:.4g}) m")
+        if domain.rim_radius > 0 and 2 * rmax >= domain.rim_radius:
+            raise ValueError(f"radius={rmax!r} m is outside the allowed range (0, {domain.rim_radius / 2:.4g}) m")
+        self.dt_over_rayleigh = check_time_step(dt, material, rmin)
+        self.dt = float(dt)
+        self.skin = 0.3 * rmax if skin is None else float(skin)
+        if not self.skin > 0:
+            raise ValueError(f"skin={skin!r} is outside the allowed range (0, inf) m")
+        self.gravity = np.asarray(gravity, float).reshape(3)
+        self.normal_model = NORMAL_MODELS[normal_model]
+        if velocity_estimate not in ("predicted", "half_step"):
+            raise ValueError(f"velocity_estimate={velocity_estimate!r} is outside the allowed range "
+                             "{'predicted', 'half_step'}")
+        self.predict = int(velocity_estimate == "predicted")
+        self.rolling = int(material.rolling_friction > 0 if rolling is None else rolling)
+        self.mat = material_vector(material, char_speed)
+        self.overlap_limit = float(overlap_limit)
+        self.failure_dir = Path(failure_dir)
+        self.periodic = np.array([int(domain.periodic_x), int(domain.periodic_y), 0], np.int64)
+        self.lo = np.asarray(domain.lo, float)
+        self.hi = np.asarray(domain.hi, float)
+        self.length = self.hi - self.lo
+        self.ncell, self.cell = cell_grid(self.lo, self.hi, 2 * rmax + self.skin, self.periodic)
+        self.wp = domain.wall_params()
+        self.wflags = domain.wall_flags()
+        self.last_info = np.zeros(6, np.int64)
+        self.rebuilds = 0
+        if not state.list_built:
+            self._setup()
+
+    # ------------------------------------------------------------------ internals
+    def sort_spatially(self) -> None:
+        """Reorder particles by cell (memory locality); only before the first step."""
+        order = spatial_order(self.state.pos, self.lo, self.cell, self.ncell, self.periodic)
+        self.state.list_built = False
+        self.state.permute(order)
+        self._setup()
+
+    def _setup(self) -> None:
+        """Build the list and compute the forces at t without advancing (dt = 0: no history update)."""
+        s = self.state
+        s.vel_pred[:] = s.vel
+        s.omg_pred[:] = s.omg
+        status, bad, *lists = rebuild(s.pos, s.vel, s.radius, self.skin, self.lo, self.hi, self.cell,
+                                      self.ncell, self.periodic, self.length, s.x_build, s.nb_start,
+                                      s.nb_j, s.pair_flag, s.pair_hist)
+        if status != STATUS_OK:
+            raise ValueError(f"initial state: {STATUS_NAMES[status]} (particle id {s.ids[bad]})")
+        s.nb_start, s.nb_j, s.rev_start, s.rev_pair, s.pair_flag, s.pair_hist = lists
+        p = s.nb_j.shape[0]
+        s.pair_force, s.pair_tq, s.pair_roll = np.zeros((p, 3)), np.zeros((p, 3)), np.zeros((p, 3))
+        pair_forces(s.pos, s.vel_pred, s.omg_pred, s.radius, s.mass, s.nb_start, s.nb_j, s.pair_flag, s.pair_hist,
+                    s.pair_force, s.pair_tq, s.pair_roll, self.mat, self.normal_model, self.rolling, 0.0,
+                    self.length, self.periodic, self.overlap_limit)
+        gather_and_integrate(s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, 1.0 / s.mass,
+                             1.0 / s.inertia, s.ext_force, s.ext_torque, self.gravity, s.nb_start,
+                             s.rev_start, s.rev_pair, s.pair_flag, s.pair_force, s.pair_tq, s.pair_roll,
+                             self.rolling, s.wall_flag, s.wall_hist, s.wall_force, self.wp, self.wflags,
+                             self.mat, self.normal_model, 0.0, False, s.x_build, 0.25 * self.skin**2,
+                             self.lo, self.length, self.periodic, self.overlap_limit, s.vel_pred,
+                             s.omg_pred, 0)
+        s.list_built = True
+        self._inv_mass = 1.0 / s.mass
+        self._inv_inertia = 1.0 / s.inertia
+
+    # ------------------------------------------------------------------ stepping
+    def step(self, nsteps: int = 1, external_force=None, external_torque=None) -> np.ndarray:
+        """Advance ``nsteps`` steps. ``external_force`` (N, 3) [N] / ``external_torque`` (N, 3) [N m]
+        are added to every particle on every step (kept until replaced; ``None`` keeps the current
+        ones). Returns ``[status, steps, particle, contacts, wall contacts, rebuilds]``."""
+        s = self.state
+        if nsteps < 1:
+            return self.last_info
+        if not hasattr(self, "_inv_mass"):
+            self._inv_mass = 1.0 / s.mass
+            self._inv_inertia = 1.0 / s.inertia
+        if external_force is not None:
+            s.ext_force[:] = np.asarray(external_force, float).reshape(s.n, 3)
+        if external_torque is not None:
+            s.ext_torque[:] = np.asarray(external_torque, float).reshape(s.n, 3)
+        info, *lists = run_steps(
+            int(nsteps), s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, self._inv_mass,
+            self._inv_inertia, s.ext_force, s.ext_torque, self.gravity, s.x_build, s.nb_start, s.nb_j,
+            s.rev_start, s.rev_pair, s.pair_flag, s.pair_hist, s.pair_force, s.pair_tq, s.pair_roll,
+            s.wall_flag, s.wall_hist, s.wall_force, self.wp, self.wflags, self.mat, self.normal_model,
+            self.rolling, self.dt, self.skin, self.lo, self.hi, self.cell, self.ncell, self.periodic,
+            self.length, self.overlap_limit, s.vel_pred if self.predict else s.vel,
+            s.omg_pred if self.predict else s.omg, self.predict)
+        (s.nb_start, s.nb_j, s.rev_start, s.rev_pair, s.pair_flag, s.pair_hist, s.pair_force, s.pair_tq,
+         s.pair_roll) = lists
+        s.step += int(info[1])
+        s.time = s.step * self.dt
+        self.rebuilds += int(info[5])
+        self.last_info = info
+        if info[0] != STATUS_OK:
+            self._fail(info)
+        return info
+
+    def _fail(self, info) -> None:
+        s = self.state
+        status = int(info[0])
+        particle = int(info[2])
+        if status == STATUS_OVERLAP:
+            particle = self._worst_overlap_particle()
+        ck = self.failure_dir / f"dem-failure-step{s.step}.npz"
+        s.save(ck)
+        pid = int(s.ids[particle]) if 0 <= particle < s.n else -1
+        raise SimulationError(s.step, pid, STATUS_NAMES[status], ck)
+
+    def run(self, nsteps: int, observers: Iterable[tuple[int, Callable]] = (), progress: bool | None = None,
+            chunk: int = 1000) -> None:
+        """Advance ``nsteps`` steps calling each observer ``(k, f)`` as ``f(self)`` every k steps."""
+        from tqdm.auto import tqdm
+        observers = [(int(k), f) for k, f in observers]
+        if progress is None:
+            progress = nsteps >= 20_000
+        step0 = self.state.step
+        done = 0
+        with tqdm(total=nsteps, disable=not progress, unit="step", desc="DEM") as bar:
+            while done < nsteps:
+                cur = self.state.step
+                n = min(chunk, nsteps - done)
+                for k, _ in observers:
+                    n = min(n, k - (cur - step0) % k)
+                self.step(n)
+                done += n
+                bar.update(n)
+                for k, f in observers:
+                    if (self.state.step - step0) % k == 0:
+                        f(self)
+
+    # ------------------------------------------------------------------ outputs
+    def pair_overlaps(self):
+        """(first, second, overlap [m], branch x_i - x_j [m]) of the pairs in contact."""
+        s = self.state
+        on = s.pair_flag.astype(bool)
+        first = pair_first_index(s.nb_start)[on]
+        second = s.nb_j[on]
+        d = s.pos[first] - s.pos[second]
+        for k in range(2):
+            if self.periodic[k]:
+                d[:, k] -= self.length[k] * np.rint(d[:, k] / self.length[k])
+        ov = s.radius[first] + s.radius[second] - np.linalg.norm(d, axis=1)
+        return first, second, ov, d, on
+
+    def contact_points(self, wall: int) -> np.ndarray:
+        """Contact points [m] of every particle with ``wall`` (0 bottom, 1 top, 2 rim)."""
+        p = self.state.pos.copy()
+        if wall == WALL_BOTTOM:
+            p[:, 2] = 0.0
+        elif wall == WALL_TOP:
+            p[:, 2] = self.domain.gap
+        else:
+            rho = np.hypot(p[:, 0], p[:, 1])
+            rho[rho == 0] = 1.0
+            p[:, 0] *= self.domain.rim_radius / rho
+            p[:, 1] *= self.domain.rim_radius / rho
+        return p
+
+    def stress(self, include_walls: bool = True) -> np.ndarray:
+        """Volume-averaged particle stress tensor [Pa] (tension positive), contact + kinetic:
+
+        sigma_ab = -(1/V) [ sum_pairs f_a r_b + sum_walls f_a (x_i - x_c)_b + sum_i m v'_a v'_b ],
+        with f the contact force on i, r = x_i - x_j, v' = v - <v> (mass-weighted mean) and V the
+        domain volume. With the wall terms the time-averaged sigma_xz equals the shear traction on the
+        top wall (a momentum balance used in lesson 6)."""
+        s = self.state
+        first, second, ov, d, on = self.pair_overlaps()
+        sig = np.einsum("pa,pb->ab", s.pair_force[on], d)
+        if include_walls:
+            for w in range(3):
+                if self.wflags[w]:
+                    m = s.wall_flag[:, w].astype(bool)
+                    br = s.pos[m] - self.contact_points(w)[m]
+                    sig += np.einsum("pa,pb->ab", s.wall_force[m, w], br)
+        vmean = (s.mass[:, None] * s.vel).sum(0) / s.mass.sum()
+        dv = s.vel - vmean
+        sig += np.einsum("p,pa,pb->ab", s.mass, dv, dv)
+        return -sig / self.domain.volume
+
+    def kinetic_energy(self) -> float:
+        """Translational + rotational kinetic energy [J]."""
+        s = self.state
+        return float(0.5 * (s.mass * (s.vel**2).sum(1)).sum() + 0.5 * (s.inertia * (s.omg**2).sum(1)).sum())
+
+    def wall_forces(self) -> np.ndarray:
+        """(3, 3) contact force on the bottom, top and rim walls [N] (reaction of the particles)."""
+        return -self.state.wall_force.sum(axis=0)
+
+    def wall_torques(self) -> np.ndarray:
+        """(3, 3) torque on the bottom, top and rim walls about the origin [N m]; [:, 2] is the
+        torque about the rheometer axis."""
+        s = self.state
+        out = np.zeros((3, 3))
+        for w in range(3):
+            if self.wflags[w]:
+                out[w] = np.cross(self.contact_points(w), -s.wall_force[:, w]).sum(0)
+        return out
+
+    def outputs(self) -> dict:
+        """Instantaneous diagnostics of the current step (SI units)."""
+        s = self.state
+        first, second, ov, d, on = self.pair_overlaps()
+        ratio = (ov / (s.radius[first] + s.radius[second])).max() if ov.size else 0.0
+        for w in range(3):
+            if self.wflags[w]:
+                m = s.wall_flag[:, w].astype(bool)
+                if m.any():
+                    if w == WALL_BOTTOM:
+                        wov = s.radius[m] - s.pos[m, 2]
+                    elif w == WALL_TOP:
+                        wov = s.radius[m] - (self.domain.gap - s.pos[m, 2])
+                    else:
+                        wov = s.radius[m] - (self.domain.rim_radius - np.hypot(s.pos[m, 0], s.pos[m, 1]))
+                    ratio = max(ratio, float((wov / (2 * s.radius[m])).max()))
+        return dict(time=s.time, step=s.step, wall_force=self.wall_forces(), wall_torque=self.wall_torques(),
+                    stress=self.stress(), kinetic_energy=self.kinetic_energy(),
+                    n_contacts=int(on.sum()), n_wall_contacts=int(s.wall_flag.sum()),
+                    max_overlap_ratio=float(ratio))
+
+    def _worst_overlap_particle(self) -> int:
+        first, second, ov, d, on = self.pair_overlaps()
+        s = self.state
+        best, who = -np.inf, -1
+        if ov.size:
+            k = int(np.argmax(ov / (s.radius[first] + s.radius[second])))
+            best, who = ov[k] / (s.radius[first[k]] + s.radius[second[k]]), int(first[k])
+        wov = np.stack([s.radius - s.pos[:, 2], s.radius - (self.domain.gap - s.pos[:, 2])], 1)
+        wov = np.where(s.wall_flag[:, :2].astype(bool), wov, -np.inf).max(1) / (2 * s.radius)
+        if wov.size and wov.max() > best:
+            who = int(np.argmax(wov))
+        return who
+
+    def save(self, path) -> Path:
+        """Checkpoint (see :meth:`State.save`)."""
+        return self.state.save(path)
+
+    def write_vtk(self, path) -> Path:
+        return write_vtk(self.state, path)
+
+
+class Recorder:
+    """Observer storing :meth:`Simulation.outputs` (or selected keys) at each call."""
+
+    def __init__(self, keys: Iterable[str] | None = None):
+        self.keys = None if keys is None else list(keys)
+        self.records: list[dict] = []
+
+    def __call__(self, sim: Simulation) -> None:
+        out = sim.outputs()
+        if self.keys is not None:
+            out = {k: out[k] for k in ["time", "step", *self.keys]}
+        self.records.append(out)
+
+    def series(self, key: str) -> np.ndarray:
+        return np.array([r[key] for r in self.records])

@@ -49,7 +49,8 @@ def test_power_law_p2_m1_within_1e6_of_eq9(n, rate):
 
 @pytest.mark.parametrize("n", [0.2, 0.3, 0.5, 0.8, 1.0])
 def test_newton_converges_fast_from_the_boundary_lifting(n):
-    r = fem.solve_swirl(PLATE, PowerLaw(1e-3, n), 100.0, mesh="M2", order=2, rim="wall", tol=1e-10)
+    r = fem.solve_swirl(PLATE, PowerLaw(1e-3, n), 100.0, mesh="M2", order=2, rim="wall", tol=1e-10,
+                        initial="lifting")
     assert r.iterations <= 20
     assert r.history[-1][0] <= 1e-10
     # wall rim: the top torque is shared by the bottom plate and the rim cylinder; a rigid rotation
@@ -134,5 +135,5 @@ def test_mesh_that_does_not_fit_the_gap():
 
 def test_failed_newton_reports_history():
     with pytest.raises(fem.NewtonError, match="residual") as info:
-        fem.solve_swirl(PLATE, PowerLaw(1e-3, 0.2), 100.0, mesh="M1", rim="wall", max_iterations=2)
+        fem.solve_swirl(PLATE, PowerLaw(1e-3, 0.2), 100.0, mesh="M1", rim="wall", max_iterations=2, initial="lifting")
     assert len(info.value.history) == 2

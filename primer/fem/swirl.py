@@ -72,8 +72,12 @@ class SwirlDiscretisation:
             F = F + forms.swirl_slip_residual.assemble(fb, **forms.swirl_fields(fb, law, x))
         return F
 
-    def viscous_jacobian(self, law, x):
-        J = forms.swirl_viscous_jacobian.assemble(self.basis, **forms.swirl_fields(self.basis, law, x))
+    def viscous_jacobian(self, law, x, picard=False):
+        """Jacobian of the viscous residual; with ``picard`` the dη/dγ̇ term is dropped."""
+        fields = forms.swirl_fields(self.basis, law, x)
+        if picard:
+            fields["deta"] = np.zeros_like(fields["eta"])
+        J = forms.swirl_viscous_jacobian.assemble(self.basis, **fields)
         if self.rim == "slip":
             fb = self.facet["rim"]
             J = J + forms.swirl_slip_jacobian.assemble(fb, **forms.swirl_fields(fb, law, x))
@@ -178,27 +182,37 @@ def discretisation(plate, mesh="M1", order=2, rim="free", intorder=None, refine=
 
 
 def solve_swirl(plate, law=None, shear_rate=None, *, omega=None, mesh="M1", order=2, rim="free",
-                refine=0, intorder=None, initial=None, tol=1e-10, max_iterations=20,
-                body_force=None, rim_traction=None, dirichlet=None) -> SwirlResult:
+                refine=0, intorder=None, initial="torsional", tol=1e-10, max_iterations=20,
+                body_force=None, rim_traction=None, dirichlet=None, linearisation="newton") -> SwirlResult:
     """Steady torsional flow by Newton's method; returns torques and the field.
 
     plate: :class:`primer.ParallelPlate`; law: viscosity law (default water, η = 1e-3 Pa s);
     shear_rate: rim shear rate γ̇_R [1/s] (or ``omega`` [rad/s]); mesh: "M1"–"M3", (nr, nz) or a
-    MeshTri; order: 1 or 2; rim: "free" | "wall" | "slip"; initial: starting DOF vector (default: the
-    boundary lifting, zero inside); tol: Newton's relative update.
+    MeshTri; order: 1 or 2; rim: "free" | "wall" | "slip"; initial: Newton's start, "torsional"
+    (default: Eq 6 inside, exact for the free rim), "lifting" (boundary data, zero inside) or a DOF
+    vector; tol: Newton's relative update.
     body_force f(r, z) [N/m³], rim_traction h(r, z) [Pa] (τ_rθ on the rim) and dirichlet g(r, z)
     [m/s] (replaces rΩ on every Dirichlet DOF) are data for manufactured solutions; the torques
-    then still integrate the computed field.
+    then still integrate the computed field. linearisation: "newton" (default) or "picard" (the
+    viscosity frozen at the last iterate, dη/dγ̇ dropped: linear convergence, slow for small n).
     """
     law = Newtonian() if law is None else law
     omega = _check_common(plate, law, shear_rate, omega, order, rim)
     d = discretisation(plate, mesh, order, rim, intorder, refine)
     x0 = d.lifting(omega) if dirichlet is None else d.boundary_values(dirichlet)
-    if initial is not None:
+    if isinstance(initial, str):
+        if initial not in ("torsional", "lifting"):
+            raise ValueError(f"initial = {initial!r} is not allowed: use 'torsional', 'lifting' or a DOF vector")
+        if initial == "torsional":
+            x0[d.free] = omega * d.r[d.free] * d.basis.doflocs[1, d.free] / plate.gap
+    elif initial is not None:
         x0[d.free] = np.asarray(initial)[d.free]
+    if linearisation not in ("newton", "picard"):
+        raise ValueError(f"linearisation = {linearisation!r} is not allowed: use 'newton' or 'picard'")
     load = d.load(body_force, rim_traction) if (body_force or rim_traction) else 0.0
     x, report = newton(x0, d.free, lambda x: d.viscous_residual(law, x) - load,
-                       lambda x: d.viscous_jacobian(law, x), tol=tol, max_iterations=max_iterations)
+                       lambda x: d.viscous_jacobian(law, x, picard=linearisation == "picard"),
+                       tol=tol, max_iterations=max_iterations, line_search=linearisation == "newton")
     F = d.viscous_residual(law, x) - load
     return SwirlResult(
         torque=d.plate_torque(law, x, "top"), torque_reaction=d.reaction_torque(F, "top"),

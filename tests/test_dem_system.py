@@ -1,0 +1,226 @@
+"""Many-particle machinery: neighbour lists, history across rebuilds, threads, restarts, outputs,
+failure handling, packing and input validation."""
+import os
+import warnings
+
+import numba
+import numpy as np
+import pytest
+
+from primer.dem import (Domain, Material, Recorder, Simulation, SimulationError, State, TimeStepWarning,
+                        free_space, pack_gap, pack_slab, periodic_slab, rheometer_gap)
+from primer.dem.neighbours import build_verlet_list, cell_grid
+
+slow = pytest.mark.skipif(os.environ.get("PRIMER_SLOW") != "1", reason="slow: set PRIMER_SLOW=1")
+R = 100e-6
+SOFT = Material(youngs_modulus=5e6, poisson_ratio=0.33, restitution=0.7, friction=0.4, density=1000.0)
+
+
+def dense_slab(seed=0, length=2.0e-3, phi=0.45, speed=0.3, skin=0.3 * R, material=SOFT):
+    pk = pack_slab(phi, length, length, 0.5e-3, R, seed=seed, method="growth")
+    rng = np.random.default_rng(seed)
+    st = State.from_positions(pk.pos, R, material.density, vel=rng.normal(0, 0.05, pk.pos.shape))
+    return Simulation(material, st, periodic_slab(length, length, 0.5e-3, speed),
+                      dt=0.1 * material.rayleigh_time(R), skin=skin)
+
+
+def snapshot(sim):
+    s = sim.state
+    return [a.copy() for a in (s.pos, s.vel, s.omg, s.force, s.torque, s.wall_hist)]
+
+
+def same(a, b):
+    return all(np.array_equal(x, y) for x, y in zip(a, b))
+
+
+def test_verlet_list_equals_brute_force_periodic():
+    rng = np.random.default_rng(1)
+    length = np.array([2e-3, 1.5e-3, 0.5e-3])
+    pos = rng.random((400, 3)) * length
+    rad = rng.uniform(0.5, 1.0, 400) * R
+    skin = 0.3 * R
+    per = np.array([1, 1, 0])
+    ncell, cell = cell_grid(np.zeros(3), length, 2 * rad.max() + skin, per)
+    start, nbj = build_verlet_list(pos, rad, skin, np.zeros(3), cell, ncell, per, length)
+    got = {(i, int(j)) for i in range(400) for j in nbj[start[i]:start[i + 1]]}
+    d = pos[:, None, :] - pos[None, :, :]
+    d[..., :2] -= length[:2] * np.rint(d[..., :2] / length[:2])
+    dist = np.linalg.norm(d, axis=2)
+    cut = rad[:, None] + rad[None, :] + skin
+    ref = {(i, j) for i in range(400) for j in range(i + 1, 400) if dist[i, j] < cut[i, j]}
+    assert got == ref and len(ref) > 100
+    assert all(np.all(np.diff(nbj[start[i]:start[i + 1]]) > 0) for i in range(400))
+
+
+def test_history_survives_rebuilds_bitwise():
+    """A tiny skin rebuilds the list every few steps, a large one almost never: because the history
+    is carried across rebuilds and the force sums run over contacts in a fixed order, the two
+    trajectories are bit-identical (losing history would change them at the first rebuild)."""
+    a = dense_slab(skin=0.02 * R)
+    b = dense_slab(skin=0.6 * R)
+    a.step(300)
+    b.step(300)
+    assert a.rebuilds > 10 * max(b.rebuilds, 1)
+    assert int(a.state.pair_flag.sum()) > 50 and np.abs(a.state.pair_hist).max() > 0
+    assert same(snapshot(a), snapshot(b))
+
+
+def test_one_and_two_threads_agree_bitwise():
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("numba has a single thread here")
+    res = []
+    for th in (1, 2):
+        numba.set_num_threads(th)
+        sim = dense_slab(seed=2)
+        sim.step(200)
+        res.append(snapshot(sim))
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    assert same(res[0], res[1])
+
+
+def test_checkpoint_restart_and_chunking_bit_identical(tmp_path):
+    ref = dense_slab(seed=3)
+    ref.step(240)
+    a = dense_slab(seed=3)
+    for _ in range(3):
+        a.step(40)
+    path = a.save(tmp_path / "ck.npz")
+    b = Simulation(SOFT, State.load(path), a.domain, dt=a.dt, skin=a.skin)
+    b.step(120)
+    assert b.state.step == 240
+    assert same(snapshot(ref), snapshot(b))
+
+
+def test_vtk_writer(tmp_path):
+    sim = dense_slab(seed=4)
+    sim.step(10)
+    p = sim.write_vtk(tmp_path / "p.vtk")
+    head = p.read_bytes()[:200].decode("ascii", "replace")
+    assert head.startswith("# vtk DataFile Version 3.0") and f"POINTS {sim.state.n} double" in head
+    data = p.read_bytes()
+    for key in (b"SCALARS radius", b"SCALARS contacts", b"VECTORS velocity", b"VECTORS omega"):
+        assert key in data
+    off = data.index(b"double\n") + 7
+    xyz = np.frombuffer(data[off:off + 24 * sim.state.n], ">f8").reshape(-1, 3)
+    assert np.array_equal(xyz, sim.state.pos)
+
+
+def test_nan_stops_with_step_particle_and_checkpoint(tmp_path):
+    st = State.from_positions([[0, 0, 1e-3], [5e-4, 0, 1e-3]], R, 1000.0)
+    sim = Simulation(SOFT, st, free_space((-2e-3,) * 3, (2e-3,) * 3), dt=1e-7, failure_dir=tmp_path)
+    sim.step(5)
+    sim.state.vel[1, 0] = np.nan
+    with pytest.raises(SimulationError) as exc:
+        sim.step(10)
+    assert exc.value.particle_id == 1 and exc.value.step == 5 and "non-finite" in exc.value.cause
+    assert exc.value.checkpoint.exists() and "step 5" in str(exc.value)
+
+
+def test_runaway_overlap_stops(tmp_path):
+    st = State.from_positions([[0, 0, 1e-3], [1.5 * R, 0, 1e-3]], R, 1000.0, vel=[[1, 0, 0], [-1, 0, 0]])
+    st.ids[:] = [7, 8]
+    sim = Simulation(SOFT, st, free_space((-2e-3,) * 3, (2e-3,) * 3), dt=1e-7, failure_dir=tmp_path)
+    with pytest.raises(SimulationError) as exc:
+        sim.step(10)
+    assert "overlap" in exc.value.cause and exc.value.particle_id in (7, 8) and exc.value.step == 1
+
+
+def test_external_force_hook_and_observers():
+    st = State.from_positions([[0, 0, 1e-3]], R, 1000.0)
+    sim = Simulation(SOFT, st, free_space((-1e-2,) * 3, (1e-2,) * 3), dt=1e-6)
+    f = np.array([[1e-9, -2e-9, 3e-9]])
+    calls = []
+    sim.step(1, external_force=f)
+    sim.run(99, observers=[(11, lambda s: calls.append(s.state.step))])
+    assert calls == [12, 23, 34, 45, 56, 67, 78, 89, 100]
+    np.testing.assert_allclose(st.vel[0], f[0] / st.mass[0] * 100 * 1e-6, rtol=1e-12)
+    np.testing.assert_allclose(st.pos[0], [0, 0, 1e-3] + 0.5 * f[0] / st.mass[0] * (1e-4) ** 2, rtol=1e-9)
+
+
+def test_stress_of_static_pair_and_wall_forces():
+    d = 1.9 * R
+    st = State.from_positions([[1e-3, 1e-3, 2.5e-4], [1e-3 + d, 1e-3, 2.5e-4]], R, 1000.0)
+    sim = Simulation(SOFT, st, periodic_slab(2e-3, 2e-3, 0.5e-3), dt=1e-7)
+    out = sim.outputs()
+    fn = st.pair_force[st.pair_flag.astype(bool)][0]
+    assert fn[0] < 0 and out["n_contacts"] == 1   # force on the first sphere points away from the second
+    vol = 2e-3 * 2e-3 * 0.5e-3
+    assert out["stress"][0, 0] == pytest.approx(-(fn[0] * -d) / vol, rel=1e-12)
+    assert out["stress"][0, 0] < 0    # compressive, tension-positive convention
+    assert np.abs(out["stress"][1:, :]).max() < 1e-12 * abs(out["stress"][0, 0])
+    assert out["max_overlap_ratio"] == pytest.approx(0.1 * R / (2 * R), rel=1e-9)
+
+
+def test_rheometer_top_plate_torque_opposes_rotation():
+    rho, omega, h = 5e-3, 20.0, 0.5e-3
+    st = State.from_positions([[rho, 0, h - R + 2e-7]], R, 1000.0)   # pressed onto the top plate
+    sim = Simulation(SOFT, st, rheometer_gap(7.5e-3, h, omega), dt=1e-7)
+    sim.step(1)
+    tq = sim.wall_torques()
+    fw = sim.wall_forces()
+    assert tq[1, 2] < 0 and fw[1, 2] > 0           # drag on the plate, normal force pushes it up
+    assert tq[1, 2] == pytest.approx(rho * fw[1, 1] - 0 * fw[1, 0], rel=1e-6)
+
+
+def test_packing_slab_and_gap():
+    pk = pack_slab(0.30, 3e-3, 3e-3, 0.5e-3, R, seed=5, method="rsa")
+    n = len(pk.pos)
+    assert abs(pk.phi - 0.30) < 1.0 / n
+    d = pk.pos[:, None] - pk.pos[None]
+    d[..., :2] -= 3e-3 * np.rint(d[..., :2] / 3e-3)
+    dist = np.linalg.norm(d, axis=2) + np.eye(n)
+    assert dist.min() >= 2 * R * (1 - 1e-12)
+    assert pk.pos[:, 2].min() >= R and pk.pos[:, 2].max() <= 0.5e-3 - R
+    pg = pack_gap(0.10, 3e-3, 0.5e-3, R, seed=1)
+    assert np.hypot(pg.pos[:, 0], pg.pos[:, 1]).max() <= 3e-3 - R
+    assert abs(pg.phi - 0.10) < 1.0 / len(pg.pos)
+    # same seed -> same packing
+    assert np.array_equal(pack_slab(0.30, 3e-3, 3e-3, 0.5e-3, R, seed=5, method="rsa").pos, pk.pos)
+
+
+def test_growth_packing_reaches_055():
+    pk = pack_slab(0.55, 2.5e-3, 2.5e-3, 0.5e-3, R, seed=0, method="growth")
+    assert pk.phi == pytest.approx(0.55, abs=2e-3) and pk.max_overlap_ratio < 1e-3
+
+
+def test_bad_inputs_raise_value_error_naming_parameter():
+    with pytest.raises(ValueError, match=r"restitution=0.*\(0, 1\]"):
+        Material(3e9, 0.33, 0.0, 0.3, 1000.0)
+    with pytest.raises(ValueError, match=r"restitution=1.5"):
+        Material(3e9, 0.33, 1.5, 0.3, 1000.0)
+    with pytest.raises(ValueError, match=r"friction=-0.1.*\[0, inf\)"):
+        Material(3e9, 0.33, 0.9, -0.1, 1000.0)
+    with pytest.raises(ValueError, match=r"radius=-0.0001"):
+        State.from_positions([[0, 0, 0]], -1e-4, 1000.0)
+    with pytest.raises(ValueError, match=r"phi=0.7.*0.6"):
+        pack_slab(0.7, 3e-3, 3e-3, 0.5e-3, R)
+    with pytest.raises(ValueError, match=r"phi=0.4.*0.35"):
+        pack_slab(0.4, 3e-3, 3e-3, 0.5e-3, R, method="rsa")
+    with pytest.raises(ValueError, match=r"radius=0.0003.*gap"):
+        pack_gap(0.1, 3e-3, 0.5e-3, 3e-4)
+    st = State.from_positions([[1e-3, 1e-3, 2.5e-4]], 3e-4, 1000.0)
+    with pytest.raises(ValueError, match=r"radius=0.0003.*gap"):
+        Simulation(SOFT, st, periodic_slab(2e-3, 2e-3, 0.5e-3), dt=1e-7)
+
+
+def test_time_step_checked_against_rayleigh_time():
+    tr = SOFT.rayleigh_time(R)
+    st = lambda: State.from_positions([[0, 0, 1e-3]], R, 1000.0)
+    dom = free_space((-1e-2,) * 3, (1e-2,) * 3)
+    with pytest.raises(ValueError, match=rf"dt={1.5 * tr:.4g} s.*T_R={tr:.4g} s"):
+        Simulation(SOFT, st(), dom, dt=1.5 * tr)
+    with pytest.warns(TimeStepWarning, match="Rayleigh"):
+        Simulation(SOFT, st(), dom, dt=0.5 * tr)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        Simulation(SOFT, st(), dom, dt=0.1 * tr)
+
+
+def test_contacts_and_shear_in_a_sheared_slab():
+    sim = dense_slab(seed=6, speed=0.5)
+    rec = Recorder(["n_contacts", "kinetic_energy", "stress", "wall_force"])
+    sim.run(400, observers=[(100, rec)])
+    assert len(rec.records) == 4
+    assert rec.series("n_contacts").min() > 0
+    fx_top = rec.series("wall_force")[:, 1, 0]
+    assert fx_top[-1] > 0     # particles drag the moving top wall (+x) forward on average? no: reaction

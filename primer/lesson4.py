@@ -63,7 +63,7 @@ def run(argv=None) -> dict:
         for re in re_values:
             omega = re * ETA / (RHO * H**2)
             ns = fem.solve_navier_stokes(plate, Newtonian(ETA), omega=omega, density=RHO, mesh=mesh, initial=x_prev)
-            x_prev = ns.x
+            x_prev = ns
             T0 = fem.solve_swirl(plate, Newtonian(ETA), omega=omega, mesh=mesh).torque_reaction
             rows.append((re, ns.torque_reaction / T0 - 1, ns.secondary_flow, ns))
     fig, (a, b) = figure(1, 2, figsize=(10, 3.8), gridspec_kw={"width_ratios": [1, 1.4]})
@@ -93,7 +93,7 @@ def run(argv=None) -> dict:
         x_prev, dev, re_rim = None, [], []
         for g in rates:
             ns = fem.solve_navier_stokes(plate, law, g, density=RHO, mesh=mesh, initial=x_prev)
-            x_prev = ns.x
+            x_prev = ns
             exact = analytic.torque_power_law(ns.omega, K, n, R, H)
             dev.append(ns.torque_reaction / exact - 1)
             re_rim.append(ns.reynolds)

@@ -16,12 +16,12 @@ R = 100e-6
 SOFT = Material(youngs_modulus=5e6, poisson_ratio=0.33, restitution=0.7, friction=0.4, density=1000.0)
 
 
-def dense_slab(seed=0, length=2.0e-3, phi=0.45, speed=0.3, skin=0.3 * R, material=SOFT):
+def dense_slab(seed=0, length=2.0e-3, phi=0.45, speed=0.3, skin=0.3 * R, material=SOFT, min_parallel_n=4096):
     pk = pack_slab(phi, length, length, 0.5e-3, R, seed=seed, method="growth")
     rng = np.random.default_rng(seed)
     st = State.from_positions(pk.pos, R, material.density, vel=rng.normal(0, 0.05, pk.pos.shape))
     return Simulation(material, st, periodic_slab(length, length, 0.5e-3, speed),
-                      dt=0.1 * material.rayleigh_time(R), skin=skin)
+                      dt=0.1 * material.rayleigh_time(R), skin=skin, min_parallel_n=min_parallel_n)
 
 
 def snapshot(sim):
@@ -71,7 +71,7 @@ def test_one_and_two_threads_agree_bitwise():
     res = []
     for th in (1, 2):
         numba.set_num_threads(th)
-        sim = dense_slab(seed=2)
+        sim = dense_slab(seed=2, min_parallel_n=0)
         sim.step(200)
         res.append(snapshot(sim))
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
@@ -222,5 +222,6 @@ def test_contacts_and_shear_in_a_sheared_slab():
     sim.run(400, observers=[(100, rec)])
     assert len(rec.records) == 4
     assert rec.series("n_contacts").min() > 0
+    # the particles resist the top wall moving in +x: the force on the wall points to -x
     fx_top = rec.series("wall_force")[:, 1, 0]
-    assert fx_top[-1] > 0     # particles drag the moving top wall (+x) forward on average? no: reaction
+    assert fx_top.mean() < 0

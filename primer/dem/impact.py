@@ -17,7 +17,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -46,6 +46,7 @@ class ImpactResult:
     steps_in_contact: int
     hertz_contact_time: float    # elastic Hertz theory at this speed
     hertz_max_overlap: float
+    overlap_history: np.ndarray = field(default=None, repr=False)   # overlap [m] at t = k dt, k = 0, 1, ...
 
 
 def impact(material: Material, radius: float, speed: float, angle_deg: float = 0.0,
@@ -125,12 +126,14 @@ def impact(material: Material, radius: float, speed: float, angle_deg: float = 0
         vrel = s.vel[0] - s.vel[1]
         t_dir = np.array([0.0, 1.0, 0.0])
         spin = float(-s.omg[0, 2])
-    vn_out = float(-np.dot(vrel, n)) if target == "wall" else float(-np.dot(vrel, n))
+    # outgoing normal speed: separation velocity along the final normal
+    vn_out = float(np.dot(vrel, n)) if target == "wall" else float(-np.dot(vrel, n))
     v_n_in = vn
-    e = -float(np.dot(vrel, n)) / v_n_in if target == "sphere" else float(np.dot(vrel, n)) / v_n_in
+    e = vn_out / v_n_in
     vt_out = float(np.dot(s.vel[0], t_dir))
     return ImpactResult(restitution=e, contact_time=float(t_end), max_overlap=float(dmax_meas),
                         tangential_velocity=vt_out, spin=spin, normal_velocity_in=v_n_in,
-                        normal_velocity_out=abs(vn_out), tangential_velocity_in=vt,
+                        normal_velocity_out=vn_out, tangential_velocity_in=vt,
                         energy_ratio=sim.kinetic_energy() / ke0, dt=float(dt),
-                        steps_in_contact=in_contact, hertz_contact_time=tc, hertz_max_overlap=dmax)
+                        steps_in_contact=in_contact, hertz_contact_time=tc, hertz_max_overlap=dmax,
+                        overlap_history=ovs)

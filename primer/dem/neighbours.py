@@ -46,7 +46,7 @@ def _bin_particles(pos, lo, cell, ncell, periodic):
     ncells = ncell[0] * ncell[1] * ncell[2]
     cid = np.empty(n, np.int64)
     for i in range(n):
-        k = np.empty(3, np.int64)
+        c = 0
         for d in range(3):
             kd = int(math.floor((pos[i, d] - lo[d]) / cell[d]))
             if periodic[d]:
@@ -55,8 +55,8 @@ def _bin_particles(pos, lo, cell, ncell, periodic):
                 kd = 0
             elif kd >= ncell[d]:
                 kd = ncell[d] - 1
-            k[d] = kd
-        cid[i] = (k[0] * ncell[1] + k[1]) * ncell[2] + k[2]
+            c = c * ncell[d] + kd
+        cid[i] = c
     count = np.zeros(ncells + 1, np.int64)
     for i in range(n):
         count[cid[i] + 1] += 1

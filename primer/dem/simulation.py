@@ -19,6 +19,7 @@ import warnings
 from pathlib import Path
 from typing import Callable, Iterable
 
+import numba
 import numpy as np
 
 from .contact import NORMAL_HERTZ, NORMAL_HOOKE
@@ -58,6 +59,8 @@ class Simulation:
     rolling : use the constant-directional-torque rolling resistance (default: material.rolling_friction > 0).
     overlap_limit : stop if an overlap exceeds this fraction of r_i + r_j (default 0.1).
     failure_dir : where the checkpoint of a failed run is written.
+    min_parallel_n : systems with fewer particles step on one thread (a parallel region costs more
+        than it saves for them, and much more on a loaded machine); others use numba's thread count.
     velocity_estimate : "predicted" (v(t) to O(dt^2), default) or "half_step" (LAMMPS/LIGGGHTS) for
         the velocity-dependent contact terms; see :mod:`primer.dem.integrate`.
     """
@@ -65,7 +68,7 @@ class Simulation:
     def __init__(self, material: Material, state: State, domain: Domain, dt: float,
                  skin: float | None = None, gravity=(0.0, 0.0, 0.0), normal_model: str = "hertz",
                  char_speed: float = 1.0, rolling: bool | None = None, overlap_limit: float = 0.1,
-                 failure_dir=".", velocity_estimate: str = "predicted"):
+                 failure_dir=".", velocity_estimate: str = "predicted", min_parallel_n: int = 4096):
         if normal_model not in NORMAL_MODELS:
             raise ValueError(f"normal_model={normal_model!r} is outside the allowed range "
                              f"{set(NORMAL_MODELS)}")
@@ -90,6 +93,7 @@ class Simulation:
             raise ValueError(f"velocity_estimate={velocity_estimate!r} is outside the allowed range "
                              "{'predicted', 'half_step'}")
         self.predict = int(velocity_estimate == "predicted")
+        self.min_parallel_n = int(min_parallel_n)
         self.rolling = int(material.rolling_friction > 0 if rolling is None else rolling)
         self.mat = material_vector(material, char_speed)
         self.overlap_limit = float(overlap_limit)
@@ -152,18 +156,30 @@ class Simulation:
         if not hasattr(self, "_inv_mass"):
             self._inv_mass = 1.0 / s.mass
             self._inv_inertia = 1.0 / s.inertia
+        # the stored total force of time t is updated too, so the first half kick already uses the
+        # new external force (exact for forces evaluated at t, as a fluid coupling provides them)
         if external_force is not None:
-            s.ext_force[:] = np.asarray(external_force, float).reshape(s.n, 3)
+            new = np.asarray(external_force, float).reshape(s.n, 3)
+            s.force += new - s.ext_force
+            s.ext_force[:] = new
         if external_torque is not None:
-            s.ext_torque[:] = np.asarray(external_torque, float).reshape(s.n, 3)
-        info, *lists = run_steps(
-            int(nsteps), s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, self._inv_mass,
-            self._inv_inertia, s.ext_force, s.ext_torque, self.gravity, s.x_build, s.nb_start, s.nb_j,
-            s.rev_start, s.rev_pair, s.pair_flag, s.pair_hist, s.pair_force, s.pair_tq, s.pair_roll,
-            s.wall_flag, s.wall_hist, s.wall_force, self.wp, self.wflags, self.mat, self.normal_model,
-            self.rolling, self.dt, self.skin, self.lo, self.hi, self.cell, self.ncell, self.periodic,
-            self.length, self.overlap_limit, s.vel_pred if self.predict else s.vel,
-            s.omg_pred if self.predict else s.omg, self.predict)
+            new = np.asarray(external_torque, float).reshape(s.n, 3)
+            s.torque += new - s.ext_torque
+            s.ext_torque[:] = new
+        threads = numba.get_num_threads()
+        if s.n < self.min_parallel_n:
+            numba.set_num_threads(1)
+        try:
+            info, *lists = run_steps(
+                int(nsteps), s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, self._inv_mass,
+                self._inv_inertia, s.ext_force, s.ext_torque, self.gravity, s.x_build, s.nb_start, s.nb_j,
+                s.rev_start, s.rev_pair, s.pair_flag, s.pair_hist, s.pair_force, s.pair_tq, s.pair_roll,
+                s.wall_flag, s.wall_hist, s.wall_force, self.wp, self.wflags, self.mat, self.normal_model,
+                self.rolling, self.dt, self.skin, self.lo, self.hi, self.cell, self.ncell, self.periodic,
+                self.length, self.overlap_limit, s.vel_pred if self.predict else s.vel,
+                s.omg_pred if self.predict else s.omg, self.predict)
+        finally:
+            numba.set_num_threads(threads)
         (s.nb_start, s.nb_j, s.rev_start, s.rev_pair, s.pair_flag, s.pair_hist, s.pair_force, s.pair_tq,
          s.pair_roll) = lists
         s.step += int(info[1])

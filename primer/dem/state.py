@@ -65,7 +65,7 @@ class State:
         n = pos.shape[0]
         radius = np.broadcast_to(np.asarray(radius, float), (n,)).copy()
         if np.any(~np.isfinite(radius)) or np.any(radius <= 0):
-            bad = radius[~(np.isfinite(radius) & (radius > 0))][0]
+            bad = float(radius[~(np.isfinite(radius) & (radius > 0))][0])
             raise ValueError(f"radius={bad!r} is outside the allowed range (0, inf) m")
         if not (np.isfinite(density) and density > 0):
             raise ValueError(f"density={density!r} is outside the allowed range (0, inf) kg/m^3")

@@ -9,7 +9,7 @@ same matrix and vector to round-off; ``benchmarks/single_phase.py`` reports the 
 from __future__ import annotations
 
 import numpy as np
-from scipy.sparse import coo_matrix
+from scipy.sparse import coo_matrix, csr_matrix
 from skfem.element import DiscreteField
 from skfem.helpers import ddot
 
@@ -17,38 +17,57 @@ from .forms import TINY_RATE, convection, divergence, strain_rate
 
 
 class TaylorHoodFeatures:
-    """Per-element, per-quadrature-point features of every local basis function of a Taylor–Hood basis."""
+    """Per-element, per-quadrature-point features of every local basis function of a Taylor–Hood basis.
+
+    Stored element-major, (e, N, C, q): e elements, N local functions, C components, q points, so
+    that every term of the Jacobian is one batched matrix product (e, N, C·q) @ (e, C·q, N).
+    """
 
     def __init__(self, basis):
         self.basis = basis
         u_fields = [f[0] for f in basis.basis]
         p_fields = [f[1] for f in basis.basis]
-        self.r = basis.global_coordinates()[0]          # (e, q)
+        self.r = basis.global_coordinates()[0]                 # (e, q)
         self.weight = basis.dx * self.r                        # dV / 2π
-        phi = DiscreteField(value=np.stack([np.asarray(f) for f in u_fields], axis=1),   # (3, N, e, q)
-                            grad=np.stack([f.grad for f in u_fields], axis=2))          # (3, 2, N, e, q)
-        self.phi = phi
-        self.D = strain_rate(phi, self.r)                      # (3, 3, N, e, q)
-        self.div = divergence(phi, self.r)                     # (N, e, q)
-        self.psi = np.stack([np.asarray(f) for f in p_fields])       # (N, e, q)
-        self.dofs = basis.element_dofs                         # (N, e)
+        self.phi = DiscreteField(value=np.stack([np.asarray(f) for f in u_fields], axis=1),   # (3, N, e, q)
+                                 grad=np.stack([f.grad for f in u_fields], axis=2))          # (3, 2, N, e, q)
+        D = strain_rate(self.phi, self.r)                      # (3, 3, N, e, q)
+        self.D = self._element_major(D.reshape(9, *D.shape[2:]))            # (e, N, 9, q)
+        self.V = self._element_major(np.asarray(self.phi))                   # (e, N, 3, q)
+        self.div = self._element_major(divergence(self.phi, self.r)[None])   # (e, N, 1, q)
+        self.psi = self._element_major(np.stack([np.asarray(f) for f in p_fields])[None])
+        dofs = basis.element_dofs                              # (N, e)
+        rows = np.broadcast_to(dofs.T[:, :, None], (dofs.shape[1], dofs.shape[0], dofs.shape[0]))
+        cols = np.broadcast_to(dofs.T[:, None, :], rows.shape)
+        pattern = coo_matrix((np.ones(rows.size), (rows.ravel(), cols.ravel())), shape=(basis.N, basis.N)).tocsr()
+        pattern.sum_duplicates()
+        self._indptr, self._indices = pattern.indptr, pattern.indices
+        # position of every local entry in the CSR data array
+        # CSR stores entries row by row with sorted columns: the slot of (row, col) is its rank
+        keys = rows.ravel().astype(np.int64) * basis.N + cols.ravel()
+        uniq, self._scatter = np.unique(keys, return_inverse=True)
+        self._nnz = uniq.size
+        assert self._nnz == pattern.nnz
+        self.dofs = dofs
 
-    # -- helpers -------------------------------------------------------------------------------
     @staticmethod
-    def _by_element(a, ncomp_axes):
-        """(comp..., N, e, q) -> (e, N, comp·q)."""
-        n = a.shape[ncomp_axes]
-        a = np.moveaxis(a.reshape((-1,) + a.shape[ncomp_axes:]), 0, 2)   # (N, e, C, q)
-        return np.transpose(a, (1, 0, 2, 3)).reshape(a.shape[1], n, -1)
+    def _element_major(a):
+        """(C, N, e, q) -> (e, N, C, q), contiguous."""
+        return np.ascontiguousarray(np.transpose(a, (2, 1, 0, 3)))
 
     def _matrix(self, local):
-        rows = np.broadcast_to(self.dofs.T[:, :, None], local.shape)
-        cols = np.broadcast_to(self.dofs.T[:, None, :], local.shape)
-        N = self.basis.N
-        return coo_matrix((local.ravel(), (rows.ravel(), cols.ravel())), shape=(N, N)).tocsr()
+        data = np.bincount(self._scatter, local.ravel(), minlength=self._nnz)
+        return csr_matrix((data, self._indices, self._indptr), shape=(self.basis.N, self.basis.N))
 
     def _vector(self, local):
         return np.bincount(self.dofs.T.ravel(), local.ravel(), minlength=self.basis.N)
+
+    @staticmethod
+    def _pair(test, trial, weight):
+        """Σ_{c,q} test[e,i,c,q] weight[e,c?,q] trial[e,j,c,q] -> (e, N, N)."""
+        e, n = test.shape[:2]
+        a = (test * weight).reshape(e, n, -1)
+        return a @ trial.reshape(e, trial.shape[1], -1).transpose(0, 2, 1)
 
     # -- the operators -------------------------------------------------------------------------
     def state(self, law, x):
@@ -66,28 +85,28 @@ class TaylorHoodFeatures:
         """Same vector as ``forms.ns_residual``."""
         u, p, D, eta, deta = self.state(law, x)
         w = self.weight
-        conv = convection(u, u, self.r)                                    # (3, e, q)
-        local = (density * np.einsum("ceq,cneq->neq", conv, np.asarray(self.phi))
-                 + 2.0 * eta * np.einsum("abeq,abneq->neq", D, self.D)
-                 - np.asarray(p) * self.div - self.psi * divergence(u, self.r)) * w
-        return self._vector(local.sum(axis=2).T)
+        D0 = D.reshape(9, *D.shape[2:]).transpose(1, 0, 2)                # (e, 9, q)
+        local = 2.0 * np.einsum("eicq,ecq->eiq", self.D, D0 * (eta * w)[:, None, :])
+        local -= self.div[:, :, 0, :] * (np.asarray(p) * w)[:, None, :]
+        local -= self.psi[:, :, 0, :] * (divergence(u, self.r) * w)[:, None, :]
+        if density != 0.0:
+            conv = np.asarray(convection(u, u, self.r)).transpose(1, 0, 2)  # (e, 3, q)
+            local += np.einsum("eicq,ecq->eiq", self.V, conv * (density * w)[:, None, :])
+        return self._vector(local.sum(axis=2))
 
     def jacobian(self, law, density, x):
         """Same matrix as ``forms.ns_jacobian``: rows test functions, columns trial functions."""
         u, p, D, eta, deta = self.state(law, x)
         w = self.weight
-        E = lambda a, k: self._by_element(a, k)
-        Dphi = E(self.D, 2)                                               # (e, N, 9q)
-        local = (Dphi * np.tile(2.0 * eta * w, 9)[:, None, :]) @ np.transpose(Dphi, (0, 2, 1))
+        local = self._pair(self.D, self.D, (2.0 * eta * w)[:, None, None, :])
         if np.any(deta != 0.0):
-            DD = E(np.einsum("abeq,abneq->neq", D, self.D)[None], 1)       # (e, N, q)
-            local += (DD * (4.0 * deta * w)[:, None, :]) @ np.transpose(DD, (0, 2, 1))
+            D0 = D.reshape(9, *D.shape[2:]).transpose(1, 0, 2)            # (e, 9, q)
+            DD = np.einsum("eicq,ecq->eiq", self.D, D0)[:, :, None, :]    # (e, N, 1, q)
+            local += self._pair(DD, DD, (4.0 * deta * w)[:, None, None, :])
         if density != 0.0:
-            phi = self.phi
-            C = convection(phi, u, self.r) + convection(u, phi, self.r)   # (3, N, e, q) trial
-            V = E(np.asarray(phi), 1)
-            local += (V * np.tile(density * w, 3)[:, None, :]) @ np.transpose(E(C, 1), (0, 2, 1))
-        div, psi = E(self.div[None], 1), E(self.psi[None], 1)
-        local -= (div * w[:, None, :]) @ np.transpose(psi, (0, 2, 1))
-        local -= (psi * w[:, None, :]) @ np.transpose(div, (0, 2, 1))
+            C = convection(self.phi, u, self.r) + convection(u, self.phi, self.r)   # (3, N, e, q)
+            local += self._pair(self.V, self._element_major(np.asarray(C)), (density * w)[:, None, None, :])
+        wdiv = w[:, None, None, :]
+        local -= self._pair(self.div, self.psi, wdiv)
+        local -= self._pair(self.psi, self.div, wdiv)
         return self._matrix(local)

@@ -184,7 +184,8 @@ def solve_navier_stokes(plate, law=None, shear_rate=None, *, omega=None, density
     """Steady Navier–Stokes with swirl by Newton, with continuation in density where Newton needs it.
 
     density ρ [kg/m³] (0 gives Stokes flow); other arguments as :func:`primer.fem.solve_swirl`.
-    Start: ``initial`` (e.g. the neighbouring solution of a sweep) or the torsional field of Eq 6.
+    Start: ``initial`` — a DOF vector, or the :class:`NavierStokesResult` of a neighbouring case of a
+    sweep (scaled by the ratio of plate speeds) — or by default the torsional field of Eq 6.
     If Newton fails from there, ρ is raised in steps (ρ/2^k, …, ρ) from the Stokes solution.
     Manufactured-solution data: body_force, rim_traction, mass_source, dirichlet (see
     :meth:`NavierStokesDiscretisation.load`) and pressure_pin, the pressure [Pa] at (r, z) = (0, 0).
@@ -204,9 +205,17 @@ def solve_navier_stokes(plate, law=None, shear_rate=None, *, omega=None, density
         x0 = base.copy()
         x0[d.free] = x_start[d.free]
         return newton(x0, d.free, lambda x: d.residual(law, rho, x) - load, lambda x: d.jacobian(law, rho, x),
-                      tol=tol, max_iterations=max_iterations)
+                      tol=tol, max_iterations=max_iterations, reuse_jacobian=True)
 
-    start = d.torsional_guess(omega) if initial is None else np.asarray(initial, float)
+    if initial is None:
+        start = d.torsional_guess(omega)
+    elif isinstance(initial, NavierStokesResult):
+        # continuation along a sweep: the neighbouring solution, scaled to the new plate speed
+        start = initial.x * (omega / initial.omega if initial.omega != 0 else 0.0)
+        if initial.omega == 0:
+            start = d.torsional_guess(omega)
+    else:
+        start = np.asarray(initial, float)
     steps = 0
     try:
         x, report = solve(density, start)

@@ -1,10 +1,10 @@
-"""Newton's method with backtracking on the residual norm, for the nonlinear FEM systems."""
+"""Newton's method with backtracking and Jacobian reuse, for the nonlinear FEM systems."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.sparse.linalg import spsolve
+from scipy.sparse.linalg import splu
 
 
 class NewtonError(RuntimeError):
@@ -20,23 +20,34 @@ class NewtonError(RuntimeError):
 class NewtonReport:
     iterations: int
     history: list = field(default_factory=list)   # (relative update, residual norm after the step)
+    factorisations: int = 0
 
 
-def newton(x, free, residual, jacobian, *, tol=1e-10, max_iterations=20, line_search=True):
+def newton(x, free, residual, jacobian, *, tol=1e-10, max_iterations=20, line_search=True,
+           reuse_jacobian=False, contraction=0.25, residual_floor=0.0):
     """Solve residual(x)[free] = 0 for x[free]; Dirichlet entries of x are left as given.
 
-    residual(x) -> full residual vector; jacobian(x) -> full sparse matrix. Convergence: relative
-    update ‖δx‖/‖x‖ ≤ tol. With ``line_search`` the step is halved (≤ 8 times) until the residual
-    norm decreases. Returns (x, NewtonReport); raises NewtonError with the history on failure.
+    residual(x) -> full residual vector; jacobian(x) -> full sparse matrix.
+    Converged when the relative update ‖δx‖/‖x‖ ≤ tol, or when the residual has fallen below
+    ``residual_floor`` × its first value (off by default: the update criterion is the contract).
+    line_search: halve the step (≤ 8 times) until the residual norm decreases.
+    reuse_jacobian: keep the LU factors while the updates shrink by at least ``contraction`` per
+    iteration (chord steps cost one back-substitution); refactorise otherwise. The converged answer
+    is the same; only the path to it changes. Returns (x, NewtonReport); raises NewtonError.
     """
     x = x.copy()
     history = []
     F = residual(x)[free]
-    fnorm = np.linalg.norm(F)
-    scale = max(np.linalg.norm(x), 1e-300)
+    fnorm = f0 = np.linalg.norm(F)
+    lu, last_update, factorisations = None, None, 0
     for it in range(1, max_iterations + 1):
-        J = jacobian(x)[free][:, free].tocsc()
-        dx = spsolve(J, -F)
+        if lu is None:
+            lu = splu(jacobian(x)[free][:, free].tocsc())
+            factorisations += 1
+            fresh = True
+        else:
+            fresh = False
+        dx = lu.solve(-F)
         if not np.all(np.isfinite(dx)):
             raise NewtonError("Newton step is not finite (singular Jacobian?)", history)
         step = 1.0
@@ -45,13 +56,22 @@ def newton(x, free, residual, jacobian, *, tol=1e-10, max_iterations=20, line_se
             trial[free] += step * dx
             F_trial = residual(trial)[free]
             f_trial = np.linalg.norm(F_trial)
-            if not line_search or (np.isfinite(f_trial) and f_trial <= (1.0 - 1e-4 * step) * fnorm) or fnorm == 0:
+            if not line_search or fnorm == 0 or (np.isfinite(f_trial) and f_trial <= (1.0 - 1e-4 * step) * fnorm):
+                break
+            if not fresh:                      # a stale Jacobian: refactorise before damping
                 break
             step *= 0.5
+        update = np.linalg.norm(dx)
+        if not fresh and (f_trial > fnorm or (last_update and update > contraction * last_update)):
+            lu = None                          # chord step not good enough: redo it with a fresh Jacobian
+            if f_trial > fnorm:
+                continue
         x, F, fnorm = trial, F_trial, f_trial
-        scale = max(np.linalg.norm(x), 1e-300)
-        rel = np.linalg.norm(dx) / scale   # full Newton step: a damped step never fakes convergence
+        rel = update / max(np.linalg.norm(x), 1e-300)   # full Newton step: a damped step never fakes convergence
         history.append((rel, fnorm))
-        if rel <= tol:
-            return x, NewtonReport(it, history)
+        last_update = update
+        if not reuse_jacobian:
+            lu = None
+        if rel <= tol or fnorm <= residual_floor * f0:
+            return x, NewtonReport(it, history, factorisations)
     raise NewtonError(f"Newton did not reach a relative update ≤ {tol:g} in {max_iterations} iterations", history)

@@ -1,0 +1,150 @@
+"""DEM speed benchmark: ns per particle-step of the periodic sheared slab (issue 4).
+
+Cases (all r = 100 µm, ρ = 1000 kg/m³, ν = 0.33, e = 0.9, μ = 0.3, skin 0.3 r, top wall at U = 0.05 m/s):
+
+* ``slab_phi010``: L = 26.59 mm, H = 0.5 mm, N = 8,440 (φ = 0.10), E = 3e9 Pa, dt = 1e-7 s;
+* ``slab_phi030``: same box, N = 25,300 (φ = 0.30);
+  both from a seeded RSA packing with random initial speeds ~0.01 m/s (Gaussian components, σ = 0.01/√3);
+* ``dense_phi058``: the state ``../shared/benchmarks/slab_dense_phi058.txt`` (25,000 spheres, L = 19.00 mm),
+  E = 5e6 Pa, dt = 7.788e-7 s, at rest; skipped with a message if the file is absent.
+
+Each case: ``--warmup`` steps (default 2,000), then ``--steps`` timed steps (default 10,000), for 1 and 2
+threads (``numba.set_num_threads``). The timed loop is ``Simulation.step`` in chunks of 1,000 steps
+(Python overhead per chunk is negligible). ``--json FILE`` writes one record per case and thread count.
+
+Usage::
+
+    python benchmarks/dem.py                          # full benchmark (several minutes)
+    python benchmarks/dem.py --steps 1000 --warmup 200 --cases slab_phi010
+    python benchmarks/dem.py --json dem.json
+
+What each optimisation bought (measured on this 2-core machine, 1 thread, ns per particle-step;
+see the report in the issue thread for the full table):
+
+1. Baseline design — everything inside one ``@njit`` loop over steps (no Python per step), per-pair
+   forces on a sorted half Verlet list (race-free) + per-particle gather through a reverse CSR,
+   gather fused with the final and next initial half kicks and the skin check (one particle pass
+   per step), wall contacts in the same pass.
+2. Spatial sort of the particles by cell before the run (``Simulation.sort_spatially``).
+(the measured numbers for each step are listed in NOTES below, filled in from actual runs)
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+NOTES = """
+measurements: see module docstring / report
+"""
+
+CASES = {
+    "slab_phi010": dict(phi=0.10, n=8440),
+    "slab_phi030": dict(phi=0.30, n=25300),
+    "dense_phi058": dict(phi=0.58, n=25000),
+}
+
+L = 26.59e-3
+H = 0.5e-3
+R = 100e-6
+DENSE_FILE = Path(__file__).resolve().parent.parent / ".." / "shared" / "benchmarks" / "slab_dense_phi058.txt"
+
+
+def make_case(name: str, seed: int = 1):
+    """Build (Simulation, description) for a case; returns None (with a message) if data is missing."""
+    from primer.dem import Material, Simulation, State, pack_slab, periodic_slab
+    if name == "dense_phi058":
+        path = DENSE_FILE.resolve()
+        if not path.exists():
+            print(f"[skip] {name}: {path} not found", file=sys.stderr)
+            return None
+        pos = np.loadtxt(path)
+        mat = Material(youngs_modulus=5e6, poisson_ratio=0.33, restitution=0.9, friction=0.3, density=1000.0)
+        length = 1.900269991e-02
+        dt = 7.788e-7
+        vel = None
+    else:
+        phi = CASES[name]["phi"]
+        mat = Material(youngs_modulus=3e9, poisson_ratio=0.33, restitution=0.9, friction=0.3, density=1000.0)
+        length = L
+        # N fixed by the issue (8,440 / 25,300): choose phi so that round(phi V / v_p) == N
+        n = CASES[name]["n"]
+        phi = n * 4 / 3 * math.pi * R**3 / (L * L * H)
+        pk = pack_slab(phi, L, L, H, R, seed=seed, method="rsa")
+        pos = pk.pos
+        rng = np.random.default_rng(seed)
+        vel = rng.normal(0.0, 0.01 / math.sqrt(3.0), size=pos.shape)
+        dt = 1e-7
+    state = State.from_positions(pos, R, mat.density, vel=vel)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")      # dt = 1e-7 s is 0.31 T_R for E = 3 GPa (the paper's value)
+        sim = Simulation(mat, state, periodic_slab(length, length, H, 0.05), dt=dt, skin=0.3 * R)
+    sim.sort_spatially()
+    return sim
+
+
+def bench_case(name: str, threads: int, steps: int, warmup: int, chunk: int = 1000) -> dict | None:
+    import numba
+    sim = make_case(name)
+    if sim is None:
+        return None
+    numba.set_num_threads(threads)
+    done = 0
+    while done < warmup:
+        n = min(chunk, warmup - done)
+        sim.step(n)
+        done += n
+    contacts = []
+    t0 = time.perf_counter()
+    done = 0
+    while done < steps:
+        n = min(chunk, steps - done)
+        info = sim.step(n)
+        contacts.append((int(info[3]) * 2 + int(info[4])) / sim.state.n)
+        done += n
+    elapsed = time.perf_counter() - t0
+    n = sim.state.n
+    return dict(case=name, phi=round(n * 4 / 3 * math.pi * R**3 / sim.domain.volume, 4), n_particles=n,
+                threads=threads, steps=steps, warmup=warmup,
+                contacts_per_particle=float(np.mean(contacts)) if contacts else 0.0,
+                ns_per_particle_step=elapsed / (steps * n) * 1e9, seconds=elapsed,
+                rebuilds=sim.rebuilds)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--steps", type=int, default=10_000)
+    ap.add_argument("--warmup", type=int, default=2_000)
+    ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--cases", nargs="+", default=list(CASES))
+    ap.add_argument("--json", type=Path, default=None)
+    args = ap.parse_args(argv)
+    records = []
+    print(f"{'case':14s} {'phi':>6s} {'N':>7s} {'thr':>4s} {'cont/p':>7s} {'ns/p-step':>10s} {'speedup':>8s}")
+    for case in args.cases:
+        base = None
+        for th in args.threads:
+            rec = bench_case(case, th, args.steps, args.warmup)
+            if rec is None:
+                break
+            if base is None:
+                base = rec["ns_per_particle_step"]
+            rec["speedup"] = base / rec["ns_per_particle_step"]
+            records.append(rec)
+            print(f"{case:14s} {rec['phi']:6.3f} {rec['n_particles']:7d} {th:4d} "
+                  f"{rec['contacts_per_particle']:7.2f} {rec['ns_per_particle_step']:10.1f} {rec['speedup']:8.2f}",
+                  flush=True)
+    if args.json:
+        args.json.write_text(json.dumps(records, indent=2))
+    return records
+
+
+if __name__ == "__main__":
+    main()

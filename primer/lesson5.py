@@ -1,0 +1,169 @@
+"""Lesson 5 — contact mechanics: two-sphere and sphere–wall impacts with the DEM kernels.
+
+``python -m primer.lesson5 [--out DIR] [--quick]`` writes to DIR (default ``primer-output/lesson5``):
+
+* ``overlap_history.png`` — overlap vs time of head-on impacts for e = 1, 0.9, 0.5, 0.1, scaled by the
+  elastic Hertz maximum overlap and contact time;
+* ``hertz_scaling.png`` — contact time and maximum overlap vs impact speed (e = 1) against Hertz theory;
+* ``restitution.png`` — recovered restitution vs input e at dt = T_c/50, T_c/200, and the LAMMPS/LIGGGHTS
+  half-step damping velocity at T_c/50;
+* ``oblique.png`` — rebound tangential velocity and spin of oblique sphere–wall impacts vs the
+  rigid-body Coulomb model, for mu = 0.1 and 0.3;
+* ``results.json`` — every number quoted in the lesson page.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from primer._lesson import figure, parse_args, print_table, save, write_results
+from primer.dem import Material, impact
+
+R = 100e-6
+
+
+def beads(e=0.9, mu=0.3):
+    return Material(youngs_modulus=3e9, poisson_ratio=0.33, restitution=e, friction=mu, density=1000.0)
+
+
+def rigid_coulomb(tan_theta, mu, e):
+    """Rigid-body sphere–wall impact (Coulomb friction, no tangential compliance): rebound tangential
+    velocity and r omega, both divided by the incoming tangential velocity."""
+    tan_theta = np.asarray(tan_theta, float)
+    sliding = tan_theta > 3.5 * mu * (1 + e)
+    vt = np.where(sliding, 1 - mu * (1 + e) / tan_theta, 5.0 / 7.0)
+    rw = np.where(sliding, 2.5 * mu * (1 + e) / tan_theta, 5.0 / 7.0)
+    return vt, rw
+
+
+def main(argv=None):
+    args = parse_args(5, "Contact mechanics: impacts with the DEM kernels", argv)
+    out = args.out
+    quick = args.quick
+    res = {}
+
+    # 1. overlap histories -------------------------------------------------------------------
+    fig, ax = figure(figsize=(6, 4))
+    v = 0.1
+    rows = []
+    for e in (1.0, 0.9, 0.5, 0.1):
+        r = impact(beads(e), R, v, target="sphere")
+        t = np.arange(len(r.overlap_history)) * r.dt
+        ax.plot(t / r.hertz_contact_time, r.overlap_history / r.hertz_max_overlap, label=f"e = {e}")
+        rows.append([e, r.restitution, r.contact_time / r.hertz_contact_time, r.max_overlap / r.hertz_max_overlap])
+    ax.axhline(0, color="k", lw=0.5)
+    ax.set_xlabel(r"time / elastic Hertz contact time $t_c$ [-]")
+    ax.set_ylabel(r"overlap / elastic Hertz $\delta_{max}$ [-]")
+    ax.set_title("Head-on sphere–sphere impact, v = 0.1 m/s, r = 100 µm, E = 3 GPa")
+    ax.legend()
+    save(fig, out, "overlap_history.png")
+    res["overlap_history"] = [dict(e=a, restitution=b, contact_time_over_hertz=c, max_overlap_over_hertz=d)
+                              for a, b, c, d in rows]
+    print_table("Head-on impacts at 0.1 m/s (sphere on sphere)", ["e", "e measured", "t/t_c", "delta/delta_max"], rows)
+
+    # 2. Hertz scaling ---------------------------------------------------------------------------
+    speeds = np.logspace(-3, 0, 4 if quick else 7)
+    tc, dm, tch, dmh, en = [], [], [], [], []
+    for s in speeds:
+        r = impact(beads(1.0), R, s, target="wall")
+        tc.append(r.contact_time)
+        dm.append(r.max_overlap)
+        tch.append(r.hertz_contact_time)
+        dmh.append(r.hertz_max_overlap)
+        en.append(abs(r.energy_ratio - 1))
+    tc, dm, tch, dmh = map(np.array, (tc, dm, tch, dmh))
+    fig, (a1, a2) = figure(1, 2, figsize=(9, 3.6))
+    a1.loglog(speeds, tch * 1e6, "k-", label=r"Hertz $2.87(m^{*2}/(R^*Y^{*2}v))^{1/5}$")
+    a1.loglog(speeds, tc * 1e6, "o", label="DEM (e = 1)")
+    a1.set_xlabel("impact speed v [m/s]")
+    a1.set_ylabel(r"contact time [µs]")
+    a1.legend()
+    a2.loglog(speeds, dmh * 1e9, "k-", label=r"Hertz $(15 m^* v^2/(16 Y^*\sqrt{R^*}))^{2/5}$")
+    a2.loglog(speeds, dm * 1e9, "o", label="DEM (e = 1)")
+    a2.set_xlabel("impact speed v [m/s]")
+    a2.set_ylabel("maximum overlap [nm]")
+    a2.legend()
+    fig.suptitle("Sphere–wall impact, r = 100 µm, E = 3 GPa, dt = t_c/100")
+    save(fig, out, "hertz_scaling.png")
+    res["hertz"] = dict(speeds=speeds, max_rel_error_contact_time=float(np.abs(tc / tch - 1).max()),
+                        max_rel_error_max_overlap=float(np.abs(dm / dmh - 1).max()),
+                        max_energy_error=float(max(en)))
+    print_table("Elastic impacts vs Hertz theory", ["quantity", "max relative error"],
+                [["contact time", res["hertz"]["max_rel_error_contact_time"]],
+                 ["max overlap", res["hertz"]["max_rel_error_max_overlap"]],
+                 ["energy (e = 1)", res["hertz"]["max_energy_error"]]])
+
+    # 3. restitution -------------------------------------------------------------------------------
+    es = np.array([0.1, 0.3, 0.5, 0.7, 0.9, 0.99]) if quick else np.linspace(0.1, 0.99, 15)
+    series = {}
+    for label, per, est in [("dt = t_c/50", 50, "predicted"), ("dt = t_c/200", 200, "predicted"),
+                            ("dt = t_c/50, half-step velocity (LIGGGHTS)", 50, "half_step")]:
+        meas = []
+        for e in es:
+            m = beads(e)
+            r = impact(m, R, 0.1, target="sphere", dt=m.hertz_contact_time(R, 0.1) / per, velocity_estimate=est)
+            meas.append(r.restitution)
+        series[label] = np.array(meas)
+    fig, ax = figure(figsize=(6, 4))
+    for label, meas in series.items():
+        ax.plot(es, (meas / es - 1) * 100, "o-", label=label)
+    ax.axhspan(-0.5, 0.5, color="g", alpha=0.1, label="±0.5 %")
+    ax.set_xlabel("input restitution e [-]")
+    ax.set_ylabel("error of recovered restitution [%]")
+    ax.set_title("Head-on sphere–sphere impacts, v = 0.1 m/s")
+    ax.legend(fontsize=8)
+    save(fig, out, "restitution.png")
+    res["restitution"] = dict(e=es, **{k: v for k, v in series.items()},
+                              max_error_tc50=float(np.abs(series["dt = t_c/50"] / es - 1).max()),
+                              max_error_tc50_e_ge_07=float(np.abs(series["dt = t_c/50"][es >= 0.7] / es[es >= 0.7] - 1).max()),
+                              max_error_tc200=float(np.abs(series["dt = t_c/200"] / es - 1).max()),
+                              max_error_half_step_tc50=float(np.abs(series["dt = t_c/50, half-step velocity (LIGGGHTS)"] / es - 1).max()))
+    print_table("Restitution recovered (max relative error over e)", ["time step", "max error"],
+                [["t_c/50", res["restitution"]["max_error_tc50"]],
+                 ["t_c/50, e >= 0.7", res["restitution"]["max_error_tc50_e_ge_07"]],
+                 ["t_c/200", res["restitution"]["max_error_tc200"]],
+                 ["t_c/50 half-step", res["restitution"]["max_error_half_step_tc50"]]])
+
+    # 4. oblique impacts ---------------------------------------------------------------------------
+    angles = np.array([10, 30, 50, 65, 75, 85.0]) if quick else np.array([5, 10, 20, 30, 40, 50, 60, 65, 70, 75, 80, 85.0])
+    fig, (a1, a2) = figure(1, 2, figsize=(10, 3.8))
+    res["oblique"] = {}
+    e = 0.9
+    for mu, col in ((0.1, "C0"), (0.3, "C1")):
+        vt, rw = [], []
+        for ang in angles:
+            m = beads(e, mu)
+            dt = m.hertz_contact_time(R, 0.1 * math.cos(math.radians(ang)), "wall") / 200
+            r = impact(m, R, 0.1, angle_deg=ang, target="wall", dt=dt)
+            vt.append(r.tangential_velocity / r.tangential_velocity_in)
+            rw.append(r.spin * R / r.tangential_velocity_in)
+        tt = np.tan(np.radians(angles))
+        grid = np.tan(np.radians(np.linspace(1, 86, 300)))
+        tv, trw = rigid_coulomb(grid, mu, e)
+        a1.plot(grid, tv, "-", color=col, lw=1, label=f"rigid-body Coulomb, μ = {mu}")
+        a1.plot(tt, vt, "o", color=col, label=f"DEM, μ = {mu}")
+        a2.plot(grid, trw, "-", color=col, lw=1)
+        a2.plot(tt, rw, "o", color=col)
+        pv, prw = rigid_coulomb(tt, mu, e)
+        slide = tt > 3.5 * mu * (1 + e)
+        res["oblique"][f"mu={mu}"] = dict(angles_deg=angles, vt_ratio=vt, r_omega_ratio=rw,
+                                          max_dev_sliding=float(np.abs(np.array(vt)[slide] - pv[slide]).max()) if slide.any() else None)
+    for a in (a1, a2):
+        a.set_xscale("log")
+        a.set_xlabel(r"$\tan\theta = v_{t,in}/v_{n,in}$ [-]")
+    a1.set_ylabel(r"$v_{t,out}/v_{t,in}$ [-]")
+    a2.set_ylabel(r"$r\,\omega_{out}/v_{t,in}$ [-]")
+    a1.legend(fontsize=8)
+    fig.suptitle("Oblique sphere–wall impacts, e = 0.9, v = 0.1 m/s (rolling at 5/7 below the sliding limit)")
+    save(fig, out, "oblique.png")
+    print_table("Oblique impacts: max |DEM - rigid-body| of v_t,out/v_t,in in gross sliding",
+                ["mu", "max deviation"], [[k, v["max_dev_sliding"]] for k, v in res["oblique"].items()])
+    path = write_results(out, res)
+    print(f"\nwrote {path} and 4 figures to {out}")
+    return res
+
+
+if __name__ == "__main__":
+    main()

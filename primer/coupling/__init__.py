@@ -1,0 +1,10 @@
+"""Unresolved CFD-DEM coupling: drag laws, void fraction and exchange kernels, the volume-averaged
+fluid (set II / model A) and the coupled rheometer driver."""
+from .drag import (LAWS, di_felice, di_felice_drag_coefficient, di_felice_exponent, drag_law,
+                   particle_reynolds, schiller_naumann, stokes, terminal_velocity)
+from .fluid import VolumeAveragedFluid
+from .kernel import CouplingKernel, build_kernel, cylindrical, vertex_volumes
+
+__all__ = ["LAWS", "di_felice", "di_felice_drag_coefficient", "di_felice_exponent", "drag_law",
+           "particle_reynolds", "schiller_naumann", "stokes", "terminal_velocity", "VolumeAveragedFluid",
+           "CouplingKernel", "build_kernel", "cylindrical", "vertex_volumes"]

@@ -1,0 +1,120 @@
+r"""The volume-averaged fluid: Navier–Stokes set II / CFDEM "model A" (paper Eqs 26–28), axisymmetric.
+
+Unknowns (u_r, u_θ, u_z, p) on the Taylor–Hood mesh of :mod:`primer.fem.navier_stokes`, fields
+azimuthally averaged (the particles are 3-D; the fluid sees their ring average). With the void
+fraction ε(r, z) (P1, from :mod:`.kernel`) the momentum and continuity equations read
+
+    ρ ε (∂u/∂t + u·∇u) = -ε ∇p + ε ∇·τ - F_pf,        ∂ε/∂t + ∇·(ε u) = 0,
+
+and their weak forms (weight r, 2π dropped as everywhere in primer.fem) are
+
+    ∫ ρ ε (δ_t u + u·∇u)·v + ∫ 2η ε D(u):D(v) + ∫ 2η (D(u)·∇ε)·v
+      - ∫ p (ε div v + v·∇ε) + (drag) = 0,      - ∫ q (ε div u + u·∇ε + ∂ε/∂t) = 0,
+
+from ε∇·τ = ∇·(ετ) - τ·∇ε and ε∇p = ∇(εp) - p∇ε integrated by parts (the natural conditions are
+then ε τ·n = 0 and ε p n = 0 where nothing is prescribed). The drag is implicit in u: the fluid
+loses Σᵢ βᵢ (ũᵢ - vᵢ) sᵢ with ũᵢ = Σⱼ sᵢⱼ uⱼ (see :mod:`.kernel`), i.e. the symmetric operator
+C = Σᵢ βᵢ sᵢ sᵢᵀ on the velocity vertex DOFs minus the load Σᵢ βᵢ vᵢ sᵢ. With ε ≡ 1 and no
+particles the forms reduce to :func:`primer.fem.forms.ns_residual` (tested).
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.sparse import csr_matrix
+from skfem import Basis, BilinearForm, ElementTriP1, LinearForm
+from skfem.helpers import ddot
+
+from ..fem.forms import TINY_RATE, convection, divergence, strain_rate
+
+
+def _eps_terms(w):
+    eps = w.eps
+    return np.asarray(eps), eps.grad[0], eps.grad[1]
+
+
+@LinearForm
+def vans_residual(v, q, w):
+    r = w.x[0]
+    eps, er, ez = _eps_terms(w)
+    u, p = w.u_h, w.p_h
+    D = strain_rate(u, r)
+    tau_grad_eps = 2.0 * w.eta * np.array([D[0, 0] * er + D[0, 2] * ez, D[1, 0] * er + D[1, 2] * ez,
+                                           D[2, 0] * er + D[2, 2] * ez])
+    inertia = w.density * eps * (convection(u, u, r) + (np.asarray(u) - np.asarray(w.u_old)) * w.inv_dt)
+    return (np.sum((inertia + tau_grad_eps) * v, axis=0)
+            + 2.0 * w.eta * eps * ddot(D, strain_rate(v, r))
+            - p * (eps * divergence(v, r) + v[0] * er + v[2] * ez)
+            - q * (eps * divergence(u, r) + u[0] * er + u[2] * ez + w.deps_dt)) * r
+
+
+@BilinearForm
+def vans_jacobian(du, dp, v, q, w):
+    r = w.x[0]
+    eps, er, ez = _eps_terms(w)
+    u = w.u_h
+    D, Ddu, Dv = strain_rate(u, r), strain_rate(du, r), strain_rate(v, r)
+    tau_grad_eps = 2.0 * w.eta * np.array([Ddu[0, 0] * er + Ddu[0, 2] * ez, Ddu[1, 0] * er + Ddu[1, 2] * ez,
+                                           Ddu[2, 0] * er + Ddu[2, 2] * ez])
+    # the η'(γ̇) part of the viscous derivative (zero for a Newtonian fluid)
+    dtau = 4.0 * w.deta * ddot(D, Ddu)
+    tau_grad_eps += dtau * np.array([D[0, 0] * er + D[0, 2] * ez, D[1, 0] * er + D[1, 2] * ez,
+                                     D[2, 0] * er + D[2, 2] * ez])
+    inertia = w.density * eps * (convection(du, u, r) + convection(u, du, r) + np.asarray(du) * w.inv_dt)
+    return (np.sum((inertia + tau_grad_eps) * v, axis=0)
+            + eps * (2.0 * w.eta * ddot(Ddu, Dv) + dtau * ddot(D, Dv))
+            - dp * (eps * divergence(v, r) + v[0] * er + v[2] * ez)
+            - q * (eps * divergence(du, r) + du[0] * er + du[2] * ez)) * r
+
+
+class VolumeAveragedFluid:
+    """The VANS residual and Jacobian on a :class:`primer.fem.NavierStokesDiscretisation`.
+
+    ``eps`` (vertex values), ``deps_dt`` (vertex values, 1/s), ``u_old`` (DOF vector) and ``dt``
+    are set by the coupled driver before each solve; ``drag`` is (C, load) on the full DOF vector.
+    """
+
+    def __init__(self, ns_discretisation, law, density):
+        self.d = ns_discretisation
+        self.law, self.density = law, density
+        mesh = ns_discretisation.mesh
+        self.p1 = Basis(mesh, ElementTriP1(), intorder=ns_discretisation.intorder)
+        nv = mesh.p.shape[1]
+        self.eps = np.ones(nv)
+        self.deps_dt = np.zeros(nv)
+        self.u_old = np.zeros(ns_discretisation.basis.N)
+        self.dt = np.inf
+        self.drag = (csr_matrix((ns_discretisation.basis.N, ns_discretisation.basis.N)), np.zeros(ns_discretisation.basis.N))
+        b = ns_discretisation.basis
+        # the DOFs of each velocity component that sit on mesh vertices, ordered by vertex
+        comps = (ns_discretisation.radial_dofs, ns_discretisation.theta_dofs, ns_discretisation.axial_dofs)
+        self.vertex_dofs = []
+        for dofs in comps:
+            nodal = dofs[np.isin(dofs, b.nodal_dofs.ravel())]
+            # map vertex index -> dof via the DOF locations
+            loc = b.doflocs[:, nodal]
+            key = {tuple(np.round(c, 14)): k for k, c in zip(nodal, loc.T)}
+            self.vertex_dofs.append(np.array([key[tuple(np.round(c, 14))] for c in mesh.p.T]))
+
+    def _fields(self, x):
+        d = self.d
+        ub, pb = d.basis.split_bases()
+        iu, ip = d.basis.split_indices()
+        u = ub.interpolate(x[iu])
+        D = strain_rate(u, d.basis.global_coordinates()[0])
+        rate = np.sqrt(2.0 * ddot(D, D))
+        return {"u_h": u, "p_h": pb.interpolate(x[ip]), "u_old": ub.interpolate(self.u_old[iu]),
+                "eta": self.law.viscosity(rate),
+                "deta": self.law.viscosity_derivative(rate) / np.maximum(rate, TINY_RATE),
+                "eps": self.p1.interpolate(self.eps), "deps_dt": self.p1.interpolate(self.deps_dt),
+                "density": self.density, "inv_dt": 0.0 if not np.isfinite(self.dt) else 1.0 / self.dt}
+
+    def residual(self, x):
+        C, load = self.drag
+        return vans_residual.assemble(self.d.basis, **self._fields(x)) + C @ x - load
+
+    def jacobian(self, x):
+        return vans_jacobian.assemble(self.d.basis, **self._fields(x)) + self.drag[0]
+
+    def vertex_velocity(self, x):
+        """(n_vertices, 3) fluid velocity (u_r, u_θ, u_z) at the mesh vertices [m/s]."""
+        return np.column_stack([x[d] for d in self.vertex_dofs])

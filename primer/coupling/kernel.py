@@ -1,0 +1,139 @@
+r"""Particles ↔ axisymmetric fluid mesh: void fraction, interpolation and force spreading.
+
+A particle i at (x, y, z) sits at (r_i, z_i) in the meridian plane; the fluid mesh's vertices j carry
+volumes V_j = 2π ∫ φ_j r dr dz (lumped P1, all positive). Every particle has a weight vector s_i
+over the vertices with Σ_j s_ij = 1:
+
+* ``method="centre"`` — the particle-centre method: s_ij = φ_j(r_i, z_i), the P1 hat functions of
+  the triangle holding the centre (the particle's volume goes to that cell's corners);
+* ``method="kernel"`` — the θ-averaged 3-D Gaussian of width b (default b = the particle diameter),
+  evaluated at the vertices, times V_j, normalised. Its value is set by b, not by the mesh, once the
+  cells are smaller than b — the paper's M1 cells are 125 µm high for 200 µm particles.
+
+The *same* s_i serves three purposes, which is what makes the exchange exact:
+
+* solid fraction α_j = Σ_i V_p,i s_ij / V_j and ε = max(1 - α, ε_min): Σ_j α_j V_j = Σ_i V_p,i to
+  round-off (before the bound ε_min, whose use is reported);
+* fluid velocity at a particle ũ_i = Σ_j s_ij u_j (the adjoint of spreading);
+* spreading a particle force F_i onto the fluid as vertex loads s_ij F_i, so the total force the
+  fluid receives is Σ_i F_i to round-off.
+
+The θ-average of exp(-|x - x_i|²/2b²) over the ring through (r, z) is
+exp(-((r - r_i)² + (z - z_i)²)/2b²) · I₀e(r r_i / b²), with I₀e the scaled Bessel function; walls
+are handled by normalisation (the weights of a particle always sum to one inside the domain).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.special import i0e
+from skfem import Basis, ElementTriP1, BilinearForm
+
+METHODS = ("centre", "kernel")
+
+
+@BilinearForm
+def _ring_mass(u, v, w):
+    return 2.0 * np.pi * u * v * w.x[0]
+
+
+def cylindrical(positions):
+    """(r, θ, z) of Cartesian positions (N, 3) [m], the rheometer axis along z."""
+    x, y, z = np.asarray(positions, float).T
+    return np.hypot(x, y), np.arctan2(y, x), z
+
+
+@dataclass
+class CouplingKernel:
+    """Weights s_ij of every particle over the vertices of a (r, z) mesh; see the module docstring."""
+
+    weights: csr_matrix        # (n_particles, n_vertices), rows sum to one
+    vertex_volume: np.ndarray  # V_j [m³]
+    method: str
+    width: float
+
+    def solid_fraction(self, particle_volume):
+        """α_j = Σ_i V_p,i s_ij / V_j [-] at the vertices."""
+        return (self.weights.T @ np.asarray(particle_volume, float)) / self.vertex_volume
+
+    def void_fraction(self, particle_volume, minimum=0.3):
+        """(ε_j, number of vertices clipped at ``minimum``): ε = max(1 - α, ε_min)."""
+        eps = 1.0 - self.solid_fraction(particle_volume)
+        clipped = int(np.count_nonzero(eps < minimum))
+        return np.maximum(eps, minimum), clipped
+
+    def interpolate(self, vertex_values):
+        """ũ_i = Σ_j s_ij u_j for vertex values (n_vertices,) or (n_vertices, k)."""
+        return self.weights @ vertex_values
+
+    def spread(self, particle_values):
+        """Vertex loads Σ_i s_ij F_i (the adjoint of :meth:`interpolate`): totals are preserved."""
+        return self.weights.T @ particle_values
+
+
+def _trifinder(mesh):
+    """matplotlib's C++ triangle finder (skfem's element_finder is ~30× slower here)."""
+    from matplotlib.tri import Triangulation
+    return Triangulation(mesh.p[0], mesh.p[1], mesh.t.T).get_trifinder()
+
+
+def vertex_volumes(mesh) -> np.ndarray:
+    """Lumped ring volumes V_j = 2π ∫ φ_j r dr dz [m³] of the P1 vertices of a (r, z) mesh."""
+    basis = Basis(mesh, ElementTriP1())
+    return np.asarray(_ring_mass.assemble(basis).sum(axis=1)).ravel()
+
+
+def build_kernel(mesh, r, z, *, method="kernel", width=None, diameter=None, cutoff=3.0) -> CouplingKernel:
+    """Weights of particles at meridian coordinates (r, z) [m] over the vertices of ``mesh``.
+
+    method: "centre" | "kernel"; width b [m] of the Gaussian (default: ``diameter``); cutoff: the
+    kernel is truncated at ``cutoff`` widths.
+    """
+    if method not in METHODS:
+        raise ValueError(f"method = {method!r} is not allowed: use one of {METHODS}")
+    r = np.asarray(r, float)
+    z = np.asarray(z, float)
+    n = r.size
+    vol = vertex_volumes(mesh)
+    nv = mesh.p.shape[1]
+    if n == 0:
+        return CouplingKernel(csr_matrix((0, nv)), vol, method, 0.0)
+    if method == "centre":
+        # barycentric coordinates in the triangle holding each centre = P1 hat values, rows sum to 1
+        pts = np.vstack([np.clip(r, 0, mesh.p[0].max()), np.clip(z, 0, mesh.p[1].max())])
+        tri = _trifinder(mesh)(*pts)
+        if np.any(tri < 0):
+            raise ValueError("a particle centre lies outside the fluid mesh (r ∈ [0, R], z ∈ [0, H])")
+        corners = mesh.t[:, tri]                                  # (3, n)
+        P = mesh.p[:, corners]                                    # (2, 3, n)
+        T = np.stack([P[:, 1] - P[:, 0], P[:, 2] - P[:, 0]], axis=-1)   # (2, n, 2)
+        lam = np.linalg.solve(np.moveaxis(T, 0, 1), (pts - P[:, 0]).T[..., None])[..., 0]   # (n, 2)
+        bary = np.column_stack([1.0 - lam.sum(axis=1), lam])
+        W = csr_matrix((bary.ravel(), (np.repeat(np.arange(n), 3), corners.T.ravel())), shape=(n, nv))
+        return CouplingKernel(W, vol, method, 0.0)
+    b = float(width if width is not None else diameter)
+    if not np.isfinite(b) or b <= 0:
+        raise ValueError(f"width = {width!r} m is not allowed: give a kernel width > 0 (or a particle diameter)")
+    pr, pz = mesh.p
+    rows, cols, vals = [], [], []
+    # vertices sorted by z for a windowed search
+    order = np.argsort(pz)
+    zs = pz[order]
+    reach = cutoff * b
+    for i in range(n):
+        lo, hi = np.searchsorted(zs, z[i] - reach), np.searchsorted(zs, z[i] + reach)
+        cand = order[lo:hi]
+        cand = cand[np.abs(pr[cand] - r[i]) <= reach]
+        if cand.size == 0:           # a mesh far coarser than the kernel: fall back to the nearest vertex
+            cand = np.array([np.argmin((pr - r[i]) ** 2 + (pz - z[i]) ** 2)])
+        d2 = (pr[cand] - r[i]) ** 2 + (pz[cand] - z[i]) ** 2
+        g = np.exp(-d2 / (2 * b * b)) * i0e(pr[cand] * r[i] / (b * b)) * vol[cand]
+        if g.sum() <= 0:
+            g = np.ones_like(g)
+        rows.append(np.full(cand.size, i))
+        cols.append(cand)
+        vals.append(g / g.sum())
+    W = csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, nv))
+    return CouplingKernel(W, vol, method, b)

@@ -1,0 +1,282 @@
+"""The coupled CFD-DEM rheometer: particles (primer.dem) in the volume-averaged fluid (.fluid).
+
+One coupling step (CFDEM's order): particle positions → kernel weights and void fraction on the
+fluid mesh → drag coefficients βᵢ → implicit fluid step (backward Euler, drag implicit in u) →
+fluid-particle forces (drag, pressure gradient −V∇p, viscous −V∇·τ, buoyancy) → ``coupling_interval``
+DEM steps with those forces held (``force_update="held"``, CFDEM's way, default) or with the drag
+re-evaluated every DEM step against the held fluid field (``"every_step"``) → trackers.
+
+The fluid pressure carries no hydrostatic part (gravity is not in the fluid equations), so the
+hydrostatic buoyancy −ρ_f V g is added to the particles explicitly; a neutrally buoyant particle feels
+no net gravity.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass, field, replace
+
+import numpy as np
+from scipy.sparse import csr_matrix
+
+from .. import fem
+from ..fem.navier_stokes import ns_discretisation
+from ..fem.newton import newton
+from ..geometry import ParallelPlate
+from ..rheology import Newtonian
+from . import drag as drag_laws
+from .fluid import VolumeAveragedFluid
+from .kernel import build_kernel, cylindrical
+
+FORCE_UPDATES = ("held", "every_step")
+
+
+@dataclass(frozen=True)
+class SuspensionCase:
+    """Everything that defines a coupled rheometer run (SI units). Defaults: the paper's §4 case,
+    except the *scaled* stiffness and time steps (see :meth:`paper`), which keep overlaps < 1 % of
+    the diameter and make a run take minutes instead of days."""
+
+    phi: float = 0.10                 # particle volume fraction [-]
+    shear_rate: float = 100.0         # rim shear rate γ̇_R [1/s]
+    plate_radius: float = 15e-3       # R [m]
+    gap: float = 0.5e-3               # H [m]
+    particle_radius: float = 100e-6   # r_p [m]
+    particle_density: float = 1000.0  # ρ_p [kg/m³]
+    viscosity: float = 1e-3           # η [Pa s] (Newtonian fluid)
+    fluid_density: float = 1000.0     # ρ [kg/m³]
+    youngs_modulus: float = 1e5       # E [Pa]; the paper: 3e9
+    poisson_ratio: float = 0.33
+    restitution: float = 0.9
+    friction: float = 0.3
+    dem_dt: float = 2e-6              # [s]; the paper: 1e-7
+    cfd_dt: float = 4e-4              # [s]; the paper: 1e-5 (interval 100)
+    t_end: float = 0.5                # [s]
+    gravity: float = 9.81             # [m/s²], along -z
+    drag: str = "di_felice"
+    void_fraction: str = "kernel"     # "kernel" | "centre"
+    kernel_width: float = 0.0         # b [m]; 0 = the particle diameter
+    void_fraction_min: float = 0.3
+    force_update: str = "held"
+    mesh: str = "M1"
+    seed: int = 0
+
+    def __post_init__(self):
+        if not (0.0 <= self.phi < 0.6):
+            raise ValueError(f"phi = {self.phi!r} is not allowed: it must lie in [0, 0.6)")
+        if not (self.particle_radius > 0 and 2 * self.particle_radius < self.gap):
+            raise ValueError(f"particle_radius = {self.particle_radius!r} m is not allowed: the particle must be "
+                             f"smaller than the gap, 0 < 2 r_p < {self.gap!r} m")
+        for name in ("dem_dt", "cfd_dt", "t_end", "viscosity", "fluid_density", "particle_density"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"{name} = {v!r} is not allowed: it must be finite and > 0")
+        n = self.cfd_dt / self.dem_dt
+        if n < 1 - 1e-9:
+            raise ValueError(f"coupling interval cfd_dt/dem_dt = {n:.4g} is not allowed: it must be ≥ 1")
+        if abs(n - round(n)) > 1e-6 * n:
+            raise ValueError(f"cfd_dt = {self.cfd_dt!r} s is not a whole multiple of dem_dt = {self.dem_dt!r} s")
+        drag_laws.drag_law(self.drag)
+        if self.void_fraction not in ("kernel", "centre"):
+            raise ValueError(f"void_fraction = {self.void_fraction!r} is not allowed: use 'kernel' or 'centre'")
+        if self.force_update not in FORCE_UPDATES:
+            raise ValueError(f"force_update = {self.force_update!r} is not allowed: use one of {FORCE_UPDATES}")
+
+    @property
+    def coupling_interval(self) -> int:
+        return int(round(self.cfd_dt / self.dem_dt))
+
+    @classmethod
+    def paper(cls, **kw) -> "SuspensionCase":
+        """The paper's exact parameters (E = 3 GPa, DEM dt 1e-7 s, CFD dt 1e-5 s)."""
+        return cls(**({"youngs_modulus": 3e9, "dem_dt": 1e-7, "cfd_dt": 1e-5} | kw))
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+@dataclass
+class CouplingRecord:
+    time: float
+    fluid_torque: float           # Eq 7 on the top plate [N m]
+    contact_torque: float         # particle–top-plate contacts, torque the motor supplies [N m]
+    total_torque: float
+    min_void_fraction: float
+    clipped_vertices: int
+    momentum_imbalance: float     # |Σ fluid loss - Σ particle gain| / Σ|F| of this coupling step
+    max_overlap: float            # / diameter
+    fluid_seconds: float
+    dem_seconds: float
+    coupling_seconds: float
+
+
+class CoupledRheometer:
+    """A coupled run of a :class:`SuspensionCase`. ``run()`` advances to t_end; ``step()`` one coupling step."""
+
+    def __init__(self, case: SuspensionCase, packing=None):
+        from .. import dem
+
+        self.case = c = case
+        self.plate = ParallelPlate(c.plate_radius, c.gap)
+        self.omega = self.plate.angular_velocity(c.shear_rate)
+        self.law = Newtonian(c.viscosity)
+        self.material = dem.Material(youngs_modulus=c.youngs_modulus, poisson_ratio=c.poisson_ratio,
+                                     restitution=c.restitution, friction=c.friction, density=c.particle_density)
+        if packing is None and c.phi > 0:
+            packing = dem.pack_gap(c.phi, c.plate_radius, c.gap, c.particle_radius, seed=c.seed)
+        pos = packing.pos if packing is not None else np.zeros((0, 3))
+        self.state = dem.State.from_positions(pos, c.particle_radius, c.particle_density)
+        self.n = self.state.n
+        if self.n:
+            # start the particles with the local fluid velocity of Eq 6 (no start-up transient of the particles)
+            r, th, z = cylindrical(self.state.pos)
+            vt = r * self.omega * z / c.gap
+            self.state.vel[:, 0] = -np.sin(th) * vt
+            self.state.vel[:, 1] = np.cos(th) * vt
+            self.sim = dem.Simulation(self.material, self.state, dem.rheometer_gap(c.plate_radius, c.gap, self.omega),
+                                      c.dem_dt, gravity=(0.0, 0.0, -c.gravity))
+        else:
+            self.sim = None
+        self.volume = 4.0 / 3.0 * math.pi * self.state.radius**3
+        self.d = ns_discretisation(self.plate, c.mesh)
+        self.fluid = VolumeAveragedFluid(self.d, self.law, c.fluid_density)
+        self.fluid.dt = c.cfd_dt
+        self.x = self.d.torsional_guess(self.omega)
+        self.drag_law = drag_laws.drag_law(c.drag)
+        self.time = 0.0
+        self.records: list[CouplingRecord] = []
+        self.eps_prev = None
+        self.forces = np.zeros((self.n, 3))
+
+    # -- pieces of a coupling step ---------------------------------------------------------------
+    def _kernel(self):
+        r, th, z = cylindrical(self.state.pos)
+        c = self.case
+        k = build_kernel(self.d.mesh, np.minimum(r, c.plate_radius), np.clip(z, 0, c.gap), method=c.void_fraction,
+                         width=c.kernel_width or 2 * c.particle_radius)
+        return k, r, th, z
+
+    @staticmethod
+    def _to_local(vec, th):
+        """Cartesian (N, 3) -> local cylindrical (e_r, e_θ, e_z) components at angle θ."""
+        cs, sn = np.cos(th), np.sin(th)
+        return np.column_stack([cs * vec[:, 0] + sn * vec[:, 1], -sn * vec[:, 0] + cs * vec[:, 1], vec[:, 2]])
+
+    @staticmethod
+    def _to_cartesian(loc, th):
+        cs, sn = np.cos(th), np.sin(th)
+        return np.column_stack([cs * loc[:, 0] - sn * loc[:, 1], sn * loc[:, 0] + cs * loc[:, 1], loc[:, 2]])
+
+    def _drag_operator(self, k, beta, v_local):
+        """C = Σ βᵢ sᵢ sᵢᵀ and load Σ βᵢ vᵢ sᵢ per velocity component on the vertex DOFs, divided by 2π
+        (the weak forms drop 2π)."""
+        N = self.d.basis.N
+        S = k.weights
+        SB = S.T @ csr_matrix((beta, (np.arange(self.n), np.arange(self.n))), shape=(self.n, self.n))
+        block = (SB @ S).tocoo()
+        rows, cols, vals, load = [], [], [], np.zeros(N)
+        for comp, dofs in enumerate(self.fluid.vertex_dofs):
+            rows.append(dofs[block.row]), cols.append(dofs[block.col]), vals.append(block.data)
+            load[dofs] += SB @ v_local[:, comp]
+        C = csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(N, N))
+        return C / (2 * math.pi), load / (2 * math.pi)
+
+    def _fluid_at_particles(self, k, x):
+        return k.interpolate(self.fluid.vertex_velocity(x))          # (N, 3) local (u_r, u_θ, u_z)
+
+    def _pressure_and_stress_forces(self, k, x, r, th, z):
+        """−V∇p and −V∇·τ at the particles [N], Cartesian. ∇·τ from the lumped weak divergence at the vertices."""
+        d = self.d
+        c = self.case
+        iu, ip = d.basis.split_indices()
+        pb = d.pbasis
+        # pressure gradient per triangle (P1), at each particle's triangle
+        from .kernel import _trifinder
+        pts_r, pts_z = np.minimum(r, c.plate_radius), np.clip(z, 0, c.gap)
+        tri = _trifinder(d.mesh)(pts_r, pts_z)
+        p_vert = x[ip][pb.nodal_dofs[0]] if pb.nodal_dofs.shape[0] == 1 else x[ip]
+        P = d.mesh.p[:, d.mesh.t[:, tri]]                 # (2, 3, n)
+        pv = p_vert[d.mesh.t[:, tri]]                      # (3, n)
+        T = np.stack([P[:, 1] - P[:, 0], P[:, 2] - P[:, 0]], axis=-1)   # (2, n, 2)
+        dp = np.stack([pv[1] - pv[0], pv[2] - pv[0]], axis=-1)          # (n, 2)
+        grad = np.linalg.solve(np.transpose(T, (1, 2, 0)), dp[..., None])[..., 0]   # (n, 2): (∂p/∂r, ∂p/∂z)
+        fp = -self.volume[:, None] * np.column_stack([grad[:, 0], np.zeros(self.n), grad[:, 1]])
+        # ∇·τ at vertices: the viscous residual (ρ = 0, p = 0) is ∫ τ:∇w r = -∫ (∇·τ)·w r + walls
+        xv = x.copy()
+        xv[ip] = 0.0
+        Rv = d.features.residual(self.law, 0.0, xv)
+        divtau = np.column_stack([-Rv[dofs] / (k.vertex_volume / (2 * math.pi)) for dofs in self.fluid.vertex_dofs])
+        fv = -self.volume[:, None] * k.interpolate(divtau)
+        return self._to_cartesian(fp, th) + self._to_cartesian(fv, th)
+
+    def step(self):
+        """One coupling step; returns its :class:`CouplingRecord`."""
+        c = self.case
+        t0 = time.perf_counter()
+        if self.n:
+            k, r, th, z = self._kernel()
+            eps, clipped = k.void_fraction(self.volume, c.void_fraction_min)
+            self.fluid.eps = eps
+            self.fluid.deps_dt = np.zeros_like(eps) if self.eps_prev is None else (eps - self.eps_prev) / c.cfd_dt
+            self.eps_prev = eps
+            u_p = self._fluid_at_particles(k, self.x)
+            v_local = self._to_local(self.state.vel, th)
+            eps_p = k.interpolate(eps)
+            beta = self.drag_law(np.linalg.norm(u_p - v_local, axis=1), 2 * c.particle_radius, eps_p,
+                                 c.viscosity, c.fluid_density)
+            self.fluid.drag = self._drag_operator(k, beta, v_local)
+        else:
+            eps, clipped, k = np.ones(self.d.mesh.p.shape[1]), 0, None
+        t1 = time.perf_counter()
+        self.fluid.u_old = self.x.copy()
+        base = self.d.lifting(self.omega)
+        x0 = base.copy()
+        x0[self.d.free] = self.x[self.d.free]
+        self.x, _ = newton(x0, self.d.free, self.fluid.residual, self.fluid.jacobian, tol=1e-10, reuse_jacobian=True)
+        t2 = time.perf_counter()
+        imbalance = 0.0
+        if self.n:
+            u_new = self._fluid_at_particles(k, self.x)
+            f_drag_local = beta[:, None] * (u_new - v_local)
+            # action = reaction: what the fluid lost (its drag term at the new field) vs what the particles gain
+            C, load = self.fluid.drag
+            lost = C @ self.x - load
+            lost_local = np.array([lost[dofs].sum() for dofs in self.fluid.vertex_dofs]) * 2 * math.pi
+            gained = f_drag_local.sum(axis=0)
+            imbalance = float(np.abs(lost_local - gained).max() / max(np.abs(f_drag_local).sum(), 1e-300))
+            buoyancy = np.zeros((self.n, 3))
+            buoyancy[:, 2] = c.fluid_density * self.volume * c.gravity
+            self.forces = (self._to_cartesian(f_drag_local, th) + buoyancy
+                           + self._pressure_and_stress_forces(k, self.x, r, th, z))
+        t3 = time.perf_counter()
+        if self.n:
+            if c.force_update == "held":
+                self.sim.step(c.coupling_interval, external_force=self.forces)
+            else:
+                other = self.forces - self._to_cartesian(f_drag_local, th)
+                u_cart = self._to_cartesian(u_new, th)
+                for _ in range(c.coupling_interval):
+                    f = beta[:, None] * (u_cart - self.state.vel) + other
+                    self.sim.step(1, external_force=f)
+        t4 = time.perf_counter()
+        self.time += c.cfd_dt
+        fluid_T = self.d.plate_torque(self.law, self.x, "top")
+        contact_T = -float(self.sim.wall_torques()[1, 2]) if self.n else 0.0
+        max_ov = float(self.sim.outputs().get("max_overlap_ratio", 0.0)) if self.n else 0.0
+        rec = CouplingRecord(self.time, fluid_T, contact_T, fluid_T + contact_T, float(eps.min()), clipped,
+                             imbalance, max_ov, t2 - t1, t4 - t3, (t1 - t0) + (t3 - t2))
+        self.records.append(rec)
+        return rec
+
+    def run(self, t_end=None, trackers=()):
+        t_end = self.case.t_end if t_end is None else t_end
+        n = int(round((t_end - self.time) / self.case.cfd_dt))
+        for _ in range(max(n, 0)):
+            rec = self.step()
+            for tr in trackers:
+                tr(self.time, self)
+        return self.records
+
+    def torque_history(self) -> dict:
+        keys = ("time", "fluid_torque", "contact_torque", "total_torque")
+        return {k: np.array([getattr(r, k) for r in self.records]) for k in keys}

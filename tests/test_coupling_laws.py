@@ -1,0 +1,131 @@
+"""Coupling physics without the DEM: drag laws, void-fraction kernels, the volume-averaged fluid."""
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from primer import ParallelPlate, fem
+from primer.coupling import (build_kernel, di_felice, di_felice_exponent, drag_law, schiller_naumann, stokes,
+                             terminal_velocity)
+from primer.coupling.fluid import VolumeAveragedFluid
+from primer.fem.navier_stokes import ns_discretisation
+from primer.rheology import Newtonian
+
+D, ETA, RHO = 200e-6, 1e-3, 1000.0
+PLATE = ParallelPlate()
+
+
+def test_di_felice_low_re_limit_is_0_96_of_stokes():
+    beta = di_felice(np.array([1e-12]), D, 1.0, ETA, RHO)
+    assert beta[0] / stokes(np.array([1e-12]), D, 1.0, ETA, RHO)[0] == pytest.approx(23.04 / 24, rel=1e-5)
+
+
+def test_di_felice_exponent_shape():
+    # χ = 3.7 - 0.65 exp(-(1.5 - log10 Re)²/2): minimum 3.05 at Re = 10^1.5, 3.7 far from it
+    assert di_felice_exponent(10**1.5) == pytest.approx(3.05, abs=1e-12)
+    assert di_felice_exponent(1e-6) == pytest.approx(3.7, abs=1e-6)
+
+
+@settings(max_examples=50)
+@given(st.floats(1e-6, 1.0), st.floats(0.35, 1.0))
+def test_di_felice_voidage_forms(w, eps):
+    re = eps * RHO * D * w / ETA
+    chi = di_felice_exponent(re)
+    ratio = di_felice(np.array([w]), D, eps, ETA, RHO) / di_felice(np.array([w]), D, eps, ETA, RHO, voidage_form="paper")
+    assert ratio[0] == pytest.approx(eps**2, rel=1e-12)
+    assert chi >= 3.05 - 1e-12
+
+
+def test_schiller_naumann_limits():
+    assert schiller_naumann(np.array([1e-12]), D, 1.0, ETA, RHO)[0] == pytest.approx(3 * np.pi * ETA * D, rel=1e-6)
+
+
+def test_terminal_velocity_balances_forces():
+    w = terminal_velocity(di_felice, D, 2500.0, ETA, RHO)
+    weight = 1500.0 * np.pi * D**3 / 6 * 9.81
+    assert di_felice(np.array([w]), D, 1.0, ETA, RHO)[0] * w == pytest.approx(weight, rel=1e-12)
+    assert terminal_velocity(stokes, D, 2500.0, ETA, RHO) == pytest.approx(weight / (3 * np.pi * ETA * D), rel=1e-10)
+
+
+def test_unknown_drag_law():
+    with pytest.raises(ValueError, match="drag"):
+        drag_law("ergun")
+
+
+@pytest.mark.parametrize("method", ["centre", "kernel"])
+@pytest.mark.parametrize("mesh", ["M1", "M3"])
+def test_void_fraction_integrates_to_particle_volume(method, mesh):
+    rng = np.random.default_rng(3)
+    n = 2000
+    r = PLATE.radius * np.sqrt(rng.random(n)) * 0.995
+    z = 1e-4 + rng.random(n) * (PLATE.gap - 2e-4)
+    vp = np.full(n, np.pi * D**3 / 6)
+    k = build_kernel(fem.rheometer_mesh(PLATE, mesh), r, z, method=method, diameter=D)
+    alpha = k.solid_fraction(vp)
+    assert (alpha * k.vertex_volume).sum() == pytest.approx(vp.sum(), rel=1e-13)
+    # exchange: spreading preserves totals, interpolation is its adjoint
+    F = rng.standard_normal((n, 3))
+    np.testing.assert_allclose(k.spread(F).sum(axis=0), F.sum(axis=0), rtol=1e-12)
+    u = rng.standard_normal(k.vertex_volume.size)
+    assert F[:, 0] @ k.interpolate(u) == pytest.approx(k.spread(F[:, 0]) @ u, rel=1e-12)
+
+
+def test_kernel_is_mesh_independent_where_the_centre_method_is_not():
+    rng = np.random.default_rng(4)
+    n = 8440   # the paper's φ = 0.10
+    r = PLATE.radius * np.sqrt(rng.random(n)) * 0.99
+    z = 1e-4 + rng.random(n) * (PLATE.gap - 2e-4)
+    vp = np.full(n, np.pi * D**3 / 6)
+    peaks = {}
+    for method in ("centre", "kernel"):
+        peaks[method] = [build_kernel(fem.rheometer_mesh(PLATE, m), r, z, method=method, diameter=D).solid_fraction(vp).max()
+                         for m in ("M1", "M2", "M3")]
+    # centre method: cells smaller than a particle concentrate its volume (0.19 → 0.78 on M1 → M3)
+    assert peaks["centre"][2] > 3 * peaks["centre"][0]
+    # kernel of width d: the peak solid fraction changes by < 30 % from M1 to M3
+    assert peaks["kernel"][2] < 1.3 * peaks["kernel"][0]
+
+
+def test_vans_with_unit_void_fraction_is_navier_stokes():
+    d = ns_discretisation(PLATE, (5, 3))
+    f = VolumeAveragedFluid(d, Newtonian(), 1000.0)
+    rng = np.random.default_rng(5)
+    x = d.torsional_guess(1.0) + 1e-3 * rng.standard_normal(d.basis.N)
+    R_ns = d.residual(Newtonian(), 1000.0, x)
+    assert np.abs(f.residual(x) - R_ns).max() <= 1e-13 * np.abs(R_ns).max()
+
+
+def test_vans_jacobian_is_the_derivative():
+    d = ns_discretisation(PLATE, (4, 3))
+    f = VolumeAveragedFluid(d, Newtonian(), 1000.0)
+    rng = np.random.default_rng(6)
+    f.eps = 0.6 + 0.4 * rng.random(d.mesh.p.shape[1])
+    f.dt, f.u_old = 1e-3, d.torsional_guess(0.9)
+    x = d.torsional_guess(1.0) + 1e-3 * rng.standard_normal(d.basis.N)
+    dx = 1e-3 * rng.standard_normal(d.basis.N)
+    h = 1e-4
+    fd = (f.residual(x + h * dx) - f.residual(x - h * dx)) / (2 * h)
+    # residual is quadratic in x (convection): central differences are exact up to round-off
+    assert np.linalg.norm(fd - f.jacobian(x) @ dx) <= 1e-7 * np.linalg.norm(fd)
+
+
+def test_phi_zero_coupled_run_reproduces_single_phase_torque():
+    """φ = 0: the coupled driver is the VANS fluid with ε ≡ 1 and no drag, stepped in time; its
+    steady state is the single-phase Navier–Stokes solution (ρ = 1000, Re = 0.83) to solver tolerance."""
+    from primer.coupling.rheometer import CoupledRheometer, SuspensionCase
+    case = SuspensionCase(phi=0.0, cfd_dt=0.05, dem_dt=0.05, t_end=2.0, mesh="M1")
+    run = CoupledRheometer(case)
+    run.run()
+    ns = fem.solve_navier_stokes(PLATE, Newtonian(1e-3), 100.0, density=1000.0, mesh="M1")
+    assert run.records[-1].fluid_torque == pytest.approx(ns.torque, rel=1e-9)
+    assert run.records[-1].contact_torque == 0.0
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    (dict(phi=0.6), "phi"), (dict(particle_radius=0.3e-3), "particle_radius"),
+    (dict(cfd_dt=1e-7, dem_dt=1e-6), "coupling interval"), (dict(cfd_dt=1.5e-5, dem_dt=1e-5), "multiple"),
+    (dict(drag="ergun"), "drag"),
+])
+def test_bad_case(kwargs, name):
+    from primer.coupling.rheometer import SuspensionCase
+    with pytest.raises(ValueError, match=name):
+        SuspensionCase(**kwargs)

@@ -129,3 +129,19 @@ def test_bad_case(kwargs, name):
     from primer.coupling.rheometer import SuspensionCase
     with pytest.raises(ValueError, match=name):
         SuspensionCase(**kwargs)
+
+
+@pytest.mark.parametrize("law", [Newtonian(1e-3), __import__("primer.rheology", fromlist=["PowerLaw"]).PowerLaw(1e-3, 0.5)],
+                         ids=["newtonian", "power"])
+def test_vans_fast_assembly_equals_forms(law):
+    d = ns_discretisation(PLATE, (5, 3))
+    f = VolumeAveragedFluid(d, law, 1000.0)
+    rng = np.random.default_rng(7)
+    nv = d.mesh.p.shape[1]
+    f.eps, f.deps_dt, f.dt, f.u_old = 0.6 + 0.4 * rng.random(nv), rng.random(nv), 1e-3, d.torsional_guess(0.9)
+    x = d.torsional_guess(1.0) + 1e-3 * rng.standard_normal(d.basis.N)
+    R, J = f.residual(x), f.jacobian(x)
+    f.assembly = "forms"
+    R_ref, J_ref = f.residual(x), f.jacobian(x)
+    assert np.abs(R - R_ref).max() <= 1e-13 * np.abs(R_ref).max()
+    assert abs(J - J_ref).max() <= 1e-13 * abs(J_ref).max()

@@ -108,12 +108,62 @@ class VolumeAveragedFluid:
                 "eps": self.p1.interpolate(self.eps), "deps_dt": self.p1.interpolate(self.deps_dt),
                 "density": self.density, "inv_dt": 0.0 if not np.isfinite(self.dt) else 1.0 / self.dt}
 
+    assembly = "fast"   # or "forms": the decorated forms above, the readable reference
+
     def residual(self, x):
         C, load = self.drag
-        return vans_residual.assemble(self.d.basis, **self._fields(x)) + C @ x - load
+        if self.assembly == "forms":
+            return vans_residual.assemble(self.d.basis, **self._fields(x)) + C @ x - load
+        return self._fast(x, jacobian=False) + C @ x - load
 
     def jacobian(self, x):
-        return vans_jacobian.assemble(self.d.basis, **self._fields(x)) + self.drag[0]
+        if self.assembly == "forms":
+            return vans_jacobian.assemble(self.d.basis, **self._fields(x)) + self.drag[0]
+        return self._fast(x, jacobian=True) + self.drag[0]
+
+    def _fast(self, x, jacobian):
+        """The same forms as batched matrix products over elements (see primer.fem.fast)."""
+        F = self.d.features
+        f = self._fields(x)
+        w = F.weight
+        eps = np.asarray(f["eps"])
+        er, ez = f["eps"].grad[0], f["eps"].grad[1]
+        eta, deta, rho = f["eta"], f["deta"], self.density
+        u = f["u_h"]
+        r = F.r
+        e, n = F.V.shape[:2]
+        D6 = F.D.reshape(e, n, 3, 3, -1)
+        V = F.V
+        # test features: v·∇ε and ε div v + v·∇ε
+        v_grad_eps = V[:, :, 0] * er[:, None] + V[:, :, 2] * ez[:, None]             # (e, N, q)
+        div_eps = eps[:, None] * F.div[:, :, 0] + v_grad_eps                           # (e, N, q)
+        D0 = strain_rate(u, r)                                                        # (3, 3, e, q)
+        g0 = np.array([D0[k, 0] * er + D0[k, 2] * ez for k in range(3)])             # D(u)·∇ε, (3, e, q)
+        if not jacobian:
+            p = np.asarray(f["p_h"])
+            div_u_eps = eps * divergence(u, r) + u[0] * er + u[2] * ez + np.asarray(f["deps_dt"])
+            inertia = rho * eps * (np.asarray(convection(u, u, r)) + (np.asarray(u) - np.asarray(f["u_old"])) * f["inv_dt"])
+            force = inertia + 2.0 * eta * g0                                          # (3, e, q)
+            local = (np.einsum("encq,ceq->enq", V, force)
+                     + 2.0 * np.einsum("enabq,abeq->enq", D6, D0 * (eta * eps))
+                     - div_eps * p[:, None] - F.psi[:, :, 0] * div_u_eps[:, None])
+            return F._vector((local * w[:, None]).sum(axis=2))
+        pair = F._pair
+        K = pair(F.D, F.D, (2.0 * eta * eps * w)[:, None, None, :])
+        G = D6[:, :, :, 0] * er[:, None, None] + D6[:, :, :, 2] * ez[:, None, None]   # (e, N, 3, q) trial D(φ)·∇ε
+        K += pair(V, G, (2.0 * eta * w)[:, None, None, :])
+        if np.any(deta != 0.0):
+            DD = np.einsum("enabq,abeq->enq", D6, D0)[:, :, None, :]
+            K += pair(DD, DD, (4.0 * deta * eps * w)[:, None, None, :])
+            Vg = np.einsum("encq,ceq->enq", V, g0)[:, :, None, :]
+            K += pair(Vg, DD, (4.0 * deta * w)[:, None, None, :])
+        if rho != 0.0:
+            C = convection(F.phi, u, r) + convection(u, F.phi, r)                     # (3, N, e, q)
+            C = F._element_major(np.asarray(C)) + V * f["inv_dt"]
+            K += pair(V, C, (rho * eps * w)[:, None, None, :])
+        K -= pair(div_eps[:, :, None, :], F.psi, w[:, None, None, :])
+        K -= pair(F.psi, div_eps[:, :, None, :], w[:, None, None, :])
+        return F._matrix(K)
 
     def vertex_velocity(self, x):
         """(n_vertices, 3) fluid velocity (u_r, u_θ, u_z) at the mesh vertices [m/s]."""

@@ -19,7 +19,8 @@ The *same* s_i serves three purposes, which is what makes the exchange exact:
   fluid receives is Σ_i F_i to round-off.
 
 The θ-average of exp(-|x - x_i|²/2b²) over the ring through (r, z) is
-exp(-((r - r_i)² + (z - z_i)²)/2b²) · I₀e(r r_i / b²), with I₀e the scaled Bessel function; walls
+exp(-((r - r_i)² + (z - z_i)²)/2b²) · I₀e(r r_i / b²), with I₀e the scaled Bessel function (a
+numba kernel builds the weights, polynomial I₀e of Abramowitz & Stegun); walls
 are handled by normalisation (the weights of a particle always sum to one inside the domain).
 """
 from __future__ import annotations
@@ -28,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.sparse import csr_matrix
-from scipy.special import i0e
+from numba import njit
 from skfem import Basis, ElementTriP1, BilinearForm
 
 METHODS = ("centre", "kernel")
@@ -117,23 +118,64 @@ def build_kernel(mesh, r, z, *, method="kernel", width=None, diameter=None, cuto
     if not np.isfinite(b) or b <= 0:
         raise ValueError(f"width = {width!r} m is not allowed: give a kernel width > 0 (or a particle diameter)")
     pr, pz = mesh.p
-    rows, cols, vals = [], [], []
-    # vertices sorted by z for a windowed search
-    order = np.argsort(pz)
-    zs = pz[order]
-    reach = cutoff * b
-    for i in range(n):
-        lo, hi = np.searchsorted(zs, z[i] - reach), np.searchsorted(zs, z[i] + reach)
-        cand = order[lo:hi]
-        cand = cand[np.abs(pr[cand] - r[i]) <= reach]
-        if cand.size == 0:           # a mesh far coarser than the kernel: fall back to the nearest vertex
-            cand = np.array([np.argmin((pr - r[i]) ** 2 + (pz - z[i]) ** 2)])
-        d2 = (pr[cand] - r[i]) ** 2 + (pz[cand] - z[i]) ** 2
-        g = np.exp(-d2 / (2 * b * b)) * i0e(pr[cand] * r[i] / (b * b)) * vol[cand]
-        if g.sum() <= 0:
-            g = np.ones_like(g)
-        rows.append(np.full(cand.size, i))
-        cols.append(cand)
-        vals.append(g / g.sum())
-    W = csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, nv))
+    order = np.argsort(pz, kind="stable")
+    indptr, cols, vals = _gaussian_weights(r, z, pr[order], pz[order], order.astype(np.int64), vol[order], b,
+                                           cutoff * b)
+    W = csr_matrix((vals, cols, indptr), shape=(n, nv))
     return CouplingKernel(W, vol, method, b)
+
+
+@njit(cache=True)
+def _gaussian_weights(r, z, vr, vz, vid, vvol, b, reach):
+    """CSR rows of the normalised θ-averaged Gaussian weights; vertices sorted by z (vr, vz, vid, vvol)."""
+    n = r.size
+    counts = np.zeros(n + 1, np.int64)
+    lo_idx = np.searchsorted(vz, z - reach)
+    hi_idx = np.searchsorted(vz, z + reach)
+    for i in range(n):
+        c = 0
+        for k in range(lo_idx[i], hi_idx[i]):
+            if abs(vr[k] - r[i]) <= reach:
+                c += 1
+        counts[i + 1] = max(c, 1)
+    indptr = np.cumsum(counts)
+    cols = np.empty(indptr[-1], np.int64)
+    vals = np.empty(indptr[-1])
+    inv2b2 = 1.0 / (2.0 * b * b)
+    for i in range(n):
+        start = indptr[i]
+        m = 0
+        total = 0.0
+        for k in range(lo_idx[i], hi_idx[i]):
+            if abs(vr[k] - r[i]) <= reach:
+                d2 = (vr[k] - r[i]) ** 2 + (vz[k] - z[i]) ** 2
+                x = vr[k] * r[i] / (b * b)
+                g = np.exp(-d2 * inv2b2) * _i0e(x) * vvol[k]
+                cols[start + m] = vid[k]
+                vals[start + m] = g
+                total += g
+                m += 1
+        if m == 0:   # a mesh far coarser than the kernel: the nearest vertex takes it all
+            best, bestd = 0, 1e300
+            for k in range(vz.size):
+                d2 = (vr[k] - r[i]) ** 2 + (vz[k] - z[i]) ** 2
+                if d2 < bestd:
+                    best, bestd = k, d2
+            cols[start] = vid[best]
+            vals[start] = 1.0
+        else:
+            for k in range(m):
+                vals[start + k] /= total
+    return indptr, cols, vals
+
+
+@njit(cache=True)
+def _i0e(x):
+    """exp(-x) I₀(x) for x ≥ 0 (Abramowitz & Stegun 9.8.1–9.8.2, relative error < 2e-7)."""
+    if x < 3.75:
+        t = (x / 3.75) ** 2
+        return np.exp(-x) * (1.0 + t * (3.5156229 + t * (3.0899424 + t * (1.2067492 + t * (0.2659732
+                             + t * (0.0360768 + t * 0.0045813))))))
+    t = 3.75 / x
+    return (0.39894228 + t * (0.01328592 + t * (0.00225319 + t * (-0.00157565 + t * (0.00916281 + t * (
+        -0.02057706 + t * (0.02635537 + t * (-0.01647633 + t * 0.00392377)))))))) / np.sqrt(x)

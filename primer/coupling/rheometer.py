@@ -147,6 +147,7 @@ class CoupledRheometer:
         self.records: list[CouplingRecord] = []
         self.eps_prev = None
         self.forces = np.zeros((self.n, 3))
+        self._lu = None     # LU factors of the fluid Jacobian, reused across coupling steps while they serve
 
     # -- pieces of a coupling step ---------------------------------------------------------------
     def _kernel(self):
@@ -232,7 +233,9 @@ class CoupledRheometer:
         base = self.d.lifting(self.omega)
         x0 = base.copy()
         x0[self.d.free] = self.x[self.d.free]
-        self.x, _ = newton(x0, self.d.free, self.fluid.residual, self.fluid.jacobian, tol=1e-10, reuse_jacobian=True)
+        self.x, report = newton(x0, self.d.free, self.fluid.residual, self.fluid.jacobian, tol=1e-10,
+                                reuse_jacobian=True, factorisation=self._lu)
+        self._lu = report.lu
         t2 = time.perf_counter()
         imbalance = 0.0
         if self.n:

@@ -21,10 +21,11 @@ class NewtonReport:
     iterations: int
     history: list = field(default_factory=list)   # (relative update, residual norm after the step)
     factorisations: int = 0
+    lu: object = None                              # the last LU factors (reusable by a next, similar solve)
 
 
 def newton(x, free, residual, jacobian, *, tol=1e-10, max_iterations=20, line_search=True,
-           reuse_jacobian=False, contraction=0.25, residual_floor=0.0):
+           reuse_jacobian=False, contraction=0.25, residual_floor=0.0, factorisation=None):
     """Solve residual(x)[free] = 0 for x[free]; Dirichlet entries of x are left as given.
 
     residual(x) -> full residual vector; jacobian(x) -> full sparse matrix.
@@ -33,13 +34,14 @@ def newton(x, free, residual, jacobian, *, tol=1e-10, max_iterations=20, line_se
     line_search: halve the step (≤ 8 times) until the residual norm decreases.
     reuse_jacobian: keep the LU factors while the updates shrink by at least ``contraction`` per
     iteration (chord steps cost one back-substitution); refactorise otherwise. The converged answer
-    is the same; only the path to it changes. Returns (x, NewtonReport); raises NewtonError.
+    is the same; only the path to it changes. ``factorisation``: LU factors of a previous, similar
+    solve to start from (a time step, a coupling step). Returns (x, NewtonReport); raises NewtonError.
     """
     x = x.copy()
     history = []
     F = residual(x)[free]
     fnorm = f0 = np.linalg.norm(F)
-    lu, last_update, factorisations = None, None, 0
+    lu, last_update, factorisations = (factorisation if reuse_jacobian else None), None, 0
     for it in range(1, max_iterations + 1):
         if lu is None:
             lu = splu(jacobian(x)[free][:, free].tocsc())
@@ -73,5 +75,5 @@ def newton(x, free, residual, jacobian, *, tol=1e-10, max_iterations=20, line_se
         if not reuse_jacobian:
             lu = None
         if rel <= tol or fnorm <= residual_floor * f0:
-            return x, NewtonReport(it, history, factorisations)
+            return x, NewtonReport(it, history, factorisations, lu)
     raise NewtonError(f"Newton did not reach a relative update ≤ {tol:g} in {max_iterations} iterations", history)

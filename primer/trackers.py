@@ -70,3 +70,32 @@ class History:
     def __call__(self, t, state):
         self.times.append(float(t))
         self.values.append(self.quantity(t, state))
+
+
+class SteadyState:
+    """Detect a statistically steady signal: the means of the last two windows of ``window`` samples
+    agree within ``rtol`` of their magnitude plus two standard errors. ``value(t, state)`` is sampled
+    at every call; ``steady`` becomes True once the test passes (and stays True)."""
+
+    def __init__(self, value, window: int = 50, rtol: float = 5e-3):
+        self.value, self.window, self.rtol = value, int(window), float(rtol)
+        self.samples: list = []
+        self.steady = False
+        self.at_time = None
+
+    def __call__(self, t, state):
+        self.samples.append(float(self.value(t, state)))
+        w = self.window
+        if self.steady or len(self.samples) < 2 * w:
+            return
+        import numpy as np
+        a, b = np.array(self.samples[-2 * w:-w]), np.array(self.samples[-w:])
+        se = np.sqrt(a.var() / w + b.var() / w)
+        if abs(b.mean() - a.mean()) <= self.rtol * abs(b.mean()) + 2 * se:
+            self.steady, self.at_time = True, float(t)
+
+    def mean_and_error(self):
+        """Mean of the last window and its standard error (samples treated as independent)."""
+        import numpy as np
+        b = np.array(self.samples[-self.window:])
+        return float(b.mean()), float(b.std() / np.sqrt(max(len(b), 1)))

@@ -1,0 +1,150 @@
+"""Lesson 8 — the suspension rheometer: coupled CFD-DEM torque curves (paper Figs 7 and 8).
+
+Run: ``python -m primer.lesson8 [--out DIR] [--quick]``. Each case (φ, γ̇_R) runs the coupled driver
+of :mod:`primer.coupling.rheometer` with the scaled default (E = 0.1 MPa, DEM dt 2 µs, CFD dt 0.4 ms:
+see the lesson page) until the total torque is steady or t_end is reached; writes results.json with the
+Fig 7 table, fig7_torque.png, fig8_particles.png, a CSV torque history per case and a VTK file of the
+particles of the last case.
+"""
+from __future__ import annotations
+
+import csv
+import time
+
+import numpy as np
+
+from . import analytic
+from ._lesson import figure, parse_args, print_table, save, write_results
+from .coupling.rheometer import CoupledRheometer, SuspensionCase
+from .trackers import ProgressBar, SteadyState
+
+PAPER_INCREASE_AT_100 = {0.10: 0.05, 0.30: 0.35}
+
+
+def run_case(case: SuspensionCase, out=None, snapshot_times=(), min_time=0.02):
+    """Run one case to steady state (or t_end); returns a dict of means, errors and snapshots."""
+    sim = CoupledRheometer(case)
+    steady = SteadyState(lambda t, s: s.records[-1].total_torque, window=max(10, int(0.01 / case.cfd_dt)), rtol=2e-3)
+    snaps, wanted = {}, sorted(snapshot_times)
+    bar = ProgressBar(case.t_end, f"φ = {case.phi:.2f}, γ̇ = {case.shear_rate:g}")
+    t0 = time.perf_counter()
+    try:
+        while sim.time < case.t_end - 1e-12:
+            sim.step()
+            steady(sim.time, sim)
+            bar(sim.time)
+            while wanted and sim.time >= wanted[0] - 1e-12:
+                snaps[wanted.pop(0)] = sim.state.pos.copy() if sim.n else np.zeros((0, 3))
+            if steady.steady and sim.time >= min_time and not wanted:
+                break
+    finally:
+        bar.finalize()
+    h = sim.torque_history()
+    w = steady.window
+    res = {"phi": case.phi, "shear_rate": case.shear_rate, "n_particles": sim.n, "t_end": sim.time,
+           "steady": steady.steady, "steady_at": steady.at_time, "wall_seconds": time.perf_counter() - t0}
+    for key in ("fluid_torque", "contact_torque", "total_torque"):
+        tail = h[key][-w:]
+        res[key] = float(tail.mean())
+        res[key + "_error"] = float(tail.std() / np.sqrt(len(tail)))
+    recs = sim.records
+    res["max_overlap"] = float(max(r.max_overlap for r in recs))
+    res["max_momentum_imbalance"] = float(max(r.momentum_imbalance for r in recs))
+    res["min_void_fraction"] = float(min(r.min_void_fraction for r in recs))
+    res["seconds_fluid"] = float(sum(r.fluid_seconds for r in recs))
+    res["seconds_dem"] = float(sum(r.dem_seconds for r in recs))
+    res["seconds_coupling"] = float(sum(r.coupling_seconds for r in recs))
+    if out is not None:
+        with open(out / f"torque_phi{case.phi:.2f}_rate{case.shear_rate:g}.csv", "w", newline="") as f:
+            wr = csv.writer(f)
+            wr.writerow(["time_s", "fluid_torque_Nm", "contact_torque_Nm", "total_torque_Nm"])
+            wr.writerows(zip(h["time"], h["fluid_torque"], h["contact_torque"], h["total_torque"]))
+    return res, snaps, sim
+
+
+def run(argv=None) -> dict:
+    args = parse_args(8, __doc__.splitlines()[0], argv)
+    if args.quick:
+        phis, rates, t_end = (0.0, 0.10, 0.30), (20.0, 60.0, 100.0), 0.03
+    else:
+        phis, rates, t_end = (0.0, 0.10, 0.30), (10.0, 30.0, 50.0, 70.0, 100.0), 0.2
+    rows, snaps = [], {}
+    last = None
+    for phi in phis:
+        for g in rates:
+            case = SuspensionCase(phi=phi, shear_rate=g, t_end=t_end, seed=args.seed)
+            times = tuple(np.linspace(t_end / 4, t_end, 4)) if (phi == 0.10 and g == rates[-1]) else ()
+            res, s, last = run_case(case, args.out, times)
+            snaps.update(s)
+            rows.append(res)
+    if last is not None and last.n:
+        last.sim.write_vtk(args.out / "particles_last_case.vtk")
+
+    # Fig 7: torque vs shear rate with first-order fits
+    fig, (ax, rel) = figure(2, 1, figsize=(6, 7), sharex=True, gridspec_kw={"height_ratios": [2, 1.2]})
+    fits = {}
+    base_by_rate = {r["shear_rate"]: r["total_torque"] for r in rows if r["phi"] == 0.0}
+    for i, phi in enumerate(phis):
+        sel = [r for r in rows if r["phi"] == phi]
+        g = np.array([r["shear_rate"] for r in sel])
+        T = np.array([r["total_torque"] for r in sel])
+        err = np.array([r["total_torque_error"] for r in sel])
+        slope, intercept = np.polyfit(g, T, 1)
+        fits[f"{phi:.2f}"] = {"slope": float(slope), "intercept": float(intercept)}
+        ax.errorbar(g, T * 1e6, yerr=2 * err * 1e6, fmt="os^"[i], color=f"C{i}", mfc="none", label=f"φ = {phi:.0%}")
+        gl = np.linspace(0, max(rates), 50)
+        ax.plot(gl, (slope * gl + intercept) * 1e6, "-", color=f"C{i}", lw=0.8)
+        if phi > 0 and base_by_rate:
+            b = np.array([base_by_rate[x] for x in g])
+            rel.errorbar(g, (T / b - 1) * 100, yerr=2 * err / b * 100, fmt="os^"[i] + "-", color=f"C{i}", mfc="none",
+                         label=f"φ = {phi:.0%}: primer")
+            paper = PAPER_INCREASE_AT_100.get(round(phi, 2))
+            if paper is not None:
+                rel.plot([100.0], [paper * 100], "*", ms=12, color=f"C{i}", label=f"φ = {phi:.0%}: paper at 100/s")
+    ax.set(ylabel="torque on the top plate [µN m]", title="Coupled CFD-DEM torque (paper Fig 7), fluid + contact")
+    ax.legend()
+    rel.set(xlabel="$\\dot\\gamma_R$ [1/s]", ylabel="increase over φ = 0 [%]")
+    rel.legend(fontsize=8)
+    save(fig, args.out, "fig7_torque.png")
+
+    # the increase at the highest rate against φ = 0
+    base = {r["shear_rate"]: r["total_torque"] for r in rows if r["phi"] == 0.0}
+    top = max(rates)
+    increase = {f"{phi:.2f}": next(r["total_torque"] for r in rows if r["phi"] == phi and r["shear_rate"] == top) / base[top] - 1
+                for phi in phis if phi > 0}
+
+    # Fig 8: particles seen from below (within one diameter of the fixed plate) and from above
+    if snaps:
+        times = sorted(snaps)
+        fig, axes = figure(2, len(times), figsize=(3 * len(times), 6.2))
+        case = SuspensionCase()
+        for j, t in enumerate(times):
+            p = snaps[t]
+            layer = 1.5 * case.particle_radius   # centres within half a radius of touching the plate
+            for i, (name, sel) in enumerate((("from below", p[:, 2] < layer), ("from above", p[:, 2] > case.gap - layer))):
+                ax = axes[i, j]
+                ax.scatter(p[sel, 0] * 1e3, p[sel, 1] * 1e3, s=0.3, c="k")
+                ax.add_patch(__import__("matplotlib.patches", fromlist=["Circle"]).Circle((0, 0), case.plate_radius * 1e3, fill=False))
+                ax.set_aspect("equal")
+                ax.grid(False)
+                ax.set_title(f"{name}, t = {t * 1e3:.0f} ms: {sel.sum()} particles", fontsize=9)
+                ax.set_xticks([]), ax.set_yticks([])
+        save(fig, args.out, "fig8_particles.png")
+
+    T_single = analytic.torque_newtonian(np.array(rates) * 0.5e-3 / 15e-3, 1e-3, 15e-3, 0.5e-3)
+    summary = [["Fig 7", f"torque increase at {top:g}/s, φ = {k}", f"+{100 * PAPER_INCREASE_AT_100.get(float(k), np.nan):.0f} %",
+                f"{100 * v:+.2f} %", "note"] for k, v in increase.items()]
+    results = {"cases": rows, "fits": fits, "increase_at_top_rate": increase, "paper_increase_at_100": PAPER_INCREASE_AT_100,
+               "single_phase_eq8": dict(zip(map(str, rates), T_single)), "summary": summary}
+    write_results(args.out, results)
+    print_table("Lesson 8: coupled torque (Fig 7 table)", ["φ", "γ̇_R", "fluid T [N m]", "contact T [N m]", "total [N m]",
+                                                          "±", "steady", "max overlap/d", "wall s"],
+                [[r["phi"], r["shear_rate"], r["fluid_torque"], r["contact_torque"], r["total_torque"],
+                  r["total_torque_error"], str(r["steady"]), r["max_overlap"], r["wall_seconds"]] for r in rows])
+    print_table("Increase at the highest rate vs φ = 0", ["φ", "primer", "paper (γ̇ = 100)"],
+                [[k, f"{100 * v:+.2f} %", f"+{100 * PAPER_INCREASE_AT_100.get(float(k), np.nan):.0f} %"] for k, v in increase.items()])
+    return results
+
+
+if __name__ == "__main__":
+    run()

@@ -1,0 +1,48 @@
+"""The coupled rheometer on short runs: exchange balance, held vs re-evaluated forces, outputs."""
+import numpy as np
+import pytest
+
+from primer.coupling.rheometer import CoupledRheometer, SuspensionCase
+
+SHORT = dict(phi=0.10, shear_rate=100.0, t_end=0.004, mesh="M1")
+
+
+@pytest.fixture(scope="module")
+def held():
+    run = CoupledRheometer(SuspensionCase(**SHORT))
+    run.run()
+    return run
+
+
+def test_action_equals_reaction_every_coupling_step(held):
+    """The drag the fluid loses (its implicit term at the new field) equals the sum of the particle
+    drag forces, component by component, to round-off."""
+    assert max(r.momentum_imbalance for r in held.records) < 1e-12
+
+
+def test_outputs_are_physical(held):
+    rec = held.records[-1]
+    assert rec.fluid_torque > 0 and rec.total_torque == pytest.approx(rec.fluid_torque + rec.contact_torque)
+    assert 0.3 <= rec.min_void_fraction < 1.0
+    assert rec.max_overlap < 0.01           # scaled stiffness: overlaps stay below 1 % of the diameter
+    assert held.n == pytest.approx(0.10 * np.pi * 15e-3**2 * 0.5e-3 / (4 / 3 * np.pi * 100e-6**3), rel=1e-3)
+
+
+def test_held_and_reevaluated_forces_agree(held):
+    """Default: forces computed at the coupling step and held (CFDEM). Re-evaluating the drag every
+    DEM step against the held fluid changes the fluid torque by 2e-3 in the first 2 ms and by less
+    than 1e-3 from 10 ms on (measured: 6.5e-4 at 10 ms, 2.7e-4 at 20 ms); τ_p = 2.2 ms is much
+    longer than the coupling interval of 0.4 ms."""
+    torques = []
+    for mode in ("held", "every_step"):
+        run = CoupledRheometer(SuspensionCase(**(SHORT | dict(t_end=0.01, force_update=mode))))
+        run.run()
+        torques.append(run.records[-1].fluid_torque)
+    assert torques[1] == pytest.approx(torques[0], rel=1e-3)
+    assert torques[1] != torques[0]
+
+
+def test_centre_method_also_balances():
+    run = CoupledRheometer(SuspensionCase(**(SHORT | dict(t_end=0.0012, void_fraction="centre"))))
+    run.run()
+    assert max(r.momentum_imbalance for r in run.records) < 1e-12

@@ -31,4 +31,6 @@ nav:
   - "4 · Time and inertia": lesson4.md
   - "5 · Contact mechanics": lesson5.md
   - "6 · Many particles": lesson6.md
+  - "7 · Fluid–particle forces": lesson7.md
+  - "8 · The suspension rheometer": lesson8.md
   - Verification: verification.md

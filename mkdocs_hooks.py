@@ -43,3 +43,7 @@ def on_post_build(config, **kwargs):
     if fonts.exists():
         shutil.rmtree(fonts)
     shutil.copytree(src / "output" / "chtml" / "fonts", fonts)
+    ext = dst / "input" / "tex" / "extensions"    # autoloaded TeX packages (\\boldsymbol, …)
+    if ext.exists():
+        shutil.rmtree(ext)
+    shutil.copytree(src / "input" / "tex" / "extensions", ext)

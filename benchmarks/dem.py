@@ -18,15 +18,40 @@ Usage::
     python benchmarks/dem.py --steps 1000 --warmup 200 --cases slab_phi010
     python benchmarks/dem.py --json dem.json
 
-What each optimisation bought (measured on this 2-core machine, 1 thread, ns per particle-step;
-see the report in the issue thread for the full table):
+What each optimisation bought — measured, one thread, ns per particle-step. The machine is shared with
+another developer's jobs (load average 1.5–4.6 during these runs), so single numbers scatter by up to
+±30 %; kernel times are the minimum of 7 repetitions of 50 calls (``--kernels``: times
+``forces.pair_forces`` and ``integrate.gather_and_integrate`` separately on the benchmark states).
 
-1. Baseline design — everything inside one ``@njit`` loop over steps (no Python per step), per-pair
-   forces on a sorted half Verlet list (race-free) + per-particle gather through a reverse CSR,
-   gather fused with the final and next initial half kicks and the skin check (one particle pass
-   per step), wall contacts in the same pass.
-2. Spatial sort of the particles by cell before the run (``Simulation.sort_spatially``).
-(the measured numbers for each step are listed in NOTES below, filled in from actual runs)
+==========================================================  ==========  ==========  ===========
+change                                                       φ=0.10      φ=0.30      dense 0.58
+==========================================================  ==========  ==========  ===========
+v0: one @njit loop over steps, sorted half Verlet list,        26.5        46.4        242.7
+    per-pair forces + reverse-CSR gather (race-free), gather
+    fused with both half kicks, drift and skin check, spatial
+    sort; LIGGGHTS half-step damping velocity (1,000 steps)
+v1: + full-step velocity prediction stored in two extra        ~38 (load)    –         ~340 (load)
+    (N,3) arrays (accuracy, see lesson 5): gather 18.5 ns
+v2: contact law arithmetic: gamma_t = gamma_n sqrt(4G*/Y*)       –           –     pair kernel
+    (one sqrt fewer), Coulomb test on squares, history                                205 -> 121
+    re-projection with one sqrt (results equal to ~1e-16,                             (partly load)
+    golden files unchanged)
+v3: prediction computed on the fly from F_old (no extra       gather 18.2      –     gather 88 -> 88
+    arrays), force+torque of a pair in one (P,6) row,           -> 16.7
+    external force / gravity read only when present
+v4: wall contact only after a cheap distance test (inlined;   gather 16.7      –     unchanged
+    an out-of-line call cost +32 ns in the dense gather and      -> 13.2
+    was reverted)
+tried: serial (non-prange) copies of the kernels for one       -2 ns         –       < 1 %
+    thread — not kept (doubles compile time)
+final (10,000 timed steps after 2,000 warm-up, this file)     23.6        45.7        249.5
+==========================================================  ==========  ==========  ===========
+
+Two threads: with the second core busy with other work, every parallel region waits for a descheduled
+thread and two threads are 5-7x *slower* (133, 297 ns); on a quiet machine the first measurement of the
+dense case gave 122 ns on two threads (1.98x). Measure two threads only on an idle machine; on a busy
+one ``OMP_WAIT_POLICY=PASSIVE`` keeps two threads from being slower than one (measured 40 vs 40 ns at
+φ = 0.10 with the other core loaded, against 82–133 ns with the default spinning wait).
 """
 
 from __future__ import annotations
@@ -40,10 +65,6 @@ import warnings
 from pathlib import Path
 
 import numpy as np
-
-NOTES = """
-measurements: see module docstring / report
-"""
 
 CASES = {
     "slab_phi010": dict(phi=0.10, n=8440),
@@ -118,6 +139,42 @@ def bench_case(name: str, threads: int, steps: int, warmup: int, chunk: int = 10
                 rebuilds=sim.rebuilds)
 
 
+def time_kernels(name: str, threads: int = 1, warmup: int = 200) -> dict | None:
+    """Per-kernel cost [ns per particle] of the pair-force and gather+integrate passes."""
+    import numba
+    from primer.dem.forces import pair_forces
+    from primer.dem.integrate import gather_and_integrate
+    sim = make_case(name)
+    if sim is None:
+        return None
+    numba.set_num_threads(threads)
+    sim.step(warmup)
+    s, hdt = sim.state, 0.5 * sim.dt
+    calls = {
+        "pair_forces": lambda: pair_forces(
+            s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, sim._inv_mass, sim._inv_inertia, hdt,
+            s.nb_start, s.nb_j, s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll, sim.mat, sim.normal_model,
+            sim.rolling, sim.dt, sim.length, sim.periodic, sim.overlap_limit),
+        "gather_and_integrate": lambda: gather_and_integrate(
+            s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, sim._inv_mass, sim._inv_inertia,
+            s.ext_force, s.ext_torque, 0, sim.gravity, 0, s.nb_start, s.rev_start, s.rev_pair, s.pair_flag,
+            s.pair_ft, s.pair_roll, sim.rolling, s.wall_flag, s.wall_hist, s.wall_force, sim.wp, sim.wflags,
+            sim.mat, sim.normal_model, sim.dt, hdt, False, s.x_build, 0.25 * sim.skin**2, sim.lo, sim.length,
+            sim.periodic, sim.overlap_limit),
+    }
+    out = dict(case=name, threads=threads)
+    for key, f in calls.items():
+        f()
+        best = math.inf
+        for _ in range(7):
+            t0 = time.perf_counter()
+            for _ in range(50):
+                f()
+            best = min(best, (time.perf_counter() - t0) / 50 / s.n * 1e9)
+        out[key] = best
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--steps", type=int, default=10_000)
@@ -125,7 +182,16 @@ def main(argv=None):
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--cases", nargs="+", default=list(CASES))
     ap.add_argument("--json", type=Path, default=None)
+    ap.add_argument("--kernels", action="store_true", help="time the two kernels separately instead")
     args = ap.parse_args(argv)
+    if args.kernels:
+        for case in args.cases:
+            for th in args.threads:
+                rec = time_kernels(case, th)
+                if rec:
+                    print(f"{case:14s} thr={th}  pair_forces {rec['pair_forces']:7.1f} ns/p   "
+                          f"gather_and_integrate {rec['gather_and_integrate']:7.1f} ns/p", flush=True)
+        return []
     records = []
     print(f"{'case':14s} {'phi':>6s} {'N':>7s} {'thr':>4s} {'cont/p':>7s} {'ns/p-step':>10s} {'speedup':>8s}")
     for case in args.cases:

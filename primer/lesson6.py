@@ -4,8 +4,8 @@
 
 * ``gap_views.png`` — bottom and top views of the φ = 0.10 packing in the rheometer gap (spheres
   touching the plates), as Fig. 8 of the paper shows them;
-* ``neighbour_search.png`` — Verlet-list build time per particle vs N (O(N)) and neighbours per particle
-  vs φ against the estimate ½ φ (2 + s/r)³;
+* ``neighbour_search.png`` — Verlet-list build time per particle vs N (O(N)) and listed pairs per
+  particle vs φ against the uniform and dilute-shell estimates;
 * ``youngs_modulus.png`` — wall shear stress, largest overlap and cost of a sheared φ = 0.30 slab vs
   Young's modulus E (φ = 0.45 slab, dt = 0.2 T_R(E));
 * ``slab_stress.png`` — time series of the particle shear stress σ_xz (contact + kinetic virial) and of
@@ -71,7 +71,7 @@ def main(argv=None):
     for ax, (name, sel) in zip(axes, [("bottom view (z < 1.1 r)", pk.pos[:, 2] < 1.1 * R),
                                       ("top view (z > H - 1.1 r)", pk.pos[:, 2] > H - 1.1 * R)]):
         p = pk.pos[sel] * 1e3
-        ax.scatter(p[:, 0], p[:, 1], s=0.5 if not quick else 3, color="C0")
+        ax.scatter(p[:, 0], p[:, 1], s=2 if not quick else 4, color="C0")
         ax.add_patch(__import__("matplotlib").patches.Circle((0, 0), plate * 1e3, fill=False, color="k"))
         ax.set_aspect("equal")
         ax.set_xlabel("x [mm]")
@@ -93,12 +93,13 @@ def main(argv=None):
         per = np.array([1, 1, 0])
         ncell, cell = cell_grid(np.zeros(3), [length, length, H], 2 * R + skin, per)
         build_verlet_list(p, rad, skin, np.zeros(3), cell, ncell, per, np.array([length, length, H]))
-        t0 = time.perf_counter()
-        reps = 5
-        for _ in range(reps):
+        best = math.inf
+        for _ in range(7):           # best of 7: the machine may be busy with other work
+            t0 = time.perf_counter()
             build_verlet_list(p, rad, skin, np.zeros(3), cell, ncell, per, np.array([length, length, H]))
+            best = min(best, time.perf_counter() - t0)
         ns.append(len(p))
-        tper.append((time.perf_counter() - t0) / reps / len(p) * 1e9)
+        tper.append(best / len(p) * 1e9)
     numba.set_num_threads(threads)
     phis = np.array([0.05, 0.1, 0.2, 0.3, 0.45, 0.55]) if not quick else np.array([0.1, 0.3, 0.5])
     npp = []
@@ -115,10 +116,12 @@ def main(argv=None):
     a1.set_ylim(0, max(tper) * 1.3)
     a1.set_xlabel("number of particles N [-]")
     a1.set_ylabel("list build time per particle [ns]")
-    a1.set_title("cell list + Verlet list, φ = 0.30, one thread")
+    a1.set_title("cell list + Verlet list, φ = 0.30, one thread, best of 7")
     a2.plot(phis, npp, "o", label="measured (half list)")
     fine = np.linspace(0, 0.6, 50)
-    a2.plot(fine, 0.5 * fine * (2 + skin / R) ** 3, "k-", label=r"bulk estimate $\frac{1}{2}\phi(2+s/r)^3$")
+    a2.plot(fine, 0.5 * fine * (2 + skin / R) ** 3, "k-", label=r"uniform $\frac{1}{2}\phi(2+s/r)^3$")
+    a2.plot(fine, 0.5 * fine * ((2 + skin / R) ** 3 - 8), "k--",
+            label=r"shell $\frac{1}{2}\phi[(2+s/r)^3-2^3]$ (dilute)")
     a2.set_xlabel("volume fraction φ [-]")
     a2.set_ylabel("Verlet pairs per particle [-]")
     a2.set_title("skin s = 0.3 r, slab H = 0.5 mm")
@@ -178,30 +181,45 @@ def main(argv=None):
     t_end2 = 0.01 if quick else 0.05
     nsteps = int(t_end2 / sim.dt)
     rec = Recorder(["stress", "wall_force", "kinetic_energy"])
-    sim.run(nsteps, observers=[(max(1, nsteps // 1000), rec)], progress=False)
+    moment = []      # G = sum_i m_i v_x,i z_i [kg m^2/s]: its rate closes the momentum balance exactly
+    grab = lambda s: moment.append(float((s.state.mass * s.state.vel[:, 0] * s.state.pos[:, 2]).sum()))
+    every = max(1, nsteps // 1000)
+    sim.run(nsteps, observers=[(every, rec), (every, grab)], progress=False)
     t = rec.series("time")
+    moment = np.array(moment)
     sxz = rec.series("stress")[:, 0, 2]
     top = rec.series("wall_force")[:, 1, 0] / length**2
     bot = rec.series("wall_force")[:, 0, 0] / length**2
     late = t > 0.3 * t_end2
     m_sxz, m_top, m_bot = sxz[late].mean(), -top[late].mean(), bot[late].mean()
+    # <sigma_xz> + (1/V) dG/dt = top traction exactly (time averages); dG/dt from the end points
+    tl = t[late]
+    vol = length**2 * H
+    dgdt = (moment[late][-1] - moment[late][0]) / (tl[-1] - tl[0])
+    m_corr = m_sxz + dgdt / vol
     fig, ax = figure(figsize=(7, 4))
     ax.plot(t * 1e3, sxz, lw=0.6, label=r"particle stress $\sigma_{xz}$ (contact + kinetic)")
     ax.plot(t * 1e3, -top, lw=0.6, label=r"traction on top plate $-F_x/A$")
     ax.plot(t * 1e3, bot, lw=0.6, label=r"traction on bottom plate $F_x/A$")
     ax.axvline(0.3 * t_end2 * 1e3, color="k", lw=0.5, ls=":")
+    hi_lim = np.percentile(np.abs(np.concatenate([sxz[late], top[late], bot[late]])), 99.5)
+    ax.set_ylim(-0.6 * hi_lim, 1.6 * hi_lim)     # the start-up transient is off scale
     ax.set_xlabel("time [ms]")
     ax.set_ylabel("shear stress [Pa]")
     ax.set_title(f"Dry slab φ = {phi}, U = {U} m/s, E = {youngs:.0e} Pa; averages after the dotted line:\n"
-                 f"σ_xz = {m_sxz:.3g} Pa, top {m_top:.3g} Pa, bottom {m_bot:.3g} Pa", fontsize=9)
+                 f"σ_xz = {m_sxz:.3g} Pa (+ dG/dt/V: {m_corr:.3g} Pa), top {m_top:.3g} Pa, bottom {m_bot:.3g} Pa",
+                 fontsize=9)
     ax.legend(fontsize=8)
     save(fig, out, "slab_stress.png")
     res["slab_stress"] = dict(E=youngs, phi=phi, t_end=t_end2, mean_sigma_xz=m_sxz, mean_top_traction=m_top,
                               mean_bottom_traction=m_bot, rel_diff_sigma_top=abs(m_sxz - m_top) / abs(m_top),
+                              sigma_xz_plus_moment_rate=m_corr,
+                              rel_diff_balance=abs(m_corr - m_top) / abs(m_top),
                               mean_kinetic_energy=float(rec.series("kinetic_energy")[late].mean()),
                               stress_tensor_mean=rec.series("stress")[late].mean(0))
-    print_table("Dry sheared slab: shear stress averages", ["sigma_xz [Pa]", "top plate [Pa]", "bottom plate [Pa]"],
-                [[m_sxz, m_top, m_bot]])
+    print_table("Dry sheared slab: shear stress averages",
+                ["sigma_xz [Pa]", "sigma_xz + dG/dt/V [Pa]", "top plate [Pa]", "bottom plate [Pa]"],
+                [[m_sxz, m_corr, m_top, m_bot]])
     path = write_results(out, res)
     print(f"\nwrote {path}, 4 figures and packing_phi010.vtk to {out}")
     return res

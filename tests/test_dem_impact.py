@@ -12,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from primer.dem import Material, impact
-from verification.dem import (check_elastic_hertz, check_oblique_coulomb, check_restitution,
+from verification.dem import (check_continuous_restitution, check_elastic_hertz, check_oblique_coulomb, check_restitution,
                               check_sliding_to_rolling, oblique_deviation)
 
 slow = pytest.mark.skipif(os.environ.get("PRIMER_SLOW") != "1", reason="slow: set PRIMER_SLOW=1")
@@ -30,6 +30,10 @@ def test_interface_of_the_issue():
     assert res.contact_time > 0 and res.max_overlap > 0
     assert res.tangential_velocity == 0.0 and res.spin == 0.0
     assert res.dt == pytest.approx(res.hertz_contact_time / 100)
+
+
+def test_damped_hertz_law_gives_input_restitution_in_continuous_time():
+    _assert(check_continuous_restitution())
 
 
 def test_elastic_impacts_match_hertz():

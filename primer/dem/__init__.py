@@ -14,6 +14,10 @@ Stable interface::
     res.restitution, res.contact_time, res.max_overlap, res.tangential_velocity, res.spin
 """
 
+from ._cacheguard import invalidate_stale_caches as _invalidate_stale_caches
+
+_invalidate_stale_caches()
+
 from .impact import ImpactResult, impact
 from .material import (Material, TimeStepWarning, check_time_step, damping_ratio, hertz_contact_time,
                        hertz_max_overlap, rayleigh_time)

@@ -50,7 +50,8 @@ def hertz_coefficients(ystar, gstar, rstar, mstar, beta, overlap):
     sn = 2.0 * ystar * sqrt_rd
     st = 8.0 * gstar * sqrt_rd
     gn = -2.0 * SQRT_5_6 * beta * math.sqrt(sn * mstar)
-    gt = -2.0 * SQRT_5_6 * beta * math.sqrt(st * mstar)
+    # sqrt(S_t m*) = sqrt(S_n m*) sqrt(4 G*/Y*): one square root fewer per contact
+    gt = gn * math.sqrt(4.0 * gstar / ystar)
     return kn, gn, st, gt
 
 
@@ -85,13 +86,13 @@ def tangential_history(hx, hy, hz, nx, ny, nz, vtx, vty, vtz, kt, gt, fscrit, dt
     # rotate the history into the current tangent plane, keeping its length (LAMMPS GRANULAR)
     rsht = hx * nx + hy * ny + hz * nz
     if rsht != 0.0:
-        mag0 = math.sqrt(hx * hx + hy * hy + hz * hz)
+        mag0sq = hx * hx + hy * hy + hz * hz
         hx -= rsht * nx
         hy -= rsht * ny
         hz -= rsht * nz
-        mag1 = math.sqrt(hx * hx + hy * hy + hz * hz)
-        if mag1 > 0.0:
-            s = mag0 / mag1
+        mag1sq = hx * hx + hy * hy + hz * hz
+        if mag1sq > 0.0:
+            s = math.sqrt(mag0sq / mag1sq)
             hx *= s
             hy *= s
             hz *= s
@@ -102,17 +103,18 @@ def tangential_history(hx, hy, hz, nx, ny, nz, vtx, vty, vtz, kt, gt, fscrit, dt
     fx = -kt * hx - gt * vtx
     fy = -kt * hy - gt * vty
     fz = -kt * hz - gt * vtz
-    fmag = math.sqrt(fx * fx + fy * fy + fz * fz)
-    if fmag > fscrit:
+    fsq = fx * fx + fy * fy + fz * fz
+    if fsq > fscrit * fscrit:
         if hx != 0.0 or hy != 0.0 or hz != 0.0:
-            s = fscrit / fmag
+            s = fscrit / math.sqrt(fsq)
             fx *= s
             fy *= s
             fz *= s
             # history consistent with the capped force: -kt h - gt vt = F_t
-            hx = -(fx + gt * vtx) / kt
-            hy = -(fy + gt * vty) / kt
-            hz = -(fz + gt * vtz) / kt
+            ikt = 1.0 / kt
+            hx = -(fx + gt * vtx) * ikt
+            hy = -(fy + gt * vty) * ikt
+            hz = -(fz + gt * vtz) * ikt
         else:
             fx = 0.0
             fy = 0.0

@@ -25,14 +25,17 @@ def material_vector(material: Material, char_speed: float = 1.0) -> np.ndarray:
 
 
 @njit(cache=True, parallel=True)
-def pair_forces(pos, vel, omg, radius, mass, nb_start, nb_j, pair_flag, pair_hist, pair_force,
-                pair_tq, pair_roll, mat, normal_model, rolling, dt, length, periodic, overlap_limit):
+def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, hdt, nb_start, nb_j,
+                pair_flag, pair_hist, pair_ft, pair_roll, mat, normal_model, rolling, dt, length, periodic,
+                overlap_limit):
     """Contact forces of every pair slot of the Verlet list.
 
-    Writes, for slots in contact, the force on i [N] (``pair_force``), ``tq = -n x F_t`` [N]
-    (torques r_i tq on i and r_j tq on j) and the rolling torque on i [N m]; updates the history [m];
-    clears flag and history of slots that left contact. Returns (number of contacts, number of
-    contacts with overlap > overlap_limit (r_i + r_j) or coincident centres)."""
+    Velocities used by the laws are ``v + hdt F/m`` and ``omega + hdt T/I`` (``hdt`` = dt/2 gives the
+    full-step prediction, 0 the half-step velocity; ``force``/``torque`` hold the previous step's).
+    Writes, for slots in contact, ``pair_ft[p] = (F on i [N], tq [N])`` with tq = -n x F_t (torques
+    r_i tq on i and r_j tq on j) and the rolling torque on i [N m]; updates the history [m]; clears
+    flag and history of slots that left contact. Returns (number of contacts, number of contacts
+    with overlap > overlap_limit (r_i + r_j) or coincident centres)."""
     n = pos.shape[0]
     ystar = mat[MAT_YSTAR]
     gstar = mat[MAT_GSTAR]
@@ -44,12 +47,24 @@ def pair_forces(pos, vel, omg, radius, mass, nb_start, nb_j, pair_flag, pair_his
     ncontact = 0
     nbad = 0
     for i in prange(n):
+        p0 = nb_start[i]
+        p1 = nb_start[i + 1]
+        if p0 == p1:
+            continue
         xi = pos[i, 0]
         yi = pos[i, 1]
         zi = pos[i, 2]
         ri = radius[i]
         mi = mass[i]
-        for p in range(nb_start[i], nb_start[i + 1]):
+        hm = hdt * inv_mass[i]
+        hi = hdt * inv_inertia[i]
+        vxi = vel[i, 0] + hm * force[i, 0]
+        vyi = vel[i, 1] + hm * force[i, 1]
+        vzi = vel[i, 2] + hm * force[i, 2]
+        wxi = omg[i, 0] + hi * torque[i, 0]
+        wyi = omg[i, 1] + hi * torque[i, 1]
+        wzi = omg[i, 2] + hi * torque[i, 2]
+        for p in range(p0, p1):
             j = nb_j[p]
             dx = _min_image(xi - pos[j, 0], length[0], periodic[0])
             dy = _min_image(yi - pos[j, 1], length[1], periodic[1])
@@ -68,27 +83,31 @@ def pair_forces(pos, vel, omg, radius, mass, nb_start, nb_j, pair_flag, pair_his
                 nz = dz * inv
                 overlap = rsum - d
                 mj = mass[j]
+                hmj = hdt * inv_mass[j]
+                hij = hdt * inv_inertia[j]
+                wxj = omg[j, 0] + hij * torque[j, 0]
+                wyj = omg[j, 1] + hij * torque[j, 1]
+                wzj = omg[j, 2] + hij * torque[j, 2]
                 rstar = ri * rj / rsum
                 mstar = mi * mj / (mi + mj)
                 fx, fy, fz, tqx, tqy, tqz, hx, hy, hz, fn = contact_force(
                     normal_model, nx, ny, nz, overlap,
-                    vel[i, 0] - vel[j, 0], vel[i, 1] - vel[j, 1], vel[i, 2] - vel[j, 2],
-                    ri * omg[i, 0] + rj * omg[j, 0], ri * omg[i, 1] + rj * omg[j, 1],
-                    ri * omg[i, 2] + rj * omg[j, 2],
+                    vxi - (vel[j, 0] + hmj * force[j, 0]), vyi - (vel[j, 1] + hmj * force[j, 1]),
+                    vzi - (vel[j, 2] + hmj * force[j, 2]),
+                    ri * wxi + rj * wxj, ri * wyi + rj * wyj, ri * wzi + rj * wzj,
                     ystar, gstar, rstar, mstar, beta, rest, vchar, mu,
                     pair_hist[p, 0], pair_hist[p, 1], pair_hist[p, 2], dt)
                 pair_hist[p, 0] = hx
                 pair_hist[p, 1] = hy
                 pair_hist[p, 2] = hz
-                pair_force[p, 0] = fx
-                pair_force[p, 1] = fy
-                pair_force[p, 2] = fz
-                pair_tq[p, 0] = tqx
-                pair_tq[p, 1] = tqy
-                pair_tq[p, 2] = tqz
+                pair_ft[p, 0] = fx
+                pair_ft[p, 1] = fy
+                pair_ft[p, 2] = fz
+                pair_ft[p, 3] = tqx
+                pair_ft[p, 4] = tqy
+                pair_ft[p, 5] = tqz
                 if rolling:
-                    mx, my, mz = rolling_cdt(omg[i, 0] - omg[j, 0], omg[i, 1] - omg[j, 1],
-                                             omg[i, 2] - omg[j, 2], mu_r, rstar, fn)
+                    mx, my, mz = rolling_cdt(wxi - wxj, wyi - wyj, wzi - wzj, mu_r, rstar, fn)
                     pair_roll[p, 0] = mx
                     pair_roll[p, 1] = my
                     pair_roll[p, 2] = mz
@@ -101,7 +120,6 @@ def pair_forces(pos, vel, omg, radius, mass, nb_start, nb_j, pair_flag, pair_his
                 pair_hist[p, 0] = 0.0
                 pair_hist[p, 1] = 0.0
                 pair_hist[p, 2] = 0.0
-                pair_force[p, 0] = 0.0
-                pair_force[p, 1] = 0.0
-                pair_force[p, 2] = 0.0
+                for k in range(6):
+                    pair_ft[p, k] = 0.0
     return ncontact, nbad

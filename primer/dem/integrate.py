@@ -4,7 +4,7 @@ One DEM step, in the LAMMPS order (``fix nve/sphere``):
 
 1. initial integrate: ``v += dt/2 F/m``, ``omega += dt/2 T/I``, ``x += dt v`` (periodic wrap);
 2. rebuild the Verlet list if a particle moved more than skin/2 since the last build;
-3. pair forces (:func:`primer.dem.forces.pair_forces`), velocities at the half step (as LIGGGHTS);
+3. pair forces (:func:`primer.dem.forces.pair_forces`) with the velocity estimate described below;
 4. gather pair forces per particle, add wall contacts, external force/torque and gravity, then the
    final integrate ``v += dt/2 F/m``, ``omega += dt/2 T/I``.
 
@@ -31,7 +31,7 @@ from numba import njit, prange
 from .contact import contact_force, rolling_cdt
 from .forces import MAT_BETA, MAT_E, MAT_GSTAR, MAT_MU, MAT_MUR, MAT_VCHAR, MAT_YSTAR, pair_forces
 from .neighbours import _min_image, build_verlet_list, reverse_index, transfer_history
-from .walls import N_WALLS, wall_geometry
+from .walls import N_WALLS, WALL_BOTTOM, WALL_TOP, wall_geometry
 
 STATUS_OK = 0
 STATUS_NONFINITE = 1
@@ -54,12 +54,9 @@ def _wrap(x, lo, length, periodic):
 
 @njit(cache=True, parallel=True)
 def initial_integrate(pos, vel, omg, force, torque, inv_mass, inv_inertia, dt, x_build, half_skin2,
-                      lo, length, periodic, vel_pred, omg_pred, predict):
+                      lo, length, periodic):
     """First half kick + drift. Returns the number of particles that moved more than skin/2 (or
-    became non-finite) since the last list build.
-
-    If ``predict``, also writes the full-step velocity estimates ``v + dt/2 F_old/m`` and
-    ``omega + dt/2 T_old/I`` used by the damping and tangential laws (see :mod:`.integrate`)."""
+    became non-finite) since the last list build."""
     n = pos.shape[0]
     nexceed = 0
     for i in prange(n):
@@ -77,13 +74,6 @@ def initial_integrate(pos, vel, omg, force, torque, inv_mass, inv_inertia, dt, x
         omg[i, 0] = wx
         omg[i, 1] = wy
         omg[i, 2] = wz
-        if predict:
-            vel_pred[i, 0] = vx + force[i, 0] * hm
-            vel_pred[i, 1] = vy + force[i, 1] * hm
-            vel_pred[i, 2] = vz + force[i, 2] * hm
-            omg_pred[i, 0] = wx + torque[i, 0] * hi
-            omg_pred[i, 1] = wy + torque[i, 1] * hi
-            omg_pred[i, 2] = wz + torque[i, 2] * hi
         x = _wrap(pos[i, 0] + dt * vx, lo[0], length[0], periodic[0])
         y = _wrap(pos[i, 1] + dt * vy, lo[1], length[1], periodic[1])
         z = pos[i, 2] + dt * vz
@@ -98,14 +88,61 @@ def initial_integrate(pos, vel, omg, force, torque, inv_mass, inv_inertia, dt, x
     return nexceed
 
 
+@njit(cache=True, inline="always")
+def _wall_contact(w, i, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, wall_flag,
+                  wall_hist, wall_force, wp, ystar, gstar, beta, rest, vchar, mu, mu_r, rolling,
+                  normal_model, dt, hdt, overlap_limit):
+    """Contact of particle i with wall w: updates its history/force/flag and returns (force [N] x3,
+    torque [N m] x3, code) with code 0 = no contact, 1 = contact, 2 = overlap above the limit."""
+    ri = radius[i]
+    ov, nx, ny, nz, cx, cy, cz, wvx, wvy, wvz = wall_geometry(w, pos[i, 0], pos[i, 1], pos[i, 2], ri, wp)
+    if ov <= 0.0:
+        wall_flag[i, w] = 0
+        for k in range(3):
+            wall_hist[i, w, k] = 0.0
+            wall_force[i, w, k] = 0.0
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0
+    hm = hdt * inv_mass[i]
+    hi = hdt * inv_inertia[i]
+    wxi = omg[i, 0] + hi * torque[i, 0]
+    wyi = omg[i, 1] + hi * torque[i, 1]
+    wzi = omg[i, 2] + hi * torque[i, 2]
+    fx, fy, fz, tqx, tqy, tqz, hx, hy, hz, fn = contact_force(
+        normal_model, nx, ny, nz, ov,
+        vel[i, 0] + hm * force[i, 0] - wvx, vel[i, 1] + hm * force[i, 1] - wvy,
+        vel[i, 2] + hm * force[i, 2] - wvz, ri * wxi, ri * wyi, ri * wzi,
+        ystar, gstar, ri, mass[i], beta, rest, vchar, mu,
+        wall_hist[i, w, 0], wall_hist[i, w, 1], wall_hist[i, w, 2], dt)
+    wall_hist[i, w, 0] = hx
+    wall_hist[i, w, 1] = hy
+    wall_hist[i, w, 2] = hz
+    wall_force[i, w, 0] = fx
+    wall_force[i, w, 1] = fy
+    wall_force[i, w, 2] = fz
+    wall_flag[i, w] = 1
+    tx = ri * tqx
+    ty = ri * tqy
+    tz = ri * tqz
+    if rolling:
+        mx, my, mz = rolling_cdt(wxi, wyi, wzi, mu_r, ri, fn)
+        tx += mx
+        ty += my
+        tz += mz
+    code = 2 if ov > overlap_limit * 2.0 * ri else 1
+    return fx, fy, fz, tx, ty, tz, code
+
+
 @njit(cache=True, parallel=True)
 def gather_and_integrate(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia,
-                         ext_force, ext_torque, gravity, nb_start, rev_start, rev_pair, pair_flag,
-                         pair_force, pair_tq, pair_roll, rolling, wall_flag, wall_hist, wall_force, wp,
-                         wflags, mat, normal_model, dt, do_next, x_build, half_skin2, lo, length,
-                         periodic, overlap_limit, vel_pred, omg_pred, predict):
+                         ext_force, ext_torque, has_ext, gravity, has_gravity, nb_start, rev_start,
+                         rev_pair, pair_flag, pair_ft, pair_roll, rolling, wall_flag, wall_hist,
+                         wall_force, wp, wflags, mat, normal_model, dt, hdt, do_next, x_build,
+                         half_skin2, lo, length, periodic, overlap_limit):
     """Gather pair forces, add walls/external/gravity, final half kick and (if ``do_next``) the next
-    step's half kick and drift. Returns (particles past skin/2, wall contacts, bad wall overlaps)."""
+    step's half kick and drift. Wall contacts see ``v + hdt F_old/m`` (``hdt`` as in
+    :func:`~primer.dem.forces.pair_forces`). External force/torque are read only if ``has_ext``,
+    gravity only if ``has_gravity``. Returns (particles past skin/2, wall contacts, bad wall
+    overlaps)."""
     n = pos.shape[0]
     ystar = mat[MAT_YSTAR]
     gstar = mat[MAT_GSTAR]
@@ -127,12 +164,12 @@ def gather_and_integrate(pos, vel, omg, force, torque, radius, mass, inv_mass, i
         tz = 0.0
         for p in range(nb_start[i], nb_start[i + 1]):
             if pair_flag[p]:
-                fx += pair_force[p, 0]
-                fy += pair_force[p, 1]
-                fz += pair_force[p, 2]
-                tx += ri * pair_tq[p, 0]
-                ty += ri * pair_tq[p, 1]
-                tz += ri * pair_tq[p, 2]
+                fx += pair_ft[p, 0]
+                fy += pair_ft[p, 1]
+                fz += pair_ft[p, 2]
+                tx += ri * pair_ft[p, 3]
+                ty += ri * pair_ft[p, 4]
+                tz += ri * pair_ft[p, 5]
                 if rolling:
                     tx += pair_roll[p, 0]
                     ty += pair_roll[p, 1]
@@ -140,69 +177,55 @@ def gather_and_integrate(pos, vel, omg, force, torque, radius, mass, inv_mass, i
         for q in range(rev_start[i], rev_start[i + 1]):
             p = rev_pair[q]
             if pair_flag[p]:
-                fx -= pair_force[p, 0]
-                fy -= pair_force[p, 1]
-                fz -= pair_force[p, 2]
-                tx += ri * pair_tq[p, 0]
-                ty += ri * pair_tq[p, 1]
-                tz += ri * pair_tq[p, 2]
+                fx -= pair_ft[p, 0]
+                fy -= pair_ft[p, 1]
+                fz -= pair_ft[p, 2]
+                tx += ri * pair_ft[p, 3]
+                ty += ri * pair_ft[p, 4]
+                tz += ri * pair_ft[p, 5]
                 if rolling:
                     tx -= pair_roll[p, 0]
                     ty -= pair_roll[p, 1]
                     tz -= pair_roll[p, 2]
-        # walls
-        xi = pos[i, 0]
-        yi = pos[i, 1]
+        # walls: a cheap test first, the contact only if near (most particles touch no wall)
         zi = pos[i, 2]
         for w in range(N_WALLS):
             if not wflags[w]:
                 continue
-            ov, nx, ny, nz, cx, cy, cz, wvx, wvy, wvz = wall_geometry(w, xi, yi, zi, ri, wp)
-            if ov > 0.0:
-                mi = mass[i]
-                wfx, wfy, wfz, tqx, tqy, tqz, hx, hy, hz, fn = contact_force(
-                    normal_model, nx, ny, nz, ov,
-                    vel_pred[i, 0] - wvx, vel_pred[i, 1] - wvy, vel_pred[i, 2] - wvz,
-                    ri * omg_pred[i, 0], ri * omg_pred[i, 1], ri * omg_pred[i, 2],
-                    ystar, gstar, ri, mi, beta, rest, vchar, mu,
-                    wall_hist[i, w, 0], wall_hist[i, w, 1], wall_hist[i, w, 2], dt)
-                wall_hist[i, w, 0] = hx
-                wall_hist[i, w, 1] = hy
-                wall_hist[i, w, 2] = hz
-                wall_force[i, w, 0] = wfx
-                wall_force[i, w, 1] = wfy
-                wall_force[i, w, 2] = wfz
-                wall_flag[i, w] = 1
+            if w == WALL_BOTTOM:
+                near = ri - zi > 0.0
+            elif w == WALL_TOP:
+                near = ri - (wp[0] - zi) > 0.0
+            else:
+                rr = wp[4] - ri
+                near = rr <= 0.0 or pos[i, 0] ** 2 + pos[i, 1] ** 2 > rr * rr
+            if near or wall_flag[i, w]:
+                wfx, wfy, wfz, wtx, wty, wtz, code = _wall_contact(
+                    w, i, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, wall_flag,
+                    wall_hist, wall_force, wp, ystar, gstar, beta, rest, vchar, mu, mu_r, rolling,
+                    normal_model, dt, hdt, overlap_limit)
                 fx += wfx
                 fy += wfy
                 fz += wfz
-                tx += ri * tqx
-                ty += ri * tqy
-                tz += ri * tqz
-                if rolling:
-                    mx, my, mz = rolling_cdt(omg_pred[i, 0], omg_pred[i, 1], omg_pred[i, 2], mu_r, ri,
-                                             fn)
-                    tx += mx
-                    ty += my
-                    tz += mz
-                nwall += 1
-                if ov > overlap_limit * 2.0 * ri:
+                tx += wtx
+                ty += wty
+                tz += wtz
+                if code > 0:
+                    nwall += 1
+                if code > 1:
                     nbad += 1
-            elif wall_flag[i, w]:
-                wall_flag[i, w] = 0
-                wall_hist[i, w, 0] = 0.0
-                wall_hist[i, w, 1] = 0.0
-                wall_hist[i, w, 2] = 0.0
-                wall_force[i, w, 0] = 0.0
-                wall_force[i, w, 1] = 0.0
-                wall_force[i, w, 2] = 0.0
-        m = mass[i]
-        fx += ext_force[i, 0] + m * gravity[0]
-        fy += ext_force[i, 1] + m * gravity[1]
-        fz += ext_force[i, 2] + m * gravity[2]
-        tx += ext_torque[i, 0]
-        ty += ext_torque[i, 1]
-        tz += ext_torque[i, 2]
+        if has_ext:
+            fx += ext_force[i, 0]
+            fy += ext_force[i, 1]
+            fz += ext_force[i, 2]
+            tx += ext_torque[i, 0]
+            ty += ext_torque[i, 1]
+            tz += ext_torque[i, 2]
+        if has_gravity:
+            m = mass[i]
+            fx += m * gravity[0]
+            fy += m * gravity[1]
+            fz += m * gravity[2]
         force[i, 0] = fx
         force[i, 1] = fy
         force[i, 2] = fz
@@ -224,15 +247,8 @@ def gather_and_integrate(pos, vel, omg, force, torque, radius, mass, inv_mass, i
             wx = wx + tx * hi
             wy = wy + ty * hi
             wz = wz + tz * hi
-            if predict:
-                vel_pred[i, 0] = vx + fx * hm
-                vel_pred[i, 1] = vy + fy * hm
-                vel_pred[i, 2] = vz + fz * hm
-                omg_pred[i, 0] = wx + tx * hi
-                omg_pred[i, 1] = wy + ty * hi
-                omg_pred[i, 2] = wz + tz * hi
-            x = _wrap(xi + dt * vx, lo[0], length[0], periodic[0])
-            y = _wrap(yi + dt * vy, lo[1], length[1], periodic[1])
+            x = _wrap(pos[i, 0] + dt * vx, lo[0], length[0], periodic[0])
+            y = _wrap(pos[i, 1] + dt * vy, lo[1], length[1], periodic[1])
             z = zi + dt * vz
             pos[i, 0] = x
             pos[i, 1] = y
@@ -286,25 +302,25 @@ def rebuild(pos, vel, radius, skin, lo, hi, cell, ncell, periodic, length, x_bui
 
 @njit(cache=True)
 def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia,
-              ext_force, ext_torque, gravity, x_build, nb_start, nb_j, rev_start, rev_pair, pair_flag,
-              pair_hist, pair_force, pair_tq, pair_roll, wall_flag, wall_hist, wall_force, wp, wflags,
-              mat, normal_model, rolling, dt, skin, lo, hi, cell, ncell, periodic, length,
-              overlap_limit, vel_pred, omg_pred, predict):
+              ext_force, ext_torque, has_ext, gravity, has_gravity, x_build, nb_start, nb_j, rev_start,
+              rev_pair, pair_flag, pair_hist, pair_ft, pair_roll, wall_flag, wall_hist, wall_force, wp,
+              wflags, mat, normal_model, rolling, dt, predict, skin, lo, hi, cell, ncell, periodic,
+              length, overlap_limit):
     """Advance ``nsteps`` velocity-Verlet steps. Returns (info int64[6], lists...).
 
     ``info = [status, steps done, bad particle, contacts, wall contacts, rebuilds]``."""
     info = np.zeros(6, np.int64)
     half_skin2 = 0.25 * skin * skin
     nexceed = initial_integrate(pos, vel, omg, force, torque, inv_mass, inv_inertia, dt, x_build,
-                                half_skin2, lo, length, periodic, vel_pred, omg_pred, predict)
+                                half_skin2, lo, length, periodic)
+    hdt = 0.5 * dt if predict else 0.0
     for s in range(nsteps):
         if nexceed > 0:
             status, bad, nb_start, nb_j, rev_start, rev_pair, pair_flag, pair_hist = rebuild(
                 pos, vel, radius, skin, lo, hi, cell, ncell, periodic, length, x_build,
                 nb_start, nb_j, pair_flag, pair_hist)
             npairs = nb_j.shape[0]
-            pair_force = np.zeros((npairs, 3))
-            pair_tq = np.zeros((npairs, 3))
+            pair_ft = np.zeros((npairs, 6))
             pair_roll = np.zeros((npairs, 3))
             info[5] += 1
             if status != STATUS_OK:
@@ -312,19 +328,18 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
                 info[1] = s
                 info[2] = bad
                 break
-        ncontact, nbad = pair_forces(pos, vel_pred, omg_pred, radius, mass, nb_start, nb_j, pair_flag, pair_hist,
-                                     pair_force, pair_tq, pair_roll, mat, normal_model, rolling, dt,
-                                     length, periodic, overlap_limit)
+        ncontact, nbad = pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia,
+                                     hdt, nb_start, nb_j, pair_flag, pair_hist, pair_ft, pair_roll, mat,
+                                     normal_model, rolling, dt, length, periodic, overlap_limit)
         nexceed, nwall, nbadw = gather_and_integrate(
             pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, ext_force, ext_torque,
-            gravity, nb_start, rev_start, rev_pair, pair_flag, pair_force, pair_tq, pair_roll, rolling,
-            wall_flag, wall_hist, wall_force, wp, wflags, mat, normal_model, dt, s < nsteps - 1,
-            x_build, half_skin2, lo, length, periodic, overlap_limit, vel_pred, omg_pred, predict)
+            has_ext, gravity, has_gravity, nb_start, rev_start, rev_pair, pair_flag, pair_ft, pair_roll,
+            rolling, wall_flag, wall_hist, wall_force, wp, wflags, mat, normal_model, dt, hdt,
+            s < nsteps - 1, x_build, half_skin2, lo, length, periodic, overlap_limit)
         info[1] = s + 1
         info[3] = ncontact
         info[4] = nwall
         if nbad + nbadw > 0:
             info[0] = STATUS_OVERLAP
             break
-    return (info, nb_start, nb_j, rev_start, rev_pair, pair_flag, pair_hist, pair_force, pair_tq,
-            pair_roll)
+    return info, nb_start, nb_j, rev_start, rev_pair, pair_flag, pair_hist, pair_ft, pair_roll

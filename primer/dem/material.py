@@ -161,19 +161,23 @@ def hertz_max_overlap(mstar: float, rstar: float, ystar: float, speed: float) ->
     return (15.0 * mstar * speed**2 / (16.0 * ystar * math.sqrt(rstar))) ** 0.4
 
 
-def check_time_step(dt: float, material: Material, min_radius: float) -> float:
-    """Check ``dt`` [s] against the Rayleigh time of the smallest particle.
+def check_time_step(dt: float, material: Material, min_radius: float, speed: float = 1.0) -> float:
+    """Check ``dt`` [s] against the Rayleigh time of the smallest particle [m].
 
-    Warns (:class:`TimeStepWarning`) above 0.2 T_R and raises ``ValueError`` above T_R; the messages name
-    both numbers. Returns dt / T_R."""
+    Warns (:class:`TimeStepWarning`) above 0.2 T_R and raises ``ValueError`` above T_R; the messages
+    name dt, T_R and the elastic Hertz contact time t_c of two such spheres meeting at ``speed`` [m/s]
+    (dt/t_c should stay below ~1/50 for accurate restitution, see lesson 5). Returns dt / T_R."""
     _require("dt", dt, math.isfinite(dt) and dt > 0, "(0, inf) s")
     tr = material.rayleigh_time(min_radius)
+    tc = material.hertz_contact_time(min_radius, speed) if speed > 0 else float("nan")
     ratio = dt / tr
+    hertz = f"Hertz contact time at {speed:g} m/s t_c={tc:.4g} s, dt = t_c/{tc / dt:.3g}"
     if ratio > 1.0:
         raise ValueError(
             f"dt={dt:.4g} s is above the Rayleigh time T_R={tr:.4g} s of r={min_radius:.4g} m "
-            f"(allowed range (0, {tr:.4g}] s; recommended <= 0.2 T_R = {0.2 * tr:.4g} s)")
+            f"(allowed range (0, {tr:.4g}] s; recommended <= 0.2 T_R = {0.2 * tr:.4g} s; {hertz})")
     if ratio > 0.2:
         warnings.warn(f"dt={dt:.4g} s is {ratio:.2f} Rayleigh times (T_R={tr:.4g} s); "
-                      f"recommended dt <= 0.2 T_R = {0.2 * tr:.4g} s", TimeStepWarning, stacklevel=2)
+                      f"recommended dt <= 0.2 T_R = {0.2 * tr:.4g} s ({hertz})", TimeStepWarning,
+                      stacklevel=2)
     return ratio

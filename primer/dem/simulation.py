@@ -55,7 +55,8 @@ class Simulation:
     skin : Verlet skin [m] (default 0.3 r_max).
     gravity : (3,) [m/s^2].
     normal_model : "hertz" (Eq 24, default) or "hooke" (Eq 12).
-    char_speed : characteristic impact speed [m/s] of the Hooke stiffness.
+    char_speed : characteristic impact speed [m/s]: sets the Hooke stiffness and the Hertz contact
+        time quoted by the time-step check.
     rolling : use the constant-directional-torque rolling resistance (default: material.rolling_friction > 0).
     overlap_limit : stop if an overlap exceeds this fraction of r_i + r_j (default 0.1).
     failure_dir : where the checkpoint of a failed run is written.
@@ -82,7 +83,7 @@ class Simulation:
                              f"(0, {domain.gap / 2:.4g}) m")
         if domain.rim_radius > 0 and 2 * rmax >= domain.rim_radius:
             raise ValueError(f"radius={rmax!r} m is outside the allowed range (0, {domain.rim_radius / 2:.4g}) m")
-        self.dt_over_rayleigh = check_time_step(dt, material, rmin)
+        self.dt_over_rayleigh = check_time_step(dt, material, rmin, char_speed)
         self.dt = float(dt)
         self.skin = 0.3 * rmax if skin is None else float(skin)
         if not self.skin > 0:
@@ -121,8 +122,6 @@ class Simulation:
     def _setup(self) -> None:
         """Build the list and compute the forces at t without advancing (dt = 0: no history update)."""
         s = self.state
-        s.vel_pred[:] = s.vel
-        s.omg_pred[:] = s.omg
         status, bad, *lists = rebuild(s.pos, s.vel, s.radius, self.skin, self.lo, self.hi, self.cell,
                                       self.ncell, self.periodic, self.length, s.x_build, s.nb_start,
                                       s.nb_j, s.pair_flag, s.pair_hist)
@@ -130,20 +129,27 @@ class Simulation:
             raise ValueError(f"initial state: {STATUS_NAMES[status]} (particle id {s.ids[bad]})")
         s.nb_start, s.nb_j, s.rev_start, s.rev_pair, s.pair_flag, s.pair_hist = lists
         p = s.nb_j.shape[0]
-        s.pair_force, s.pair_tq, s.pair_roll = np.zeros((p, 3)), np.zeros((p, 3)), np.zeros((p, 3))
-        pair_forces(s.pos, s.vel_pred, s.omg_pred, s.radius, s.mass, s.nb_start, s.nb_j, s.pair_flag, s.pair_hist,
-                    s.pair_force, s.pair_tq, s.pair_roll, self.mat, self.normal_model, self.rolling, 0.0,
-                    self.length, self.periodic, self.overlap_limit)
-        gather_and_integrate(s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, 1.0 / s.mass,
-                             1.0 / s.inertia, s.ext_force, s.ext_torque, self.gravity, s.nb_start,
-                             s.rev_start, s.rev_pair, s.pair_flag, s.pair_force, s.pair_tq, s.pair_roll,
+        s.pair_ft, s.pair_roll = np.zeros((p, 6)), np.zeros((p, 3))
+        inv_mass, inv_inertia = 1.0 / s.mass, 1.0 / s.inertia
+        pair_forces(s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, inv_mass, inv_inertia, 0.0,
+                    s.nb_start, s.nb_j, s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll, self.mat,
+                    self.normal_model, self.rolling, 0.0, self.length, self.periodic, self.overlap_limit)
+        gather_and_integrate(s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, inv_mass, inv_inertia,
+                             s.ext_force, s.ext_torque, self._has_ext(), self.gravity, self._has_gravity(),
+                             s.nb_start, s.rev_start, s.rev_pair, s.pair_flag, s.pair_ft, s.pair_roll,
                              self.rolling, s.wall_flag, s.wall_hist, s.wall_force, self.wp, self.wflags,
-                             self.mat, self.normal_model, 0.0, False, s.x_build, 0.25 * self.skin**2,
-                             self.lo, self.length, self.periodic, self.overlap_limit, s.vel_pred,
-                             s.omg_pred, 0)
+                             self.mat, self.normal_model, 0.0, 0.0, False, s.x_build, 0.25 * self.skin**2,
+                             self.lo, self.length, self.periodic, self.overlap_limit)
         s.list_built = True
         self._inv_mass = 1.0 / s.mass
         self._inv_inertia = 1.0 / s.inertia
+
+    def _has_ext(self) -> int:
+        s = self.state
+        return int(bool(s.ext_force.any() or s.ext_torque.any()))
+
+    def _has_gravity(self) -> int:
+        return int(bool(self.gravity.any()))
 
     # ------------------------------------------------------------------ stepping
     def step(self, nsteps: int = 1, external_force=None, external_torque=None) -> np.ndarray:
@@ -172,16 +178,14 @@ class Simulation:
         try:
             info, *lists = run_steps(
                 int(nsteps), s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, self._inv_mass,
-                self._inv_inertia, s.ext_force, s.ext_torque, self.gravity, s.x_build, s.nb_start, s.nb_j,
-                s.rev_start, s.rev_pair, s.pair_flag, s.pair_hist, s.pair_force, s.pair_tq, s.pair_roll,
-                s.wall_flag, s.wall_hist, s.wall_force, self.wp, self.wflags, self.mat, self.normal_model,
-                self.rolling, self.dt, self.skin, self.lo, self.hi, self.cell, self.ncell, self.periodic,
-                self.length, self.overlap_limit, s.vel_pred if self.predict else s.vel,
-                s.omg_pred if self.predict else s.omg, self.predict)
+                self._inv_inertia, s.ext_force, s.ext_torque, self._has_ext(), self.gravity,
+                self._has_gravity(), s.x_build, s.nb_start, s.nb_j, s.rev_start, s.rev_pair, s.pair_flag,
+                s.pair_hist, s.pair_ft, s.pair_roll, s.wall_flag, s.wall_hist, s.wall_force, self.wp,
+                self.wflags, self.mat, self.normal_model, self.rolling, self.dt, self.predict, self.skin,
+                self.lo, self.hi, self.cell, self.ncell, self.periodic, self.length, self.overlap_limit)
         finally:
             numba.set_num_threads(threads)
-        (s.nb_start, s.nb_j, s.rev_start, s.rev_pair, s.pair_flag, s.pair_hist, s.pair_force, s.pair_tq,
-         s.pair_roll) = lists
+        s.nb_start, s.nb_j, s.rev_start, s.rev_pair, s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll = lists
         s.step += int(info[1])
         s.time = s.step * self.dt
         self.rebuilds += int(info[5])

@@ -20,8 +20,7 @@ __all__ = ["State", "write_vtk"]
 
 def _empty_pairs(npairs: int = 0):
     return dict(pair_flag=np.zeros(npairs, np.uint8), pair_hist=np.zeros((npairs, 3)),
-                pair_force=np.zeros((npairs, 3)), pair_tq=np.zeros((npairs, 3)),
-                pair_roll=np.zeros((npairs, 3)))
+                pair_ft=np.zeros((npairs, 6)), pair_roll=np.zeros((npairs, 3)))
 
 
 @dataclass
@@ -48,11 +47,8 @@ class State:
     rev_pair: np.ndarray = None    # (P,)
     pair_flag: np.ndarray = None   # (P,) 1 if the slot is in contact
     pair_hist: np.ndarray = None   # (P, 3) tangential history [m]
-    pair_force: np.ndarray = None  # (P, 3) contact force on i [N]
-    pair_tq: np.ndarray = None     # (P, 3) -n x F_t [N]
+    pair_ft: np.ndarray = None     # (P, 6) contact force on i [N] and tq = -n x F_t [N]
     pair_roll: np.ndarray = None   # (P, 3) rolling torque on i [N m]
-    vel_pred: np.ndarray = None    # (N, 3) full-step velocity estimate used by damping [m/s]
-    omg_pred: np.ndarray = None    # (N, 3) full-step angular velocity estimate [rad/s]
     time: float = 0.0              # [s]
     step: int = 0
     list_built: bool = False
@@ -77,7 +73,7 @@ class State:
                    wall_flag=np.zeros((n, N_WALLS), np.uint8), wall_hist=np.zeros((n, N_WALLS, 3)),
                    wall_force=np.zeros((n, N_WALLS, 3)), nb_start=np.zeros(n + 1, np.int64),
                    nb_j=np.zeros(0, np.int64), rev_start=np.zeros(n + 1, np.int64),
-                   rev_pair=np.zeros(0, np.int64), vel_pred=z3(vel), omg_pred=z3(omg), **_empty_pairs())
+                   rev_pair=np.zeros(0, np.int64), **_empty_pairs())
 
     @property
     def n(self) -> int:
@@ -92,13 +88,22 @@ class State:
         """Moments of inertia of solid spheres, 2/5 m r^2 [kg m^2]."""
         return 0.4 * self.mass * self.radius**2
 
+    @property
+    def pair_force(self) -> np.ndarray:
+        """(P, 3) view: contact force on the first member of each pair slot [N]."""
+        return self.pair_ft[:, :3]
+
+    @property
+    def pair_tq(self) -> np.ndarray:
+        """(P, 3) view: -n x F_t of each pair slot [N]."""
+        return self.pair_ft[:, 3:]
+
     def permute(self, order: np.ndarray) -> None:
         """Reorder particles (only before the Verlet list exists: pair slots refer to indices)."""
         if self.list_built:
             raise RuntimeError("permute() must be called before the first step")
         for name in ("pos", "vel", "omg", "radius", "mass", "ids", "force", "torque", "ext_force",
-                     "ext_torque", "x_build", "wall_flag", "wall_hist", "wall_force", "vel_pred",
-                     "omg_pred"):
+                     "ext_torque", "x_build", "wall_flag", "wall_hist", "wall_force"):
             setattr(self, name, np.ascontiguousarray(getattr(self, name)[order]))
 
     # ---------------------------------------------------------------- checkpoints

@@ -1,0 +1,32 @@
+"""Lessons 5 and 6 run and report the numbers their pages quote (quick mode)."""
+import json
+import os
+
+import pytest
+
+slow = pytest.mark.skipif(os.environ.get("PRIMER_SLOW") != "1", reason="slow: set PRIMER_SLOW=1")
+
+
+def test_lesson5_quick(tmp_path):
+    from primer import lesson5
+    lesson5.main(["--out", str(tmp_path), "--quick"])
+    res = json.loads((tmp_path / "results.json").read_text())
+    for name in ("overlap_history", "hertz_scaling", "restitution", "oblique"):
+        assert (tmp_path / f"{name}.png").stat().st_size > 10_000
+    assert res["hertz"]["max_rel_error_contact_time"] < 5e-3
+    assert res["hertz"]["max_rel_error_max_overlap"] < 5e-3
+    assert res["hertz"]["max_energy_error"] < 1e-6
+    assert res["restitution"]["max_error_tc200"] < 5e-3
+    assert res["restitution"]["max_error_tc50_e_ge_07"] < 5e-3
+    assert res["oblique"]["mu=0.3"]["max_dev_sliding"] < 2e-3
+
+
+@slow
+def test_lesson6_quick(tmp_path):
+    from primer import lesson6
+    lesson6.main(["--out", str(tmp_path), "--quick"])
+    res = json.loads((tmp_path / "results.json").read_text())
+    for p in res["packing"]:
+        assert abs(p["phi"] - p["target"]) < 2e-3
+    assert res["slab_stress"]["rel_diff_balance"] < 0.15
+    assert (tmp_path / "packing_phi010.vtk").exists()

@@ -15,14 +15,15 @@ import primer.fem.fast as fast
 import primer.fem.forms as forms
 import primer.fem.navier_stokes as navier_stokes
 import primer.fem.swirl as swirl
-from verification import collect_studies, orders
+from verification import collect_studies, orders, pypde_swirl
 from verification.__main__ import write_report
 
 QUICK = collect_studies(quick=True)
 
 
 def _id(study):
-    return "-".join([study.func.__name__] + [str(a) for a in study.args if not isinstance(a, bool)])
+    return "-".join([study.func.__name__] + [getattr(a, "__name__", str(a)) for a in study.args
+                                             if not isinstance(a, bool)])
 
 
 def _table(study):
@@ -77,8 +78,22 @@ def test_mass_matrix_weighted_by_the_wrong_coordinate_fails_the_time_study(monke
         return w.density * v * w_ * w.x[1]
 
     monkeypatch.setattr(forms, "swirl_mass", wrong_mass)
-    study = orders.time_study(quick=True)
-    assert not any(row.passed for row in study.rows)
+    study = orders.time_study(quick=True, nonlinear=False)
+    assert len(study.rows) == 3 and not any(row.passed for row in study.rows)
+
+
+def test_fem_without_hoop_strain_disagrees_with_the_fd_code(monkeypatch, fresh_caches):
+    """The code-to-code check catches a wrong weak form: drop −v/r from s_r and FEM leaves FD's band."""
+    monkeypatch.setattr(forms, "swirl_strain", lambda v, r: np.array([v.grad[0], v.grad[1]]))
+    study = pypde_swirl.comparison_study(quick=True, rims=("free",), times=(0.05,))
+    assert not study.passed
+
+
+def test_fd_without_the_hoop_term_fails_the_analytic_study(monkeypatch):
+    """The py-pde code itself can fail: without −v/r² it no longer reproduces the spin-up series."""
+    monkeypatch.setattr(pypde_swirl.SwirlSpinUp, "evolution_rate",
+                        lambda self, state, t=0: self.nu * state.laplace(self.bcs))
+    assert not pypde_swirl.analytic_study(quick=True).passed
 
 
 def test_report_names_the_failure_and_by_how_much(tmp_path):

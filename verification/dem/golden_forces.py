@@ -1,0 +1,115 @@
+"""Golden-force regression (the LAMMPS unittest-YAML idea): one JSON file per contact sub-model in
+``verification/dem/golden/`` holding inputs and the outputs the kernels gave when the file was made.
+
+Regenerate (only after a deliberate change of a law, and say why in the commit) with::
+
+    python verification/dem/golden/generate.py
+
+The comparison tolerance is 1e-12 relative to the largest output of each case: the kernels are pure
+IEEE double arithmetic without fastmath, so anything above a few ulps is a change of the law.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from primer.dem.contact import (NORMAL_HERTZ, NORMAL_HOOKE, contact_force, hertz_coefficients,
+                                hooke_coefficients, rolling_cdt, tangential_history)
+from primer.dem.walls import wall_geometry
+
+from .contact_laws import CheckRecord
+
+GOLDEN_DIR = Path(__file__).resolve().parent / "golden"
+RTOL = 1e-12
+
+Y, G = 3e9 / (2 * (1 - 0.33**2)), 3e9 / (4 * (2 - 0.33) * 1.33)
+M = 4 / 3 * np.pi * (100e-6) ** 3 * 1000.0
+
+
+def _unit(v):
+    v = np.asarray(v, float)
+    return list(v / np.linalg.norm(v))
+
+
+def golden_cases() -> dict[str, list[dict]]:
+    """Inputs of each sub-model's golden cases (fixed + seeded random)."""
+    rng = np.random.default_rng(2026)
+    beta = np.log(0.9) / np.sqrt(np.log(0.9) ** 2 + np.pi**2)
+    cases = {"hertz_coefficients": [], "hooke_coefficients": [], "tangential_history": [],
+             "rolling_cdt": [], "contact_force_hertz": [], "contact_force_hooke": [], "wall_geometry": []}
+    for d in [1e-9, 1e-7, 3e-6]:
+        cases["hertz_coefficients"].append(dict(ystar=Y, gstar=G, rstar=50e-6, mstar=M / 2, beta=beta, overlap=d))
+    for e, v in [(0.9, 0.1), (0.1, 1.0), (1.0, 0.01)]:
+        cases["hooke_coefficients"].append(dict(ystar=Y, rstar=50e-6, mstar=M / 2, restitution=e, char_speed=v))
+    for _ in range(4):
+        n = _unit(rng.normal(size=3))
+        cases["tangential_history"].append(dict(
+            h=list(rng.normal(0, 1e-8, 3)), n=n, vt=list(rng.normal(0, 0.05, 3)), kt=float(rng.uniform(1e3, 1e5)),
+            gt=float(rng.uniform(0, 1e-3)), fscrit=float(rng.uniform(1e-6, 1e-3)), dt=1e-8))
+    for fn in [0.0, 1e-4]:
+        cases["rolling_cdt"].append(dict(w=list(rng.normal(0, 100, 3)), mu_r=0.1, rstar=50e-6, fn_abs=fn))
+    for model, key in [(NORMAL_HERTZ, "contact_force_hertz"), (NORMAL_HOOKE, "contact_force_hooke")]:
+        for k in range(4):
+            cases[key].append(dict(model=model, n=_unit(rng.normal(size=3)), overlap=float(rng.uniform(1e-9, 2e-6)),
+                                   dv=list(rng.normal(0, 0.1, 3)), wsum=list(rng.normal(0, 0.01, 3)),
+                                   ystar=Y, gstar=G, rstar=50e-6, mstar=M / 2, beta=beta, restitution=0.9,
+                                   char_speed=0.1, mu=0.3, h=list(rng.normal(0, 1e-8 * k, 3)), dt=1e-8))
+    wp = [0.5e-3, 0.05, 0.0, 2.0, 15e-3, 0.0, 0.0]
+    for w, x in [(0, [1e-3, 2e-3, 0.9e-4]), (1, [1e-3, -2e-3, 0.41e-3]), (2, [14.95e-3, 0.1e-3, 0.2e-3])]:
+        cases["wall_geometry"].append(dict(wall=w, x=x, r=100e-6, wp=wp))
+    return cases
+
+
+def evaluate(model: str, c: dict) -> list[float]:
+    """Run one golden case through its kernel."""
+    if model == "hertz_coefficients":
+        out = hertz_coefficients(c["ystar"], c["gstar"], c["rstar"], c["mstar"], c["beta"], c["overlap"])
+    elif model == "hooke_coefficients":
+        out = hooke_coefficients(c["ystar"], c["rstar"], c["mstar"], c["restitution"], c["char_speed"])
+    elif model == "tangential_history":
+        out = tangential_history(*c["h"], *c["n"], *c["vt"], c["kt"], c["gt"], c["fscrit"], c["dt"])
+    elif model == "rolling_cdt":
+        out = rolling_cdt(*c["w"], c["mu_r"], c["rstar"], c["fn_abs"])
+    elif model.startswith("contact_force"):
+        out = contact_force(c["model"], *c["n"], c["overlap"], *c["dv"], *c["wsum"], c["ystar"], c["gstar"],
+                            c["rstar"], c["mstar"], c["beta"], c["restitution"], c["char_speed"], c["mu"],
+                            *c["h"], c["dt"])
+    elif model == "wall_geometry":
+        out = wall_geometry(c["wall"], *c["x"], c["r"], np.asarray(c["wp"], float))
+    else:
+        raise ValueError(f"model={model!r} is outside the allowed range {set(golden_cases())}")
+    return [float(v) for v in out]
+
+
+def write_golden(directory: Path = GOLDEN_DIR) -> list[Path]:
+    directory.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for model, cases in golden_cases().items():
+        data = dict(model=model, rtol=RTOL, units="SI (N, m, kg, s)",
+                    cases=[dict(inputs=c, outputs=evaluate(model, c)) for c in cases])
+        p = directory / f"{model}.json"
+        p.write_text(json.dumps(data, indent=1) + "\n")
+        paths.append(p)
+    return paths
+
+
+def check_golden(directory: Path = GOLDEN_DIR) -> list[CheckRecord]:
+    """Compare every kernel with its golden file (relative 1e-12 of the case's largest output)."""
+    out = []
+    for model in golden_cases():
+        p = directory / f"{model}.json"
+        if not p.exists():
+            out.append(CheckRecord(f"golden[{model}]", False, float("inf"), RTOL, f"{p} missing"))
+            continue
+        data = json.loads(p.read_text())
+        worst = 0.0
+        for case in data["cases"]:
+            got = np.array(evaluate(model, case["inputs"]))
+            ref = np.array(case["outputs"])
+            scale = max(np.abs(ref).max(), 1e-300)
+            worst = max(worst, float(np.abs(got - ref).max() / scale))
+        out.append(CheckRecord(f"golden[{model}]", worst <= RTOL, worst, RTOL, f"{len(data['cases'])} cases"))
+    return out

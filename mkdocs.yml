@@ -33,4 +33,5 @@ nav:
   - "6 · Many particles": lesson6.md
   - "7 · Fluid–particle forces": lesson7.md
   - "8 · The suspension rheometer": lesson8.md
+  - "9 · Beyond the paper": lesson9.md
   - Verification: verification.md

@@ -14,7 +14,7 @@ import os
 import shutil
 from pathlib import Path
 
-FIGURE_LESSONS = (1, 2, 3, 4, 5, 6, 7, 8)
+FIGURE_LESSONS = (1, 2, 3, 4, 5, 6, 7, 8, 9)
 
 
 def on_pre_build(config, **kwargs):

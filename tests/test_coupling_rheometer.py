@@ -46,3 +46,27 @@ def test_centre_method_also_balances():
     run = CoupledRheometer(SuspensionCase(**(SHORT | dict(t_end=0.0012, void_fraction="centre"))))
     run.run()
     assert max(r.momentum_imbalance for r in run.records) < 1e-12
+
+
+def test_checkpoint_restart_is_bit_identical(tmp_path):
+    case = SuspensionCase(**(SHORT | dict(t_end=0.0024)))
+    ref = CoupledRheometer(case)
+    ref.run(t_end=0.0012)
+    ref.save(tmp_path / "cp.npz")
+    ref.run()
+    again = CoupledRheometer.restart(tmp_path / "cp.npz")
+    again.run()
+    assert again.time == pytest.approx(ref.time)
+    np.testing.assert_array_equal(again.x, ref.x)
+    np.testing.assert_array_equal(again.state.pos, ref.state.pos)
+    assert [r.total_torque for r in again.records] == [r.total_torque for r in ref.records]
+
+
+def test_case_from_toml(tmp_path):
+    p = tmp_path / "case.toml"
+    p.write_text('phi = 0.3\nshear_rate = 50.0\ndrag = "stokes"\n')
+    case = SuspensionCase.from_toml(p)
+    assert (case.phi, case.shear_rate, case.drag) == (0.3, 50.0, "stokes")
+    p.write_text("phi = 0.3\nviscosty = 1.0\n")
+    with pytest.raises(ValueError, match="viscosty"):
+        SuspensionCase.from_toml(p)

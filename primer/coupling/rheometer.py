@@ -27,6 +27,7 @@ from ..rheology import Newtonian
 from . import drag as drag_laws
 from .fluid import VolumeAveragedFluid
 from .kernel import build_kernel, cylindrical
+from .lubrication import lubrication_forces
 
 FORCE_UPDATES = ("held", "every_step")
 
@@ -60,6 +61,9 @@ class SuspensionCase:
     force_update: str = "held"
     mesh: str = "M1"
     seed: int = 0
+    lubrication: bool = False         # add the squeeze lubrication force of .lubrication (lesson 9)
+    lubrication_min_gap: float = 0.01  # h_min / a [-]
+    lubrication_cutoff: float = 0.05   # h_max / a [-]
 
     def __post_init__(self):
         if not (0.0 <= self.phi < 0.6):
@@ -79,6 +83,9 @@ class SuspensionCase:
         drag_laws.drag_law(self.drag)
         if self.void_fraction not in ("kernel", "centre"):
             raise ValueError(f"void_fraction = {self.void_fraction!r} is not allowed: use 'kernel' or 'centre'")
+        if not (0 < self.lubrication_min_gap < self.lubrication_cutoff):
+            raise ValueError(f"lubrication_min_gap = {self.lubrication_min_gap!r} is not allowed: it must lie in "
+                             f"(0, lubrication_cutoff = {self.lubrication_cutoff!r})")
         if self.force_update not in FORCE_UPDATES:
             raise ValueError(f"force_update = {self.force_update!r} is not allowed: use one of {FORCE_UPDATES}")
 
@@ -94,6 +101,19 @@ class SuspensionCase:
     def as_dict(self) -> dict:
         return asdict(self)
 
+    @classmethod
+    def from_toml(cls, path) -> "SuspensionCase":
+        """Read a case from a TOML file: top-level keys are field names, ``paper = true`` starts from
+        :meth:`paper`. Unknown keys are an error that names them."""
+        import tomllib
+        with open(path, "rb") as f:
+            data = tomllib.load(f)
+        unknown = set(data) - set(cls.__dataclass_fields__) - {"paper"}
+        if unknown:
+            raise ValueError(f"unknown case keys {sorted(unknown)} in {path}; allowed: {sorted(cls.__dataclass_fields__)}")
+        paper = data.pop("paper", False)
+        return cls.paper(**data) if paper else cls(**data)
+
 
 @dataclass
 class CouplingRecord:
@@ -108,6 +128,12 @@ class CouplingRecord:
     fluid_seconds: float
     dem_seconds: float
     coupling_seconds: float
+
+
+class _NoPacking:
+    """Placeholder used by :meth:`CoupledRheometer.restart`: the particles come from the checkpoint."""
+
+    pos = np.zeros((1, 3)) + np.array([0.0, 0.0, 2.5e-4])
 
 
 class CoupledRheometer:
@@ -253,7 +279,18 @@ class CoupledRheometer:
                            + self._pressure_and_stress_forces(k, self.x, r, th, z))
         t3 = time.perf_counter()
         if self.n:
-            if c.force_update == "held":
+            if c.lubrication:
+                a = c.particle_radius
+                held = self.forces if c.force_update == "held" else None
+                u_cart = self._to_cartesian(u_new, th)
+                other = self.forces - self._to_cartesian(f_drag_local, th)
+                s = self.state
+                for _ in range(c.coupling_interval):
+                    f = held.copy() if held is not None else beta[:, None] * (u_cart - s.vel) + other
+                    lubrication_forces(s.pos, s.vel, s.radius, s.nb_start, s.nb_j, c.viscosity,
+                                       c.lubrication_min_gap * a, c.lubrication_cutoff * a, f)
+                    self.sim.step(1, external_force=f)
+            elif c.force_update == "held":
                 self.sim.step(c.coupling_interval, external_force=self.forces)
             else:
                 other = self.forces - self._to_cartesian(f_drag_local, th)
@@ -271,14 +308,68 @@ class CoupledRheometer:
         self.records.append(rec)
         return rec
 
-    def run(self, t_end=None, trackers=()):
+    def run(self, t_end=None, trackers=(), checkpoint=None, checkpoint_every=0):
+        """Advance to ``t_end``. With ``checkpoint`` (a path), a checkpoint is written every
+        ``checkpoint_every`` coupling steps and when the run is interrupted (Ctrl-C), before the
+        KeyboardInterrupt is passed on; :meth:`restart` continues bit-identically."""
         t_end = self.case.t_end if t_end is None else t_end
         n = int(round((t_end - self.time) / self.case.cfd_dt))
-        for _ in range(max(n, 0)):
-            rec = self.step()
-            for tr in trackers:
-                tr(self.time, self)
+        try:
+            for k in range(max(n, 0)):
+                self.step()
+                for tr in trackers:
+                    tr(self.time, self)
+                if checkpoint is not None and checkpoint_every and (k + 1) % checkpoint_every == 0:
+                    self.save(checkpoint)
+        except KeyboardInterrupt:
+            if checkpoint is not None:
+                self.save(checkpoint)
+            raise
         return self.records
+
+    def save(self, path):
+        """Write the whole coupled state to ``path`` (.npz): particles, fluid, time, records, case.
+
+        The fluid Jacobian's LU factors cannot be stored, so they are dropped here in the running
+        simulation too: a restart then follows exactly the same path (bit-identical continuation)."""
+        import json
+        from pathlib import Path
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        dem_path = path.with_suffix(".dem.npz")
+        if self.n:
+            self.sim.save(dem_path)
+        np.savez(path, x=self.x, time=self.time, eps_prev=np.array([]) if self.eps_prev is None else self.eps_prev,
+                 case=json.dumps(self.case.as_dict()), records=json.dumps([asdict(r) for r in self.records]),
+                 has_dem=self.n > 0)
+        self._lu = None
+        return path
+
+    @classmethod
+    def restart(cls, path) -> "CoupledRheometer":
+        """Continue from a checkpoint written by :meth:`save`."""
+        import json
+        from pathlib import Path
+        from .. import dem
+        path = Path(path)
+        with np.load(path, allow_pickle=False) as z:
+            case = SuspensionCase(**json.loads(str(z["case"])))
+            x, t, eps_prev = z["x"].copy(), float(z["time"]), z["eps_prev"].copy()
+            records = [CouplingRecord(**r) for r in json.loads(str(z["records"]))]
+            has_dem = bool(z["has_dem"])
+        self = cls.__new__(cls)
+        self.__init__(case, packing=None if not has_dem else _NoPacking())
+        if has_dem:
+            self.state = dem.State.load(path.with_suffix(".dem.npz"))
+            self.n = self.state.n
+            self.sim = dem.Simulation(self.material, self.state, dem.rheometer_gap(case.plate_radius, case.gap, self.omega),
+                                      case.dem_dt, gravity=(0.0, 0.0, -case.gravity))
+            self.volume = 4.0 / 3.0 * math.pi * self.state.radius**3
+            self.forces = np.zeros((self.n, 3))
+        self.x, self.time, self.records = x, t, records
+        self.eps_prev = eps_prev if eps_prev.size else None
+        self._lu = None
+        return self
 
     def torque_history(self) -> dict:
         keys = ("time", "fluid_torque", "contact_torque", "total_torque")

@@ -182,15 +182,16 @@ def discretisation(plate, mesh="M1", order=2, rim="free", intorder=None, refine=
 
 
 def solve_swirl(plate, law=None, shear_rate=None, *, omega=None, mesh="M1", order=2, rim="free",
-                refine=0, intorder=None, initial="torsional", tol=1e-10, max_iterations=20,
+                refine=0, intorder=None, initial=None, tol=1e-10, max_iterations=20,
                 body_force=None, rim_traction=None, dirichlet=None, linearisation="newton") -> SwirlResult:
     """Steady torsional flow by Newton's method; returns torques and the field.
 
     plate: :class:`primer.ParallelPlate`; law: viscosity law (default water, η = 1e-3 Pa s);
     shear_rate: rim shear rate γ̇_R [1/s] (or ``omega`` [rad/s]); mesh: "M1"–"M3", (nr, nz) or a
     MeshTri; order: 1 or 2; rim: "free" | "wall" | "slip"; initial: Newton's start, "torsional"
-    (default: Eq 6 inside, exact for the free rim), "lifting" (boundary data, zero inside) or a DOF
-    vector; tol: Newton's relative update.
+    (Eq 6 inside, exact for the free rim; the default for the rheometer's own data), "lifting"
+    (boundary data, zero inside; the default when ``dirichlet`` is given) or a DOF vector;
+    tol: Newton's relative update.
     body_force f(r, z) [N/m³], rim_traction h(r, z) [Pa] (τ_rθ on the rim) and dirichlet g(r, z)
     [m/s] (replaces rΩ on every Dirichlet DOF) are data for manufactured solutions; the torques
     then still integrate the computed field. linearisation: "newton" (default) or "picard" (the
@@ -200,6 +201,8 @@ def solve_swirl(plate, law=None, shear_rate=None, *, omega=None, mesh="M1", orde
     omega = _check_common(plate, law, shear_rate, omega, order, rim)
     d = discretisation(plate, mesh, order, rim, intorder, refine)
     x0 = d.lifting(omega) if dirichlet is None else d.boundary_values(dirichlet)
+    if initial is None:
+        initial = "torsional" if dirichlet is None else "lifting"
     if isinstance(initial, str):
         if initial not in ("torsional", "lifting"):
             raise ValueError(f"initial = {initial!r} is not allowed: use 'torsional', 'lifting' or a DOF vector")

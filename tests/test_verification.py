@@ -64,7 +64,7 @@ def test_dropping_the_centrifugal_term_fails_only_the_convective_study(monkeypat
 
     def broken(a, b, r):
         c = exact(a, b, r)
-        return np.array([c[0] + a.value[1] * b.value[1] / r, c[1], c[2]])
+        return np.array([c[0] + np.asarray(a)[1] * np.asarray(b)[1] / r, c[1], c[2]])
 
     monkeypatch.setattr(fast, "convection", broken)
     assert not orders.navier_stokes_study("convective", quick=True).passed

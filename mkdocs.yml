@@ -34,4 +34,5 @@ nav:
   - "7 · Fluid–particle forces": lesson7.md
   - "8 · The suspension rheometer": lesson8.md
   - "9 · Beyond the paper": lesson9.md
+  - Exercises: exercises.md
   - Verification: verification.md

@@ -3,6 +3,9 @@
     primer                      # = primer reproduce: every lesson at the quick default
     primer reproduce --full     # the paper's full parameters
     primer lesson 3 --out DIR   # one lesson
+    primer check lesson3        # grade your exercise file lessons/exercises/lesson3.py
+    primer sweep grid.toml      # a grid of coupled cases, resumable; --scheduler ADDRESS for Dask
+    primer export --out DIR     # the rheometer case for OpenFOAM and LIGGGHTS
 """
 from __future__ import annotations
 
@@ -85,7 +88,16 @@ def reproduce(out: Path, full: bool, lessons=None, seed: int = 0) -> int:
     return 1 if any(r[-1] == "FAIL" for r in rows) else 0
 
 
+#: subcommands whose arguments are parsed by their own module's ``main(argv)``
+TOOLS = {"check": ("primer.exercises.check", "grade your solutions of a lesson's exercises"),
+         "sweep": ("primer.sweep", "run a grid of coupled cases from a TOML file (local processes or Dask)"),
+         "export": ("primer.export", "write the rheometer case as an OpenFOAM case and a LIGGGHTS input")}
+
+
 def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv and argv[0] in TOOLS:
+        return importlib.import_module(TOOLS[argv[0]][0]).main(argv[1:])
     p = argparse.ArgumentParser(prog="primer", description="CFD-DEM primer: reproduce the paper, run lessons. "
                                 "Without a subcommand: `primer reproduce` at the quick default.")
     p.add_argument("--out", type=Path, default=Path("primer-output"), help="output folder (default: %(default)s)")
@@ -99,6 +111,8 @@ def main(argv=None) -> int:
     lp = sub.add_parser("lesson", help="run one lesson")
     lp.add_argument("number", type=int, choices=sorted(_optional_lessons()))
     lp.add_argument("--quick", action="store_true")
+    for name, (_, text) in TOOLS.items():   # listed in --help; dispatched above
+        sub.add_parser(name, help=f"{text} (see `primer {name} --help`)", add_help=False)
     for q in (rp, lp):
         q.add_argument("--out", type=Path, default=Path("primer-output"), help="output folder (default: %(default)s)")
         q.add_argument("--seed", type=int, default=0, help="random seed (default: %(default)s)")

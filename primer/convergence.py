@@ -54,14 +54,7 @@ def gci(h, phi, safety_factor=1.25, max_iterations=200, tol=1e-12) -> GCIResult:
         return GCIResult(tuple(h), tuple(phi), (r21, r32), np.nan, phi[0], abs(e21 / phi[0]), 0.0,
                          0.0, 0.0, np.nan, False, "differences at round-off: solution exact on these meshes")
     s = np.sign(e32 / e21)
-    p = abs(np.log(abs(e32 / e21))) / np.log(r21)
-    for _ in range(max_iterations):
-        q = np.log((r21**p - s) / (r32**p - s))
-        p_new = abs(np.log(abs(e32 / e21)) + q) / np.log(r21)
-        if abs(p_new - p) < tol:
-            p = p_new
-            break
-        p = p_new
+    p = _apparent_order(abs(e32 / e21), r21, r32, s, max_iterations, tol)
     ext = (r21**p * phi[0] - phi[1]) / (r21**p - 1.0)
     ea21 = abs(e21 / phi[0])
     ea32 = abs(e32 / phi[1])
@@ -73,6 +66,35 @@ def gci(h, phi, safety_factor=1.25, max_iterations=200, tol=1e-12) -> GCIResult:
         extrapolated_relative_error=float(abs((ext - phi[0]) / ext)), gci_fine=float(gci21),
         gci_coarse=float(gci32), asymptotic_ratio=float(gci32 / (r21**p * gci21)), oscillatory=bool(s < 0),
     )
+
+
+def _apparent_order(ratio, r21, r32, s, max_iterations=200, tol=1e-12):
+    """The p of Celik's Eq (4): p ln r21 = |ln|ε32/ε21| + q(p)|, q = ln((r21ᵖ - s)/(r32ᵖ - s)).
+
+    For an exact power series |ε32/ε21| = r21ᵖ (r32ᵖ - s)/(r21ᵖ - s), which grows monotonically with p:
+    the root is bracketed and found by Brent's method (unique, whatever r21 and r32 are). Celik's
+    fixed-point iteration can settle on a spurious root when r21 and r32 differ much (e.g.
+    r21 = 1.36, r32 = 2.31), so it is used only when no bracket exists.
+    """
+    from scipy.optimize import brentq
+
+    def f(p):
+        return p * np.log(r21) + np.log((r32**p - s) / (r21**p - s)) - np.log(ratio)
+
+    lo, hi = 1e-6, 30.0
+    try:
+        if np.isfinite(f(lo)) and np.isfinite(f(hi)) and f(lo) * f(hi) < 0:
+            return float(brentq(f, lo, hi, xtol=1e-14, rtol=1e-14, maxiter=500))
+    except (ValueError, FloatingPointError):
+        pass
+    p = abs(np.log(ratio)) / np.log(r21)
+    for _ in range(max_iterations):
+        q = np.log((r21**p - s) / (r32**p - s))
+        p_new = abs(np.log(ratio) + q) / np.log(r21)
+        if abs(p_new - p) < tol:
+            return float(p_new)
+        p = p_new
+    return float(p)
 
 
 def richardson_extrapolate(h, phi, order):

@@ -225,5 +225,8 @@ def main(argv=None):
     return res
 
 
+run = main   # the name every lesson module offers (primer reproduce, the site build)
+
+
 if __name__ == "__main__":
     main()

@@ -79,6 +79,7 @@ def run(argv=None) -> dict:
             rows.append(res)
     if last is not None and last.n:
         last.sim.write_vtk(args.out / "particles_last_case.vtk")
+        last.write_fluid_vtk(args.out / "fluid_last_case.vtk")
 
     # Fig 7: torque vs shear rate with first-order fits
     fig, (ax, rel) = figure(2, 1, figsize=(6, 7), sharex=True, gridspec_kw={"height_ratios": [2, 1.2]})

@@ -54,3 +54,14 @@ def test_bad_input():
         gci([1, 2], [1, 2])
     with pytest.raises(ValueError):
         gci([1, 1, 2], [1, 2, 3])
+
+
+@pytest.mark.parametrize("r21, r32, p", [(1.36, 2.31, 2.43), (2.5, 1.3, 1.7), (1.3, 2.5, 0.8), (2.0, 2.0, 3.2)])
+def test_gci_order_for_very_different_ratios(r21, r32, p):
+    """Celik's fixed-point iteration can land on a spurious root (p = 0.054 for the first case);
+    the bracketed solve finds the one root of the exact power series."""
+    h1 = 0.01
+    h = np.array([h1, h1 * r21, h1 * r21 * r32])
+    g = gci(h, 1.0 + 0.3 * h**p)
+    assert g.observed_order == pytest.approx(p, rel=1e-8)
+    assert g.extrapolated == pytest.approx(1.0, rel=1e-10)

@@ -70,3 +70,11 @@ def test_case_from_toml(tmp_path):
     p.write_text("phi = 0.3\nviscosty = 1.0\n")
     with pytest.raises(ValueError, match="viscosty"):
         SuspensionCase.from_toml(p)
+
+
+def test_fluid_vtk(held, tmp_path):
+    path = held.write_fluid_vtk(tmp_path / "fluid.vtk")
+    text = path.read_text().splitlines()
+    nv = held.d.mesh.p.shape[1]
+    assert text[0].startswith("# vtk DataFile") and f"POINTS {nv} double" in text
+    assert f"POINT_DATA {nv}" in text and "VECTORS velocity_r_theta_z double" in text

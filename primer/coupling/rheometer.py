@@ -61,6 +61,8 @@ class SuspensionCase:
     force_update: str = "held"
     mesh: str = "M1"
     seed: int = 0
+    dem_threads: int = 1              # DEM threads; 1: the fluid step is serial anyway, and on a busy 2-core
+                                      # machine a parallel DEM region waits for the other core (measured 2-4× slower)
     lubrication: bool = False         # add the squeeze lubrication force of .lubrication (lesson 9)
     lubrication_min_gap: float = 0.01  # h_min / a [-]
     lubrication_cutoff: float = 0.05   # h_max / a [-]
@@ -86,6 +88,8 @@ class SuspensionCase:
         if not (0 < self.lubrication_min_gap < self.lubrication_cutoff):
             raise ValueError(f"lubrication_min_gap = {self.lubrication_min_gap!r} is not allowed: it must lie in "
                              f"(0, lubrication_cutoff = {self.lubrication_cutoff!r})")
+        if int(self.dem_threads) < 1:
+            raise ValueError(f"dem_threads = {self.dem_threads!r} is not allowed: it must be an integer ≥ 1")
         if self.force_update not in FORCE_UPDATES:
             raise ValueError(f"force_update = {self.force_update!r} is not allowed: use one of {FORCE_UPDATES}")
 
@@ -160,7 +164,7 @@ class CoupledRheometer:
             self.state.vel[:, 0] = -np.sin(th) * vt
             self.state.vel[:, 1] = np.cos(th) * vt
             self.sim = dem.Simulation(self.material, self.state, dem.rheometer_gap(c.plate_radius, c.gap, self.omega),
-                                      c.dem_dt, gravity=(0.0, 0.0, -c.gravity))
+                                      c.dem_dt, gravity=(0.0, 0.0, -c.gravity), **self._parallel())
         else:
             self.sim = None
         self.volume = 4.0 / 3.0 * math.pi * self.state.radius**3
@@ -174,6 +178,9 @@ class CoupledRheometer:
         self.eps_prev = None
         self.forces = np.zeros((self.n, 3))
         self._lu = None     # LU factors of the fluid Jacobian, reused across coupling steps while they serve
+
+    def _parallel(self) -> dict:
+        return {"min_parallel_n": 10**12} if self.case.dem_threads <= 1 else {}
 
     # -- pieces of a coupling step ---------------------------------------------------------------
     def _kernel(self):
@@ -363,13 +370,23 @@ class CoupledRheometer:
             self.state = dem.State.load(path.with_suffix(".dem.npz"))
             self.n = self.state.n
             self.sim = dem.Simulation(self.material, self.state, dem.rheometer_gap(case.plate_radius, case.gap, self.omega),
-                                      case.dem_dt, gravity=(0.0, 0.0, -case.gravity))
+                                      case.dem_dt, gravity=(0.0, 0.0, -case.gravity), **self._parallel())
             self.volume = 4.0 / 3.0 * math.pi * self.state.radius**3
             self.forces = np.zeros((self.n, 3))
         self.x, self.time, self.records = x, t, records
         self.eps_prev = eps_prev if eps_prev.size else None
         self._lu = None
         return self
+
+    def write_fluid_vtk(self, path):
+        """The fluid on the (r, z) mesh as legacy VTK: velocity (u_r, u_θ, u_z) [m/s], pressure [Pa], ε."""
+        from ..io import write_mesh_vtk
+        ip = self.d.basis.split_indices()[1]
+        pb = self.d.pbasis
+        p_vertex = self.x[ip][pb.nodal_dofs[0]]
+        eps = self.eps_prev if self.eps_prev is not None else np.ones(self.d.mesh.p.shape[1])
+        return write_mesh_vtk(path, self.d.mesh, {"velocity_r_theta_z": self.fluid.vertex_velocity(self.x),
+                                                  "pressure": p_vertex, "void_fraction": eps})
 
     def torque_history(self) -> dict:
         keys = ("time", "fluid_torque", "contact_torque", "total_torque")

@@ -57,7 +57,8 @@ def plot_study(study, out: Path):
 
     if not study.rows and not study.checks and study.plot is None:
         return ""
-    fig, ax = plt.subplots(figsize=(6.4, 4.6), dpi=110)
+    n_checks = len(study.checks) if (study.plot is None and not study.rows) else 0
+    fig, ax = plt.subplots(figsize=(7.5 if n_checks > 12 else 6.4, max(4.6, 0.17 * n_checks + 1.2)), dpi=110)
     if study.plot is not None:
         study.plot(ax)
     elif study.rows:
@@ -82,12 +83,12 @@ def plot_study(study, out: Path):
         values = np.array([[c.difference, c.bound] for c in study.checks], float)
         ax.barh(y - 0.2, values[:, 0], 0.4, label="measured")
         ax.barh(y + 0.2, values[:, 1], 0.4, label="bound")
-        ax.set_yticks(y, names, fontsize=8)
+        ax.set_yticks(y, names, fontsize=8 if len(names) <= 12 else 6.5)
+        ax.set_ylim(len(names) - 0.5, -0.5)
         positive = values[values > 0]
         if positive.size and positive.max() / positive.min() > 30:
             ax.set_xscale("log")
         ax.set_xlabel(study.check_label or "measured and bound [-]")
-        ax.invert_yaxis()
     ax.set_title(study.title, fontsize=10)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, loc="lower right" if study.plot is None and not study.rows else "best")

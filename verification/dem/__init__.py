@@ -10,7 +10,13 @@ from .golden_forces import check_golden, golden_cases
 from .impacts import (all_impact_checks, check_continuous_restitution, check_elastic_hertz, check_oblique_coulomb, check_restitution,
                       check_sliding_to_rolling, oblique_deviation, sliding_to_rolling)
 
-__all__ = ["CheckRecord", "all_contact_law_checks", "all_impact_checks", "check_coulomb_bound",
+__all__ = ["studies", "CheckRecord", "all_contact_law_checks", "all_impact_checks", "check_coulomb_bound",
            "check_continuous_restitution", "check_elastic_hertz", "check_frame_invariance", "check_golden", "check_momentum_periodic",
            "check_newton_third_law", "check_oblique_coulomb", "check_restitution",
            "check_sliding_to_rolling", "golden_cases", "oblique_deviation", "sliding_to_rolling"]
+
+
+def studies(quick=True):
+    """The DEM checks as studies for ``python -m verification`` (all three take < 3 s, so the quick
+    run has them too): contact-law properties, golden forces, impacts against Hertz and Coulomb."""
+    return [all_contact_law_checks, check_golden, all_impact_checks]

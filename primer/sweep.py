@@ -331,7 +331,9 @@ def main(argv=None) -> int:
     p.add_argument("--seed", type=int, default=None, help="run only this packing seed (replaces the grid's seed list)")
     p.add_argument("--dry-run", action="store_true", help="list the cases and their result files, run nothing")
     args = p.parse_args(argv)
-    os.environ.setdefault("NUMBA_NUM_THREADS", "1")     # one core per case: the sweep is the parallelism
+    # one core per case (the sweep is the parallelism): SuspensionCase.dem_threads = 1 already keeps the
+    # DEM serial. NUMBA_NUM_THREADS is not touched here: changing it in a running process breaks numba's
+    # next compilation ("Cannot set NUMBA_NUM_THREADS to a different value once the threads have been launched").
     try:
         sweep = load_grid(args.grid, quick=args.quick, seed=args.seed)
     except GridError as e:

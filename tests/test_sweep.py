@@ -4,8 +4,6 @@ from __future__ import annotations
 import json
 import os
 
-os.environ.setdefault("NUMBA_NUM_THREADS", "1")
-
 import pytest
 
 from primer import sweep as sw

@@ -35,4 +35,5 @@ nav:
   - "8 · The suspension rheometer": lesson8.md
   - "9 · Beyond the paper": lesson9.md
   - Exercises: exercises.md
+  - "Paper → code": paper-map.md
   - Verification: verification.md

@@ -85,6 +85,10 @@ def reproduce(out: Path, full: bool, lessons=None, seed: int = 0) -> int:
                 ["figure", "quantity", "paper", "primer", "status"], rows)
     (out / "summary.json").write_text(json.dumps(
         [dict(zip(["figure", "quantity", "paper", "primer", "status"], r)) for r in rows], indent=2, ensure_ascii=False))
+    from .report import write_html_report
+    page = write_html_report(out, rows, {n: _optional_lessons().get(n, "") for n in chosen},
+                             time.perf_counter() - t0, "full" if full else "quick")
+    print(f"  report: {page}")
     return 1 if any(r[-1] == "FAIL" for r in rows) else 0
 
 

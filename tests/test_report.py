@@ -11,6 +11,6 @@ def test_report_lists_rows_and_figures(tmp_path):
     text = page.read_text()
     assert page.name == "index.html"
     assert "<img src='lesson2/fig5_torque.png'" in text
-    assert "reproduces the paper's Fig 5" in text and "0.0094 %" in text
+    assert "reproduces the paper&#x27;s Fig 5" in text and "0.0094 %" in text
     assert "&lt;φ&gt;" in text          # escaped
     assert "http" not in text            # nothing remote

@@ -37,6 +37,11 @@ def run_case(case: SuspensionCase, out=None, snapshot_times=(), min_time=0.02):
                 snaps[wanted.pop(0)] = sim.state.pos.copy() if sim.n else np.zeros((0, 3))
             if steady.steady and sim.time >= min_time and not wanted:
                 break
+    except KeyboardInterrupt:
+        if out is not None:     # nothing lost on Ctrl-C: CoupledRheometer.restart(path) continues this case
+            path = sim.save(out / f"checkpoint_phi{case.phi:.2f}_rate{case.shear_rate:g}.npz")
+            print(f"\ninterrupted: checkpoint written to {path}")
+        raise
     finally:
         bar.finalize()
     h = sim.torque_history()

@@ -78,3 +78,19 @@ def test_fluid_vtk(held, tmp_path):
     nv = held.d.mesh.p.shape[1]
     assert text[0].startswith("# vtk DataFile") and f"POINTS {nv} double" in text
     assert f"POINT_DATA {nv}" in text and "VECTORS velocity_r_theta_z double" in text
+
+
+def test_power_law_fluid_at_phi_zero_matches_single_phase():
+    """A generalised-Newtonian suspending fluid (the paper's future work): at φ = 0 the coupled
+    steady state is the single-phase Navier–Stokes solution of the same power law."""
+    from primer import ParallelPlate, fem
+    from primer.rheology import PowerLaw
+    # the rim viscosity k γ̇^(n-1) = 0.16 mPa s makes the viscous time H²ρ/η ≈ 1.6 s: take 20 backward-Euler
+    # steps of 1 s (each damps the start-up transient by ≈ 7×)
+    case = SuspensionCase(phi=0.0, viscosity=1e-3, flow_index=0.6, cfd_dt=1.0, dem_dt=1.0, t_end=20.0)
+    run = CoupledRheometer(case)
+    run.run()
+    ns = fem.solve_navier_stokes(ParallelPlate(), PowerLaw(1e-3, 0.6), 100.0, density=1000.0, mesh="M1")
+    assert run.records[-1].fluid_torque == pytest.approx(ns.torque, rel=1e-8)
+    with pytest.raises(ValueError, match="flow_index"):
+        SuspensionCase(flow_index=0.0)

@@ -23,7 +23,7 @@ from .. import fem
 from ..fem.navier_stokes import ns_discretisation
 from ..fem.newton import newton
 from ..geometry import ParallelPlate
-from ..rheology import Newtonian
+from ..rheology import Newtonian, PowerLaw
 from . import drag as drag_laws
 from .fluid import VolumeAveragedFluid
 from .kernel import build_kernel, cylindrical
@@ -44,7 +44,8 @@ class SuspensionCase:
     gap: float = 0.5e-3               # H [m]
     particle_radius: float = 100e-6   # r_p [m]
     particle_density: float = 1000.0  # ρ_p [kg/m³]
-    viscosity: float = 1e-3           # η [Pa s] (Newtonian fluid)
+    viscosity: float = 1e-3           # η [Pa s]; for a power-law fluid the consistency k [Pa sⁿ]
+    flow_index: float = 1.0           # n [-]: 1 = Newtonian, otherwise the power law η = k γ̇ⁿ⁻¹ (regularised)
     fluid_density: float = 1000.0     # ρ [kg/m³]
     youngs_modulus: float = 1e5       # E [Pa]; the paper: 3e9
     poisson_ratio: float = 0.33
@@ -88,6 +89,8 @@ class SuspensionCase:
         if not (0 < self.lubrication_min_gap < self.lubrication_cutoff):
             raise ValueError(f"lubrication_min_gap = {self.lubrication_min_gap!r} is not allowed: it must lie in "
                              f"(0, lubrication_cutoff = {self.lubrication_cutoff!r})")
+        if not (0.0 < self.flow_index <= 2.0):
+            raise ValueError(f"flow_index = {self.flow_index!r} is not allowed: it must lie in (0, 2]")
         if int(self.dem_threads) < 1:
             raise ValueError(f"dem_threads = {self.dem_threads!r} is not allowed: it must be an integer ≥ 1")
         if self.force_update not in FORCE_UPDATES:
@@ -149,7 +152,7 @@ class CoupledRheometer:
         self.case = c = case
         self.plate = ParallelPlate(c.plate_radius, c.gap)
         self.omega = self.plate.angular_velocity(c.shear_rate)
-        self.law = Newtonian(c.viscosity)
+        self.law = Newtonian(c.viscosity) if c.flow_index == 1.0 else PowerLaw(c.viscosity, c.flow_index)
         self.material = dem.Material(youngs_modulus=c.youngs_modulus, poisson_ratio=c.poisson_ratio,
                                      restitution=c.restitution, friction=c.friction, density=c.particle_density)
         if packing is None and c.phi > 0:

@@ -82,6 +82,23 @@ def run(argv=None) -> dict:
             res, s, last = run_case(case, args.out, times)
             snaps.update(s)
             rows.append(res)
+    stiffness = None
+    if not args.quick:
+        # stiffness insensitivity: the top case again with E × 10 (DEM step ÷ √10, kept a divisor of the CFD step)
+        ref = next(r for r in rows if r["phi"] == phis[-1] and r["shear_rate"] == rates[-1])
+        base_case = SuspensionCase(phi=phis[-1], shear_rate=rates[-1], t_end=t_end, seed=args.seed)
+        n_sub = round(base_case.coupling_interval * 10**0.5)
+        stiff, _, _ = run_case(SuspensionCase(phi=phis[-1], shear_rate=rates[-1], t_end=t_end, seed=args.seed,
+                                              youngs_modulus=10 * base_case.youngs_modulus,
+                                              dem_dt=base_case.cfd_dt / n_sub))
+        err = (ref["total_torque_error"] ** 2 + stiff["total_torque_error"] ** 2) ** 0.5
+        stiffness = {"youngs_modulus": [base_case.youngs_modulus, 10 * base_case.youngs_modulus],
+                     "total_torque": [ref["total_torque"], stiff["total_torque"]],
+                     "difference": stiff["total_torque"] - ref["total_torque"], "combined_standard_error": err,
+                     "max_overlap": [ref["max_overlap"], stiff["max_overlap"]]}
+        print(f"\nstiffness check (φ = {phis[-1]}, {rates[-1]:g}/s): E × 10 moves the torque by "
+              f"{stiffness['difference']:.3e} N m (standard error {err:.3e}); max overlap/d "
+              f"{ref['max_overlap']:.2e} → {stiff['max_overlap']:.2e}")
     if last is not None and last.n:
         last.sim.write_vtk(args.out / "particles_last_case.vtk")
         last.write_fluid_vtk(args.out / "fluid_last_case.vtk")
@@ -140,7 +157,7 @@ def run(argv=None) -> dict:
     T_single = analytic.torque_newtonian(np.array(rates) * 0.5e-3 / 15e-3, 1e-3, 15e-3, 0.5e-3)
     summary = [["Fig 7", f"torque increase at {top:g}/s, φ = {k}", f"+{100 * PAPER_INCREASE_AT_100.get(float(k), np.nan):.0f} %",
                 f"{100 * v:+.2f} %", "note"] for k, v in increase.items()]
-    results = {"cases": rows, "fits": fits, "increase_at_top_rate": increase, "paper_increase_at_100": PAPER_INCREASE_AT_100,
+    results = {"cases": rows, "fits": fits, "stiffness_check": stiffness, "increase_at_top_rate": increase, "paper_increase_at_100": PAPER_INCREASE_AT_100,
                "single_phase_eq8": dict(zip(map(str, rates), T_single)), "summary": summary}
     write_results(args.out, results)
     print_table("Lesson 8: coupled torque (Fig 7 table)", ["φ", "γ̇_R", "fluid T [N m]", "contact T [N m]", "total [N m]",

@@ -74,16 +74,31 @@ class CouplingKernel:
         return self.weights.T @ particle_values
 
 
+_MESH_DATA: dict = {}
+
+
+def _mesh_data(mesh):
+    """Per-mesh data reused every coupling step: (triangle finder, vertex volumes). Keyed by the mesh
+    object, which the entry keeps alive (so its id cannot be reused)."""
+    entry = _MESH_DATA.get(id(mesh))
+    if entry is None or entry[0] is not mesh:
+        from matplotlib.tri import Triangulation
+        finder = Triangulation(mesh.p[0], mesh.p[1], mesh.t.T).get_trifinder()   # C++; ~30× skfem's finder
+        volumes = np.asarray(_ring_mass.assemble(Basis(mesh, ElementTriP1())).sum(axis=1)).ravel()
+        if len(_MESH_DATA) > 16:
+            _MESH_DATA.clear()
+        entry = _MESH_DATA[id(mesh)] = (mesh, finder, volumes)
+    return entry[1], entry[2]
+
+
 def _trifinder(mesh):
-    """matplotlib's C++ triangle finder (skfem's element_finder is ~30× slower here)."""
-    from matplotlib.tri import Triangulation
-    return Triangulation(mesh.p[0], mesh.p[1], mesh.t.T).get_trifinder()
+    """The triangle holding each point (r, z): a cached matplotlib TriFinder."""
+    return _mesh_data(mesh)[0]
 
 
 def vertex_volumes(mesh) -> np.ndarray:
-    """Lumped ring volumes V_j = 2π ∫ φ_j r dr dz [m³] of the P1 vertices of a (r, z) mesh."""
-    basis = Basis(mesh, ElementTriP1())
-    return np.asarray(_ring_mass.assemble(basis).sum(axis=1)).ravel()
+    """Lumped ring volumes V_j = 2π ∫ φ_j r dr dz [m³] of the P1 vertices of a (r, z) mesh (cached)."""
+    return _mesh_data(mesh)[1].copy()
 
 
 def build_kernel(mesh, r, z, *, method="kernel", width=None, diameter=None, cutoff=3.0) -> CouplingKernel:
@@ -97,7 +112,7 @@ def build_kernel(mesh, r, z, *, method="kernel", width=None, diameter=None, cuto
     r = np.asarray(r, float)
     z = np.asarray(z, float)
     n = r.size
-    vol = vertex_volumes(mesh)
+    vol = _mesh_data(mesh)[1]
     nv = mesh.p.shape[1]
     if n == 0:
         return CouplingKernel(csr_matrix((0, nv)), vol, method, 0.0)

@@ -137,16 +137,12 @@ class CouplingRecord:
     coupling_seconds: float
 
 
-class _NoPacking:
-    """Placeholder used by :meth:`CoupledRheometer.restart`: the particles come from the checkpoint."""
-
-    pos = np.zeros((1, 3)) + np.array([0.0, 0.0, 2.5e-4])
-
-
 class CoupledRheometer:
     """A coupled run of a :class:`SuspensionCase`. ``run()`` advances to t_end; ``step()`` one coupling step."""
 
-    def __init__(self, case: SuspensionCase, packing=None):
+    def __init__(self, case: SuspensionCase, packing=None, state=None):
+        """packing: a :class:`primer.dem.Packing` (default: a seeded one at ``case.phi``); state: a DEM
+        :class:`primer.dem.State` to continue from instead (used by :meth:`restart`)."""
         from .. import dem
 
         self.case = c = case
@@ -155,21 +151,22 @@ class CoupledRheometer:
         self.law = Newtonian(c.viscosity) if c.flow_index == 1.0 else PowerLaw(c.viscosity, c.flow_index)
         self.material = dem.Material(youngs_modulus=c.youngs_modulus, poisson_ratio=c.poisson_ratio,
                                      restitution=c.restitution, friction=c.friction, density=c.particle_density)
-        if packing is None and c.phi > 0:
-            packing = dem.pack_gap(c.phi, c.plate_radius, c.gap, c.particle_radius, seed=c.seed)
-        pos = packing.pos if packing is not None else np.zeros((0, 3))
-        self.state = dem.State.from_positions(pos, c.particle_radius, c.particle_density)
-        self.n = self.state.n
-        if self.n:
-            # start the particles with the local fluid velocity of Eq 6 (no start-up transient of the particles)
-            r, th, z = cylindrical(self.state.pos)
-            vt = r * self.omega * z / c.gap
-            self.state.vel[:, 0] = -np.sin(th) * vt
-            self.state.vel[:, 1] = np.cos(th) * vt
-            self.sim = dem.Simulation(self.material, self.state, dem.rheometer_gap(c.plate_radius, c.gap, self.omega),
-                                      c.dem_dt, gravity=(0.0, 0.0, -c.gravity), **self._parallel())
-        else:
-            self.sim = None
+        if state is None:
+            if packing is None and c.phi > 0:
+                packing = dem.pack_gap(c.phi, c.plate_radius, c.gap, c.particle_radius, seed=c.seed)
+            pos = packing.pos if packing is not None else np.zeros((0, 3))
+            state = dem.State.from_positions(pos, c.particle_radius, c.particle_density)
+            if state.n:
+                # start the particles with the local fluid velocity of Eq 6 (no start-up transient)
+                r, th, z = cylindrical(state.pos)
+                vt = r * self.omega * z / c.gap
+                state.vel[:, 0] = -np.sin(th) * vt
+                state.vel[:, 1] = np.cos(th) * vt
+        self.state = state
+        self.n = state.n
+        self.sim = None if not self.n else dem.Simulation(
+            self.material, state, dem.rheometer_gap(c.plate_radius, c.gap, self.omega), c.dem_dt,
+            gravity=(0.0, 0.0, -c.gravity), **({} if c.dem_threads > 1 else {"min_parallel_n": 10**12}))
         self.volume = 4.0 / 3.0 * math.pi * self.state.radius**3
         self.d = ns_discretisation(self.plate, c.mesh)
         self.fluid = VolumeAveragedFluid(self.d, self.law, c.fluid_density)
@@ -181,9 +178,6 @@ class CoupledRheometer:
         self.eps_prev = None
         self.forces = np.zeros((self.n, 3))
         self._lu = None     # LU factors of the fluid Jacobian, reused across coupling steps while they serve
-
-    def _parallel(self) -> dict:
-        return {"min_parallel_n": 10**12} if self.case.dem_threads <= 1 else {}
 
     # -- pieces of a coupling step ---------------------------------------------------------------
     def _kernel(self):
@@ -367,15 +361,8 @@ class CoupledRheometer:
             x, t, eps_prev = z["x"].copy(), float(z["time"]), z["eps_prev"].copy()
             records = [CouplingRecord(**r) for r in json.loads(str(z["records"]))]
             has_dem = bool(z["has_dem"])
-        self = cls.__new__(cls)
-        self.__init__(case, packing=None if not has_dem else _NoPacking())
-        if has_dem:
-            self.state = dem.State.load(path.with_suffix(".dem.npz"))
-            self.n = self.state.n
-            self.sim = dem.Simulation(self.material, self.state, dem.rheometer_gap(case.plate_radius, case.gap, self.omega),
-                                      case.dem_dt, gravity=(0.0, 0.0, -case.gravity), **self._parallel())
-            self.volume = 4.0 / 3.0 * math.pi * self.state.radius**3
-            self.forces = np.zeros((self.n, 3))
+        state = dem.State.load(path.with_suffix(".dem.npz")) if has_dem else None
+        self = cls(case, state=state)
         self.x, self.time, self.records = x, t, records
         self.eps_prev = eps_prev if eps_prev.size else None
         self._lu = None

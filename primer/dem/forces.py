@@ -18,6 +18,13 @@ from .neighbours import _min_image
 MAT_YSTAR, MAT_GSTAR, MAT_BETA, MAT_E, MAT_VCHAR, MAT_MU, MAT_MUR = range(7)
 
 
+@njit(cache=True, inline="always")
+def material_constants(mat):
+    """(Y*, G*, β, e, v_char, μ, μ_r) from the vector of :func:`material_vector`."""
+    return (mat[MAT_YSTAR], mat[MAT_GSTAR], mat[MAT_BETA], mat[MAT_E], mat[MAT_VCHAR], mat[MAT_MU],
+            mat[MAT_MUR])
+
+
 def material_vector(material: Material, char_speed: float = 1.0) -> np.ndarray:
     """Pack a :class:`Material` for the kernels (``char_speed`` [m/s] is used by the Hooke model only)."""
     return np.array([material.effective_youngs_modulus, material.effective_shear_modulus, material.beta,
@@ -37,13 +44,7 @@ def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inerti
     flag and history of slots that left contact. Returns (number of contacts, number of contacts
     with overlap > overlap_limit (r_i + r_j) or coincident centres)."""
     n = pos.shape[0]
-    ystar = mat[MAT_YSTAR]
-    gstar = mat[MAT_GSTAR]
-    beta = mat[MAT_BETA]
-    rest = mat[MAT_E]
-    vchar = mat[MAT_VCHAR]
-    mu = mat[MAT_MU]
-    mu_r = mat[MAT_MUR]
+    ystar, gstar, beta, rest, vchar, mu, mu_r = material_constants(mat)
     ncontact = 0
     nbad = 0
     for i in prange(n):

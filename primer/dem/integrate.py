@@ -29,7 +29,7 @@ import numpy as np
 from numba import njit, prange
 
 from .contact import contact_force, rolling_cdt
-from .forces import MAT_BETA, MAT_E, MAT_GSTAR, MAT_MU, MAT_MUR, MAT_VCHAR, MAT_YSTAR, pair_forces
+from .forces import material_constants, pair_forces
 from .neighbours import _min_image, build_verlet_list, reverse_index, transfer_history
 from .walls import N_WALLS, WALL_BOTTOM, WALL_TOP, wall_geometry
 
@@ -50,6 +50,22 @@ def _wrap(x, lo, length, periodic):
         elif x >= lo + length:
             x -= length
     return x
+
+
+@njit(cache=True, inline="always")
+def _drift(pos, x_build, i, z_start, vx, vy, vz, dt, lo, length, periodic, half_skin2):
+    """Move particle i by dt·v (periodic wrap in x, y); 1 if it is now farther than skin/2 from where
+    the Verlet list was built, else 0."""
+    x = _wrap(pos[i, 0] + dt * vx, lo[0], length[0], periodic[0])
+    y = _wrap(pos[i, 1] + dt * vy, lo[1], length[1], periodic[1])
+    z = z_start + dt * vz
+    pos[i, 0] = x
+    pos[i, 1] = y
+    pos[i, 2] = z
+    ddx = _min_image(x - x_build[i, 0], length[0], periodic[0])
+    ddy = _min_image(y - x_build[i, 1], length[1], periodic[1])
+    ddz = z - x_build[i, 2]
+    return 0 if ddx * ddx + ddy * ddy + ddz * ddz <= half_skin2 else 1
 
 
 @njit(cache=True, parallel=True)
@@ -74,17 +90,7 @@ def initial_integrate(pos, vel, omg, force, torque, inv_mass, inv_inertia, dt, x
         omg[i, 0] = wx
         omg[i, 1] = wy
         omg[i, 2] = wz
-        x = _wrap(pos[i, 0] + dt * vx, lo[0], length[0], periodic[0])
-        y = _wrap(pos[i, 1] + dt * vy, lo[1], length[1], periodic[1])
-        z = pos[i, 2] + dt * vz
-        pos[i, 0] = x
-        pos[i, 1] = y
-        pos[i, 2] = z
-        ddx = _min_image(x - x_build[i, 0], length[0], periodic[0])
-        ddy = _min_image(y - x_build[i, 1], length[1], periodic[1])
-        ddz = z - x_build[i, 2]
-        if not (ddx * ddx + ddy * ddy + ddz * ddz <= half_skin2):
-            nexceed += 1
+        nexceed += _drift(pos, x_build, i, pos[i, 2], vx, vy, vz, dt, lo, length, periodic, half_skin2)
     return nexceed
 
 
@@ -144,13 +150,7 @@ def gather_and_integrate(pos, vel, omg, force, torque, radius, mass, inv_mass, i
     gravity only if ``has_gravity``. Returns (particles past skin/2, wall contacts, bad wall
     overlaps)."""
     n = pos.shape[0]
-    ystar = mat[MAT_YSTAR]
-    gstar = mat[MAT_GSTAR]
-    beta = mat[MAT_BETA]
-    rest = mat[MAT_E]
-    vchar = mat[MAT_VCHAR]
-    mu = mat[MAT_MU]
-    mu_r = mat[MAT_MUR]
+    ystar, gstar, beta, rest, vchar, mu, mu_r = material_constants(mat)
     nexceed = 0
     nwall = 0
     nbad = 0
@@ -247,17 +247,7 @@ def gather_and_integrate(pos, vel, omg, force, torque, radius, mass, inv_mass, i
             wx = wx + tx * hi
             wy = wy + ty * hi
             wz = wz + tz * hi
-            x = _wrap(pos[i, 0] + dt * vx, lo[0], length[0], periodic[0])
-            y = _wrap(pos[i, 1] + dt * vy, lo[1], length[1], periodic[1])
-            z = zi + dt * vz
-            pos[i, 0] = x
-            pos[i, 1] = y
-            pos[i, 2] = z
-            ddx = _min_image(x - x_build[i, 0], length[0], periodic[0])
-            ddy = _min_image(y - x_build[i, 1], length[1], periodic[1])
-            ddz = z - x_build[i, 2]
-            if not (ddx * ddx + ddy * ddy + ddz * ddz <= half_skin2):
-                nexceed += 1
+            nexceed += _drift(pos, x_build, i, zi, vx, vy, vz, dt, lo, length, periodic, half_skin2)
         vel[i, 0] = vx
         vel[i, 1] = vy
         vel[i, 2] = vz

@@ -11,6 +11,28 @@ theme:
     - content.code.copy
 hooks:
   - mkdocs_hooks.py
+plugins:
+  - search               # listed because a plugins: key replaces the default list
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [.]
+          options:
+            extensions:
+              - mkdocs_griffe.py:PrimerDocstrings   # Sphinx roles → links, prose parameter lines (rendering only)
+            docstring_style: numpy
+            show_source: false
+            members_order: source
+            show_root_heading: true
+            show_root_full_path: true
+            heading_level: 2
+            show_signature_annotations: true
+            separate_signature: true
+            signature_crossrefs: true
+            merge_init_into_class: true
+            line_length: 88
+            filters: ["!^_"]
 markdown_extensions:
   - admonition
   - tables
@@ -36,4 +58,11 @@ nav:
   - "9 · Beyond the paper": lesson9.md
   - Exercises: exercises.md
   - "Paper → code": paper-map.md
+  - "API reference":
+      - Overview: api/index.md
+      - "Exact answers, laws, geometry": api/foundations.md
+      - "Finite elements": api/fem.md
+      - "DEM": api/dem.md
+      - "Coupling": api/coupling.md
+      - "Drivers and outputs": api/tools.md
   - Verification: verification.md

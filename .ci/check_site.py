@@ -1,5 +1,6 @@
-"""Open every page of the built site in headless Chromium; fail if maths does not render or if any
-page requests a host other than this machine.
+"""Open every page of the built site in headless Chromium; fail if maths does not render, if any
+page requests a host other than this machine, or if an API-reference directive (``::: module``) was
+left as text instead of being rendered by mkdocstrings.
 
     python .ci/check_site.py SITE_DIR
 """
@@ -8,6 +9,7 @@ from __future__ import annotations
 import functools
 import http.server
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -73,9 +75,12 @@ def main(site: Path) -> int:
         remote = sorted(h for h in hosts if h not in ("127.0.0.1", "localhost"))
         has_math = 'class="arithmatex"' in html
         rendered = "mjx-container" in dom
+        raw_directive = re.search(r"<p>:::\s", html) is not None
         status = "ok"
         if proc.returncode != 0 or not dom.strip():
             status = f"browser failed ({proc.returncode})"
+        elif raw_directive:
+            status = "API directive (:::) not rendered"
         elif remote:
             status = f"requests remote hosts {remote}"
         elif has_math and not rendered:

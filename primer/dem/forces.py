@@ -32,10 +32,10 @@ def material_vector(material: Material, char_speed: float = 1.0) -> np.ndarray:
 
 
 @njit(cache=True, parallel=True)
-def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, hdt, nb_start, nb_j,
+def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, hdt, pair_i, nb_j,
                 pair_flag, pair_hist, pair_ft, pair_roll, mat, normal_model, rolling, dt, length, periodic,
                 overlap_limit):
-    """Contact forces of every pair slot of the Verlet list.
+    """Contact forces of every pair slot p of the Verlet list (pair ``pair_i[p]``, ``nb_j[p]``).
 
     Velocities used by the laws are ``v + hdt F/m`` and ``omega + hdt T/I`` (``hdt`` = dt/2 gives the
     full-step prediction, 0 the half-step velocity; ``force``/``torque`` hold the previous step's).
@@ -43,84 +43,78 @@ def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inerti
     r_i tq on i and r_j tq on j) and the rolling torque on i [N m]; updates the history [m]; clears
     flag and history of slots that left contact. Returns (number of contacts, number of contacts
     with overlap > overlap_limit (r_i + r_j) or coincident centres)."""
-    n = pos.shape[0]
     ystar, gstar, beta, rest, vchar, mu, mu_r = material_constants(mat)
     ncontact = 0
     nbad = 0
-    for i in prange(n):
-        p0 = nb_start[i]
-        p1 = nb_start[i + 1]
-        if p0 == p1:
-            continue
-        xi = pos[i, 0]
-        yi = pos[i, 1]
-        zi = pos[i, 2]
+    # a flat loop over pair slots (not rows of particles): no inner loop of varying length, so no
+    # mispredicted loop exits; the data of i is reread per slot but stays in cache (rows are sorted)
+    for p in prange(nb_j.shape[0]):
+        i = pair_i[p]
+        j = nb_j[p]
         ri = radius[i]
-        mi = mass[i]
-        hm = hdt * inv_mass[i]
-        hi = hdt * inv_inertia[i]
-        vxi = vel[i, 0] + hm * force[i, 0]
-        vyi = vel[i, 1] + hm * force[i, 1]
-        vzi = vel[i, 2] + hm * force[i, 2]
-        wxi = omg[i, 0] + hi * torque[i, 0]
-        wyi = omg[i, 1] + hi * torque[i, 1]
-        wzi = omg[i, 2] + hi * torque[i, 2]
-        for p in range(p0, p1):
-            j = nb_j[p]
-            dx = _min_image(xi - pos[j, 0], length[0], periodic[0])
-            dy = _min_image(yi - pos[j, 1], length[1], periodic[1])
-            dz = zi - pos[j, 2]
-            rj = radius[j]
-            rsum = ri + rj
-            d2 = dx * dx + dy * dy + dz * dz
-            if d2 < rsum * rsum:
-                if d2 == 0.0:
-                    nbad += 1
-                    continue
-                d = math.sqrt(d2)
-                inv = 1.0 / d
-                nx = dx * inv
-                ny = dy * inv
-                nz = dz * inv
-                overlap = rsum - d
-                mj = mass[j]
-                hmj = hdt * inv_mass[j]
-                hij = hdt * inv_inertia[j]
-                wxj = omg[j, 0] + hij * torque[j, 0]
-                wyj = omg[j, 1] + hij * torque[j, 1]
-                wzj = omg[j, 2] + hij * torque[j, 2]
-                rstar = ri * rj / rsum
-                mstar = mi * mj / (mi + mj)
-                fx, fy, fz, tqx, tqy, tqz, hx, hy, hz, fn = contact_force(
-                    normal_model, nx, ny, nz, overlap,
-                    vxi - (vel[j, 0] + hmj * force[j, 0]), vyi - (vel[j, 1] + hmj * force[j, 1]),
-                    vzi - (vel[j, 2] + hmj * force[j, 2]),
-                    ri * wxi + rj * wxj, ri * wyi + rj * wyj, ri * wzi + rj * wzj,
-                    ystar, gstar, rstar, mstar, beta, rest, vchar, mu,
-                    pair_hist[p, 0], pair_hist[p, 1], pair_hist[p, 2], dt)
-                pair_hist[p, 0] = hx
-                pair_hist[p, 1] = hy
-                pair_hist[p, 2] = hz
-                pair_ft[p, 0] = fx
-                pair_ft[p, 1] = fy
-                pair_ft[p, 2] = fz
-                pair_ft[p, 3] = tqx
-                pair_ft[p, 4] = tqy
-                pair_ft[p, 5] = tqz
-                if rolling:
-                    mx, my, mz = rolling_cdt(wxi - wxj, wyi - wyj, wzi - wzj, mu_r, rstar, fn)
-                    pair_roll[p, 0] = mx
-                    pair_roll[p, 1] = my
-                    pair_roll[p, 2] = mz
-                pair_flag[p] = 1
-                ncontact += 1
-                if overlap > overlap_limit * rsum:
-                    nbad += 1
-            elif pair_flag[p]:
-                pair_flag[p] = 0
-                pair_hist[p, 0] = 0.0
-                pair_hist[p, 1] = 0.0
-                pair_hist[p, 2] = 0.0
-                for k in range(6):
-                    pair_ft[p, k] = 0.0
+        dx = _min_image(pos[i, 0] - pos[j, 0], length[0], periodic[0])
+        dy = _min_image(pos[i, 1] - pos[j, 1], length[1], periodic[1])
+        dz = pos[i, 2] - pos[j, 2]
+        rj = radius[j]
+        rsum = ri + rj
+        d2 = dx * dx + dy * dy + dz * dz
+        if d2 < rsum * rsum:
+            if d2 == 0.0:
+                nbad += 1
+                continue
+            mi = mass[i]
+            hm = hdt * inv_mass[i]
+            hi = hdt * inv_inertia[i]
+            vxi = vel[i, 0] + hm * force[i, 0]
+            vyi = vel[i, 1] + hm * force[i, 1]
+            vzi = vel[i, 2] + hm * force[i, 2]
+            wxi = omg[i, 0] + hi * torque[i, 0]
+            wyi = omg[i, 1] + hi * torque[i, 1]
+            wzi = omg[i, 2] + hi * torque[i, 2]
+            d = math.sqrt(d2)
+            inv = 1.0 / d
+            nx = dx * inv
+            ny = dy * inv
+            nz = dz * inv
+            overlap = rsum - d
+            mj = mass[j]
+            hmj = hdt * inv_mass[j]
+            hij = hdt * inv_inertia[j]
+            wxj = omg[j, 0] + hij * torque[j, 0]
+            wyj = omg[j, 1] + hij * torque[j, 1]
+            wzj = omg[j, 2] + hij * torque[j, 2]
+            rstar = ri * rj / rsum
+            mstar = mi * mj / (mi + mj)
+            fx, fy, fz, tqx, tqy, tqz, hx, hy, hz, fn = contact_force(
+                normal_model, nx, ny, nz, overlap,
+                vxi - (vel[j, 0] + hmj * force[j, 0]), vyi - (vel[j, 1] + hmj * force[j, 1]),
+                vzi - (vel[j, 2] + hmj * force[j, 2]),
+                ri * wxi + rj * wxj, ri * wyi + rj * wyj, ri * wzi + rj * wzj,
+                ystar, gstar, rstar, mstar, beta, rest, vchar, mu,
+                pair_hist[p, 0], pair_hist[p, 1], pair_hist[p, 2], dt)
+            pair_hist[p, 0] = hx
+            pair_hist[p, 1] = hy
+            pair_hist[p, 2] = hz
+            pair_ft[p, 0] = fx
+            pair_ft[p, 1] = fy
+            pair_ft[p, 2] = fz
+            pair_ft[p, 3] = tqx
+            pair_ft[p, 4] = tqy
+            pair_ft[p, 5] = tqz
+            if rolling:
+                mx, my, mz = rolling_cdt(wxi - wxj, wyi - wyj, wzi - wzj, mu_r, rstar, fn)
+                pair_roll[p, 0] = mx
+                pair_roll[p, 1] = my
+                pair_roll[p, 2] = mz
+            pair_flag[p] = 1
+            ncontact += 1
+            if overlap > overlap_limit * rsum:
+                nbad += 1
+        elif pair_flag[p]:
+            pair_flag[p] = 0
+            pair_hist[p, 0] = 0.0
+            pair_hist[p, 1] = 0.0
+            pair_hist[p, 2] = 0.0
+            for k in range(6):
+                pair_ft[p, k] = 0.0
     return ncontact, nbad

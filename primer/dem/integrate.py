@@ -30,8 +30,8 @@ from numba import njit, prange
 
 from .contact import contact_force, rolling_cdt
 from .forces import material_constants, pair_forces
-from .neighbours import _min_image, build_verlet_list, reverse_index, transfer_history
-from .walls import N_WALLS, WALL_BOTTOM, WALL_TOP, wall_geometry
+from .neighbours import _min_image, build_verlet_list, member_slots, pair_first_index, transfer_history
+from .walls import N_WALLS, WALL_BOTTOM, WALL_RIM, WALL_TOP, wall_geometry
 
 STATUS_OK = 0
 STATUS_NONFINITE = 1
@@ -140,8 +140,8 @@ def _wall_contact(w, i, pos, vel, omg, force, torque, radius, mass, inv_mass, in
 
 @njit(cache=True, parallel=True)
 def gather_and_integrate(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia,
-                         ext_force, ext_torque, has_ext, gravity, has_gravity, nb_start, rev_start,
-                         rev_pair, pair_flag, pair_ft, pair_roll, rolling, wall_flag, wall_hist,
+                         ext_force, ext_torque, has_ext, gravity, has_gravity, slot_start, slot_ref,
+                         pair_flag, pair_ft, pair_roll, rolling, wall_flag, wall_hist,
                          wall_force, wp, wflags, mat, normal_model, dt, hdt, do_next, x_build,
                          half_skin2, lo, length, periodic, overlap_limit):
     """Gather pair forces, add walls/external/gravity, final half kick and (if ``do_next``) the next
@@ -151,6 +151,9 @@ def gather_and_integrate(pos, vel, omg, force, torque, radius, mass, inv_mass, i
     overlaps)."""
     n = pos.shape[0]
     ystar, gstar, beta, rest, vchar, mu, mu_r = material_constants(mat)
+    wf_bottom = wflags[WALL_BOTTOM] != 0
+    wf_top = wflags[WALL_TOP] != 0
+    wf_rim = wflags[WALL_RIM] != 0
     nexceed = 0
     nwall = 0
     nbad = 0
@@ -162,44 +165,40 @@ def gather_and_integrate(pos, vel, omg, force, torque, radius, mass, inv_mass, i
         tx = 0.0
         ty = 0.0
         tz = 0.0
-        for p in range(nb_start[i], nb_start[i + 1]):
+        # one loop over the slots of i: p as first member (+F), ~p as second (-F); the sign is
+        # decoded without a branch (neg = 0 or -1), so a row of mixed slots costs no mispredictions
+        for q in range(slot_start[i], slot_start[i + 1]):
+            e = slot_ref[q]
+            neg = e >> 63
+            p = e ^ neg
             if pair_flag[p]:
-                fx += pair_ft[p, 0]
-                fy += pair_ft[p, 1]
-                fz += pair_ft[p, 2]
+                sgn = 1.0 + 2.0 * neg
+                fx += sgn * pair_ft[p, 0]
+                fy += sgn * pair_ft[p, 1]
+                fz += sgn * pair_ft[p, 2]
                 tx += ri * pair_ft[p, 3]
                 ty += ri * pair_ft[p, 4]
                 tz += ri * pair_ft[p, 5]
                 if rolling:
-                    tx += pair_roll[p, 0]
-                    ty += pair_roll[p, 1]
-                    tz += pair_roll[p, 2]
-        for q in range(rev_start[i], rev_start[i + 1]):
-            p = rev_pair[q]
-            if pair_flag[p]:
-                fx -= pair_ft[p, 0]
-                fy -= pair_ft[p, 1]
-                fz -= pair_ft[p, 2]
-                tx += ri * pair_ft[p, 3]
-                ty += ri * pair_ft[p, 4]
-                tz += ri * pair_ft[p, 5]
-                if rolling:
-                    tx -= pair_roll[p, 0]
-                    ty -= pair_roll[p, 1]
-                    tz -= pair_roll[p, 2]
-        # walls: a cheap test first, the contact only if near (most particles touch no wall)
+                    tx += sgn * pair_roll[p, 0]
+                    ty += sgn * pair_roll[p, 1]
+                    tz += sgn * pair_roll[p, 2]
+        # walls: cheap distance tests first, collected in a bit mask; most particles touch no wall,
+        # so the common case is one well-predicted branch
         zi = pos[i, 2]
-        for w in range(N_WALLS):
-            if not wflags[w]:
-                continue
-            if w == WALL_BOTTOM:
-                near = ri - zi > 0.0
-            elif w == WALL_TOP:
-                near = ri - (wp[0] - zi) > 0.0
-            else:
-                rr = wp[4] - ri
-                near = rr <= 0.0 or pos[i, 0] ** 2 + pos[i, 1] ** 2 > rr * rr
-            if near or wall_flag[i, w]:
+        mask = 0
+        if wf_bottom and (ri - zi > 0.0 or wall_flag[i, WALL_BOTTOM]):
+            mask |= 1
+        if wf_top and (ri - (wp[0] - zi) > 0.0 or wall_flag[i, WALL_TOP]):
+            mask |= 2
+        if wf_rim:
+            rr = wp[4] - ri
+            if rr <= 0.0 or pos[i, 0] ** 2 + pos[i, 1] ** 2 > rr * rr or wall_flag[i, WALL_RIM]:
+                mask |= 4
+        if mask:
+            for w in range(N_WALLS):
+                if not (mask >> w) & 1:
+                    continue
                 wfx, wfy, wfz, wtx, wty, wtz, code = _wall_contact(
                     w, i, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, wall_flag,
                     wall_hist, wall_force, wp, ystar, gstar, beta, rest, vchar, mu, mu_r, rolling,
@@ -285,15 +284,15 @@ def rebuild(pos, vel, radius, skin, lo, hi, cell, ncell, periodic, length, x_bui
     new_flag = np.zeros(npairs, np.uint8)
     new_hist = np.zeros((npairs, 3))
     transfer_history(nb_start, nb_j, pair_flag, pair_hist, new_start, new_j, new_flag, new_hist)
-    rev_start, rev_pair = reverse_index(new_start, new_j)
+    slot_start, slot_ref = member_slots(new_start, new_j)
     x_build[:, :] = pos
-    return status, bad, new_start, new_j, rev_start, rev_pair, new_flag, new_hist
+    return status, bad, new_start, new_j, slot_start, slot_ref, new_flag, new_hist
 
 
 @njit(cache=True)
 def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia,
-              ext_force, ext_torque, has_ext, gravity, has_gravity, x_build, nb_start, nb_j, rev_start,
-              rev_pair, pair_flag, pair_hist, pair_ft, pair_roll, wall_flag, wall_hist, wall_force, wp,
+              ext_force, ext_torque, has_ext, gravity, has_gravity, x_build, nb_start, nb_j, slot_start,
+              slot_ref, pair_flag, pair_hist, pair_ft, pair_roll, wall_flag, wall_hist, wall_force, wp,
               wflags, mat, normal_model, rolling, dt, predict, skin, lo, hi, cell, ncell, periodic,
               length, overlap_limit):
     """Advance ``nsteps`` velocity-Verlet steps. Returns (info int64[6], lists...).
@@ -304,14 +303,16 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
     nexceed = initial_integrate(pos, vel, omg, force, torque, inv_mass, inv_inertia, dt, x_build,
                                 half_skin2, lo, length, periodic)
     hdt = 0.5 * dt if predict else 0.0
+    pair_i = pair_first_index(nb_start)
     for s in range(nsteps):
         if nexceed > 0:
-            status, bad, nb_start, nb_j, rev_start, rev_pair, pair_flag, pair_hist = rebuild(
+            status, bad, nb_start, nb_j, slot_start, slot_ref, pair_flag, pair_hist = rebuild(
                 pos, vel, radius, skin, lo, hi, cell, ncell, periodic, length, x_build,
                 nb_start, nb_j, pair_flag, pair_hist)
             npairs = nb_j.shape[0]
             pair_ft = np.zeros((npairs, 6))
             pair_roll = np.zeros((npairs, 3))
+            pair_i = pair_first_index(nb_start)
             info[5] += 1
             if status != STATUS_OK:
                 info[0] = status
@@ -319,11 +320,11 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
                 info[2] = bad
                 break
         ncontact, nbad = pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia,
-                                     hdt, nb_start, nb_j, pair_flag, pair_hist, pair_ft, pair_roll, mat,
+                                     hdt, pair_i, nb_j, pair_flag, pair_hist, pair_ft, pair_roll, mat,
                                      normal_model, rolling, dt, length, periodic, overlap_limit)
         nexceed, nwall, nbadw = gather_and_integrate(
             pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, ext_force, ext_torque,
-            has_ext, gravity, has_gravity, nb_start, rev_start, rev_pair, pair_flag, pair_ft, pair_roll,
+            has_ext, gravity, has_gravity, slot_start, slot_ref, pair_flag, pair_ft, pair_roll,
             rolling, wall_flag, wall_hist, wall_force, wp, wflags, mat, normal_model, dt, hdt,
             s < nsteps - 1, x_build, half_skin2, lo, length, periodic, overlap_limit)
         info[1] = s + 1
@@ -332,4 +333,4 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
         if nbad + nbadw > 0:
             info[0] = STATUS_OVERLAP
             break
-    return info, nb_start, nb_j, rev_start, rev_pair, pair_flag, pair_hist, pair_ft, pair_roll
+    return info, nb_start, nb_j, slot_start, slot_ref, pair_flag, pair_hist, pair_ft, pair_roll

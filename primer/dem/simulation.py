@@ -127,16 +127,16 @@ class Simulation:
                                       s.nb_j, s.pair_flag, s.pair_hist)
         if status != STATUS_OK:
             raise ValueError(f"initial state: {STATUS_NAMES[status]} (particle id {s.ids[bad]})")
-        s.nb_start, s.nb_j, s.rev_start, s.rev_pair, s.pair_flag, s.pair_hist = lists
+        s.nb_start, s.nb_j, s.slot_start, s.slot_ref, s.pair_flag, s.pair_hist = lists
         p = s.nb_j.shape[0]
         s.pair_ft, s.pair_roll = np.zeros((p, 6)), np.zeros((p, 3))
         inv_mass, inv_inertia = 1.0 / s.mass, 1.0 / s.inertia
         pair_forces(s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, inv_mass, inv_inertia, 0.0,
-                    s.nb_start, s.nb_j, s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll, self.mat,
+                    pair_first_index(s.nb_start), s.nb_j, s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll, self.mat,
                     self.normal_model, self.rolling, 0.0, self.length, self.periodic, self.overlap_limit)
         gather_and_integrate(s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, inv_mass, inv_inertia,
                              s.ext_force, s.ext_torque, self._has_ext(), self.gravity, self._has_gravity(),
-                             s.nb_start, s.rev_start, s.rev_pair, s.pair_flag, s.pair_ft, s.pair_roll,
+                             s.slot_start, s.slot_ref, s.pair_flag, s.pair_ft, s.pair_roll,
                              self.rolling, s.wall_flag, s.wall_hist, s.wall_force, self.wp, self.wflags,
                              self.mat, self.normal_model, 0.0, 0.0, False, s.x_build, 0.25 * self.skin**2,
                              self.lo, self.length, self.periodic, self.overlap_limit)
@@ -179,13 +179,13 @@ class Simulation:
             info, *lists = run_steps(
                 int(nsteps), s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, self._inv_mass,
                 self._inv_inertia, s.ext_force, s.ext_torque, self._has_ext(), self.gravity,
-                self._has_gravity(), s.x_build, s.nb_start, s.nb_j, s.rev_start, s.rev_pair, s.pair_flag,
+                self._has_gravity(), s.x_build, s.nb_start, s.nb_j, s.slot_start, s.slot_ref, s.pair_flag,
                 s.pair_hist, s.pair_ft, s.pair_roll, s.wall_flag, s.wall_hist, s.wall_force, self.wp,
                 self.wflags, self.mat, self.normal_model, self.rolling, self.dt, self.predict, self.skin,
                 self.lo, self.hi, self.cell, self.ncell, self.periodic, self.length, self.overlap_limit)
         finally:
             numba.set_num_threads(threads)
-        s.nb_start, s.nb_j, s.rev_start, s.rev_pair, s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll = lists
+        s.nb_start, s.nb_j, s.slot_start, s.slot_ref, s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll = lists
         s.step += int(info[1])
         s.time = s.step * self.dt
         self.rebuilds += int(info[5])

@@ -256,9 +256,11 @@ def _executor(sweep: Sweep, client=None):
     if sweep.workers == 0:
         ex = _Serial()
         return ex.submit, lambda fs: list(fs), ex
+    import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    ex = ProcessPoolExecutor(max_workers=sweep.workers)
+    # spawn, not fork: a parent that has run OpenMP threads (primer._threads) cannot fork safely
+    ex = ProcessPoolExecutor(max_workers=sweep.workers, mp_context=multiprocessing.get_context("spawn"))
     return ex.submit, as_completed, ex
 
 

@@ -18,6 +18,10 @@ from ._cacheguard import invalidate_stale_caches as _invalidate_stale_caches
 
 _invalidate_stale_caches()
 
+from .._threads import prefer_openmp as _prefer_openmp
+
+_prefer_openmp()
+
 from .impact import ImpactResult, impact
 from .material import (Material, TimeStepWarning, check_time_step, damping_ratio, hertz_contact_time,
                        hertz_max_overlap, rayleigh_time)

@@ -41,7 +41,8 @@ def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inerti
     full-step prediction, 0 the half-step velocity; ``force``/``torque`` hold the previous step's).
     Writes, for slots in contact, ``pair_ft[p] = (F on i [N], tq [N])`` with tq = -n x F_t (torques
     r_i tq on i and r_j tq on j) and the rolling torque on i [N m]; updates the history [m]; clears
-    flag and history of slots that left contact. Returns (number of contacts, number of contacts
+    flag, history and forces of slots that left contact (slots out of contact always hold zeros: the
+    gather may sum them without testing the flag). Returns (number of contacts, number of contacts
     with overlap > overlap_limit (r_i + r_j) or coincident centres)."""
     ystar, gstar, beta, rest, vchar, mu, mu_r = material_constants(mat)
     ncontact = 0
@@ -117,4 +118,6 @@ def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inerti
             pair_hist[p, 2] = 0.0
             for k in range(6):
                 pair_ft[p, k] = 0.0
+            for k in range(3):
+                pair_roll[p, k] = 0.0
     return ncontact, nbad

@@ -141,11 +141,12 @@ def _wall_contact(w, i, pos, vel, omg, force, torque, radius, mass, inv_mass, in
 @njit(cache=True, parallel=True)
 def gather_and_integrate(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia,
                          ext_force, ext_torque, has_ext, gravity, has_gravity, slot_start, slot_ref,
-                         pair_flag, pair_ft, pair_roll, rolling, wall_flag, wall_hist,
+                         pair_flag, pair_ft, pair_roll, dense, rolling, wall_flag, wall_hist,
                          wall_force, wp, wflags, mat, normal_model, dt, hdt, do_next, x_build,
                          half_skin2, lo, length, periodic, overlap_limit):
     """Gather pair forces, add walls/external/gravity, final half kick and (if ``do_next``) the next
-    step's half kick and drift. Wall contacts see ``v + hdt F_old/m`` (``hdt`` as in
+    step's half kick and drift. ``dense`` (1 when at least a quarter of the pair slots are in
+    contact) sums every slot without testing its flag (same result). Wall contacts see ``v + hdt F_old/m`` (``hdt`` as in
     :func:`~primer.dem.forces.pair_forces`). External force/torque are read only if ``has_ext``,
     gravity only if ``has_gravity``. Returns (particles past skin/2, wall contacts, bad wall
     overlaps)."""
@@ -166,12 +167,15 @@ def gather_and_integrate(pos, vel, omg, force, torque, radius, mass, inv_mass, i
         ty = 0.0
         tz = 0.0
         # one loop over the slots of i: p as first member (+F), ~p as second (-F); the sign is
-        # decoded without a branch (neg = 0 or -1), so a row of mixed slots costs no mispredictions
+        # decoded without a branch (neg = 0 or -1). Slots out of contact hold zero force, so when
+        # most slots are in contact (``dense``) they are summed without testing the flag: a test that
+        # is true for ~60 % of slots mispredicts often (dense gather 91 -> 54 ns per particle), while
+        # in dilute systems the well-predicted test saves reading the force rows.
         for q in range(slot_start[i], slot_start[i + 1]):
             e = slot_ref[q]
             neg = e >> 63
             p = e ^ neg
-            if pair_flag[p]:
+            if dense or pair_flag[p]:
                 sgn = 1.0 + 2.0 * neg
                 fx += sgn * pair_ft[p, 0]
                 fy += sgn * pair_ft[p, 1]
@@ -322,10 +326,11 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
         ncontact, nbad = pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia,
                                      hdt, pair_i, nb_j, pair_flag, pair_hist, pair_ft, pair_roll, mat,
                                      normal_model, rolling, dt, length, periodic, overlap_limit)
+        dense = 4 * ncontact >= nb_j.shape[0] and ncontact > 0
         nexceed, nwall, nbadw = gather_and_integrate(
             pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, ext_force, ext_torque,
             has_ext, gravity, has_gravity, slot_start, slot_ref, pair_flag, pair_ft, pair_roll,
-            rolling, wall_flag, wall_hist, wall_force, wp, wflags, mat, normal_model, dt, hdt,
+            dense, rolling, wall_flag, wall_hist, wall_force, wp, wflags, mat, normal_model, dt, hdt,
             s < nsteps - 1, x_build, half_skin2, lo, length, periodic, overlap_limit)
         info[1] = s + 1
         info[3] = ncontact

@@ -136,7 +136,7 @@ class Simulation:
                     self.normal_model, self.rolling, 0.0, self.length, self.periodic, self.overlap_limit)
         gather_and_integrate(s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, inv_mass, inv_inertia,
                              s.ext_force, s.ext_torque, self._has_ext(), self.gravity, self._has_gravity(),
-                             s.slot_start, s.slot_ref, s.pair_flag, s.pair_ft, s.pair_roll,
+                             s.slot_start, s.slot_ref, s.pair_flag, s.pair_ft, s.pair_roll, False,
                              self.rolling, s.wall_flag, s.wall_hist, s.wall_force, self.wp, self.wflags,
                              self.mat, self.normal_model, 0.0, 0.0, False, s.x_build, 0.25 * self.skin**2,
                              self.lo, self.length, self.periodic, self.overlap_limit)

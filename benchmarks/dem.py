@@ -161,7 +161,7 @@ def time_kernels(name: str, threads: int = 1, warmup: int = 200) -> dict | None:
             s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, sim._inv_mass, sim._inv_inertia,
             s.ext_force, s.ext_torque, 0, sim.gravity, 0, s.slot_start, s.slot_ref, s.pair_flag,
             s.pair_ft, s.pair_roll, 4 * int(s.pair_flag.sum()) >= s.nb_j.size, sim.rolling, s.wall_flag, s.wall_hist, s.wall_force, sim.wp, sim.wflags,
-            sim.mat, sim.normal_model, sim.dt, hdt, False, s.x_build, 0.25 * sim.skin**2, sim.lo, sim.length,
+            sim.mat, sim.normal_model, sim.dt, hdt, False, sim.lo, sim.length,
             sim.periodic, sim.overlap_limit),
     }
     out = dict(case=name, threads=threads)

@@ -3,7 +3,9 @@
 One DEM step, in the LAMMPS order (``fix nve/sphere``):
 
 1. initial integrate: ``v += dt/2 F/m``, ``omega += dt/2 T/I``, ``x += dt v`` (periodic wrap);
-2. rebuild the Verlet list if a particle moved more than skin/2 since the last build;
+2. rebuild the Verlet list if a particle may have moved more than skin/2 since the last build: the
+   bound is the sum over steps of dt max|v| (one max-reduction per drift, no per-particle
+   displacement check against stored positions; measured -2.5 ns per particle-step at φ = 0.10);
 3. pair forces (:func:`primer.dem.forces.pair_forces`) with the velocity estimate described below;
 4. gather pair forces per particle, add wall contacts, external force/torque and gravity, then the
    final integrate ``v += dt/2 F/m``, ``omega += dt/2 T/I``.
@@ -53,28 +55,22 @@ def _wrap(x, lo, length, periodic):
 
 
 @njit(cache=True, inline="always")
-def _drift(pos, x_build, i, z_start, vx, vy, vz, dt, lo, length, periodic, half_skin2):
-    """Move particle i by dt·v (periodic wrap in x, y); 1 if it is now farther than skin/2 from where
-    the Verlet list was built, else 0."""
-    x = _wrap(pos[i, 0] + dt * vx, lo[0], length[0], periodic[0])
-    y = _wrap(pos[i, 1] + dt * vy, lo[1], length[1], periodic[1])
-    z = z_start + dt * vz
-    pos[i, 0] = x
-    pos[i, 1] = y
-    pos[i, 2] = z
-    ddx = _min_image(x - x_build[i, 0], length[0], periodic[0])
-    ddy = _min_image(y - x_build[i, 1], length[1], periodic[1])
-    ddz = z - x_build[i, 2]
-    return 0 if ddx * ddx + ddy * ddy + ddz * ddz <= half_skin2 else 1
+def _drift(pos, i, z_start, vx, vy, vz, dt, lo, length, periodic):
+    """Move particle i by dt·v (periodic wrap in x, y); returns |v|^2 [m^2/s^2] (inf if not finite),
+    from which the caller bounds how far any particle has moved since the list was built."""
+    pos[i, 0] = _wrap(pos[i, 0] + dt * vx, lo[0], length[0], periodic[0])
+    pos[i, 1] = _wrap(pos[i, 1] + dt * vy, lo[1], length[1], periodic[1])
+    pos[i, 2] = z_start + dt * vz
+    v2 = vx * vx + vy * vy + vz * vz
+    return v2 if v2 == v2 else math.inf
 
 
 @njit(cache=True, parallel=True)
-def initial_integrate(pos, vel, omg, force, torque, inv_mass, inv_inertia, dt, x_build, half_skin2,
-                      lo, length, periodic):
-    """First half kick + drift. Returns the number of particles that moved more than skin/2 (or
-    became non-finite) since the last list build."""
+def initial_integrate(pos, vel, omg, force, torque, inv_mass, inv_inertia, dt, lo, length, periodic):
+    """First half kick + drift. Returns the largest |v|^2 of the drift [m^2/s^2] (inf if any velocity
+    is not finite)."""
     n = pos.shape[0]
-    nexceed = 0
+    vmax2 = 0.0
     for i in prange(n):
         hm = 0.5 * dt * inv_mass[i]
         hi = 0.5 * dt * inv_inertia[i]
@@ -90,8 +86,8 @@ def initial_integrate(pos, vel, omg, force, torque, inv_mass, inv_inertia, dt, x
         omg[i, 0] = wx
         omg[i, 1] = wy
         omg[i, 2] = wz
-        nexceed += _drift(pos, x_build, i, pos[i, 2], vx, vy, vz, dt, lo, length, periodic, half_skin2)
-    return nexceed
+        vmax2 = max(vmax2, _drift(pos, i, pos[i, 2], vx, vy, vz, dt, lo, length, periodic))
+    return vmax2
 
 
 @njit(cache=True, inline="always")
@@ -142,20 +138,20 @@ def _wall_contact(w, i, pos, vel, omg, force, torque, radius, mass, inv_mass, in
 def gather_and_integrate(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia,
                          ext_force, ext_torque, has_ext, gravity, has_gravity, slot_start, slot_ref,
                          pair_flag, pair_ft, pair_roll, dense, rolling, wall_flag, wall_hist,
-                         wall_force, wp, wflags, mat, normal_model, dt, hdt, do_next, x_build,
-                         half_skin2, lo, length, periodic, overlap_limit):
+                         wall_force, wp, wflags, mat, normal_model, dt, hdt, do_next, lo, length,
+                         periodic, overlap_limit):
     """Gather pair forces, add walls/external/gravity, final half kick and (if ``do_next``) the next
     step's half kick and drift. ``dense`` (1 when at least a quarter of the pair slots are in
-    contact) sums every slot without testing its flag (same result). Wall contacts see ``v + hdt F_old/m`` (``hdt`` as in
-    :func:`~primer.dem.forces.pair_forces`). External force/torque are read only if ``has_ext``,
-    gravity only if ``has_gravity``. Returns (particles past skin/2, wall contacts, bad wall
-    overlaps)."""
+    contact) sums every slot without testing its flag (same result). Wall contacts see
+    ``v + hdt F_old/m`` (``hdt`` as in :func:`~primer.dem.forces.pair_forces`). External force/torque are read only if ``has_ext``,
+    gravity only if ``has_gravity``. Returns (largest |v|^2 of the drift [m^2/s^2], 0 if
+    ``do_next`` is false; wall contacts; bad wall overlaps)."""
     n = pos.shape[0]
     ystar, gstar, beta, rest, vchar, mu, mu_r = material_constants(mat)
     wf_bottom = wflags[WALL_BOTTOM] != 0
     wf_top = wflags[WALL_TOP] != 0
     wf_rim = wflags[WALL_RIM] != 0
-    nexceed = 0
+    vmax2 = 0.0
     nwall = 0
     nbad = 0
     for i in prange(n):
@@ -173,7 +169,7 @@ def gather_and_integrate(pos, vel, omg, force, torque, radius, mass, inv_mass, i
         # in dilute systems the well-predicted test saves reading the force rows.
         for q in range(slot_start[i], slot_start[i + 1]):
             e = slot_ref[q]
-            neg = e >> 63
+            neg = e >> 31          # 0 for p >= 0, -1 for ~p (int32 entries)
             p = e ^ neg
             if dense or pair_flag[p]:
                 sgn = 1.0 + 2.0 * neg
@@ -250,14 +246,14 @@ def gather_and_integrate(pos, vel, omg, force, torque, radius, mass, inv_mass, i
             wx = wx + tx * hi
             wy = wy + ty * hi
             wz = wz + tz * hi
-            nexceed += _drift(pos, x_build, i, zi, vx, vy, vz, dt, lo, length, periodic, half_skin2)
+            vmax2 = max(vmax2, _drift(pos, i, zi, vx, vy, vz, dt, lo, length, periodic))
         vel[i, 0] = vx
         vel[i, 1] = vy
         vel[i, 2] = vz
         omg[i, 0] = wx
         omg[i, 1] = wy
         omg[i, 2] = wz
-    return nexceed, nwall, nbad
+    return vmax2, nwall, nbad
 
 
 @njit(cache=True)
@@ -279,8 +275,8 @@ def check_positions(pos, vel, lo, hi, periodic, radius):
 
 
 @njit(cache=True)
-def rebuild(pos, vel, radius, skin, lo, hi, cell, ncell, periodic, length, x_build,
-            nb_start, nb_j, pair_flag, pair_hist):
+def rebuild(pos, vel, radius, skin, lo, hi, cell, ncell, periodic, length, nb_start, nb_j, pair_flag,
+            pair_hist):
     """Rebuild the Verlet list keeping contact history. Returns (status, particle, new lists...)."""
     status, bad = check_positions(pos, vel, lo, hi, periodic, radius)
     new_start, new_j = build_verlet_list(pos, radius, skin, lo, cell, ncell, periodic, length)
@@ -289,30 +285,33 @@ def rebuild(pos, vel, radius, skin, lo, hi, cell, ncell, periodic, length, x_bui
     new_hist = np.zeros((npairs, 3))
     transfer_history(nb_start, nb_j, pair_flag, pair_hist, new_start, new_j, new_flag, new_hist)
     slot_start, slot_ref = member_slots(new_start, new_j)
-    x_build[:, :] = pos
     return status, bad, new_start, new_j, slot_start, slot_ref, new_flag, new_hist
 
 
 @njit(cache=True)
 def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia,
-              ext_force, ext_torque, has_ext, gravity, has_gravity, x_build, nb_start, nb_j, slot_start,
+              ext_force, ext_torque, has_ext, gravity, has_gravity, travel, nb_start, nb_j, slot_start,
               slot_ref, pair_flag, pair_hist, pair_ft, pair_roll, wall_flag, wall_hist, wall_force, wp,
               wflags, mat, normal_model, rolling, dt, predict, skin, lo, hi, cell, ncell, periodic,
               length, overlap_limit):
-    """Advance ``nsteps`` velocity-Verlet steps. Returns (info int64[6], lists...).
+    """Advance ``nsteps`` velocity-Verlet steps. Returns (info int64[6], travel, lists...).
 
-    ``info = [status, steps done, bad particle, contacts, wall contacts, rebuilds]``."""
+    ``info = [status, steps done, bad particle, contacts, wall contacts, rebuilds]``. ``travel`` [m]
+    bounds the distance any particle has moved since the list was built (the sum over steps of
+    max |v| dt); the list is rebuilt when it exceeds skin/2 (a non-finite velocity makes it inf,
+    and the rebuild's position check reports the particle)."""
     info = np.zeros(6, np.int64)
-    half_skin2 = 0.25 * skin * skin
-    nexceed = initial_integrate(pos, vel, omg, force, torque, inv_mass, inv_inertia, dt, x_build,
-                                half_skin2, lo, length, periodic)
+    half_skin = 0.5 * skin
+    travel += math.sqrt(initial_integrate(pos, vel, omg, force, torque, inv_mass, inv_inertia, dt, lo,
+                                          length, periodic)) * dt
     hdt = 0.5 * dt if predict else 0.0
     pair_i = pair_first_index(nb_start)
     for s in range(nsteps):
-        if nexceed > 0:
+        if not travel <= half_skin:
             status, bad, nb_start, nb_j, slot_start, slot_ref, pair_flag, pair_hist = rebuild(
-                pos, vel, radius, skin, lo, hi, cell, ncell, periodic, length, x_build,
-                nb_start, nb_j, pair_flag, pair_hist)
+                pos, vel, radius, skin, lo, hi, cell, ncell, periodic, length, nb_start, nb_j, pair_flag,
+                pair_hist)
+            travel = 0.0
             npairs = nb_j.shape[0]
             pair_ft = np.zeros((npairs, 6))
             pair_roll = np.zeros((npairs, 3))
@@ -327,15 +326,16 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
                                      hdt, pair_i, nb_j, pair_flag, pair_hist, pair_ft, pair_roll, mat,
                                      normal_model, rolling, dt, length, periodic, overlap_limit)
         dense = 4 * ncontact >= nb_j.shape[0] and ncontact > 0
-        nexceed, nwall, nbadw = gather_and_integrate(
+        vmax2, nwall, nbadw = gather_and_integrate(
             pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, ext_force, ext_torque,
             has_ext, gravity, has_gravity, slot_start, slot_ref, pair_flag, pair_ft, pair_roll,
             dense, rolling, wall_flag, wall_hist, wall_force, wp, wflags, mat, normal_model, dt, hdt,
-            s < nsteps - 1, x_build, half_skin2, lo, length, periodic, overlap_limit)
+            s < nsteps - 1, lo, length, periodic, overlap_limit)
+        travel += math.sqrt(vmax2) * dt
         info[1] = s + 1
         info[3] = ncontact
         info[4] = nwall
         if nbad + nbadw > 0:
             info[0] = STATUS_OVERLAP
             break
-    return info, nb_start, nb_j, slot_start, slot_ref, pair_flag, pair_hist, pair_ft, pair_roll
+    return info, travel, nb_start, nb_j, slot_start, slot_ref, pair_flag, pair_hist, pair_ft, pair_roll

@@ -195,7 +195,7 @@ def transfer_history(old_start, old_j, old_flag, old_hist, new_start, new_j, new
 def member_slots(nb_start, nb_j):
     """Member-slot CSR: for each particle i, the slots p of its own row (as p, ascending), then the
     slots p with ``nb_j[p] == i`` (as ``~p``, ascending in p). Returns (slot_start int64[N+1],
-    slot_ref int64[2P])."""
+    slot_ref int32[2P]); 32-bit entries halve the memory the gather streams through (P < 2^31)."""
     n = nb_start.shape[0] - 1
     npairs = nb_j.shape[0]
     count = np.zeros(n + 1, np.int64)
@@ -205,7 +205,7 @@ def member_slots(nb_start, nb_j):
         count[nb_j[p] + 1] += 1
     for i in range(n):
         count[i + 1] += count[i]
-    slot_ref = np.empty(2 * npairs, np.int64)
+    slot_ref = np.empty(2 * npairs, np.int32)
     fill = count[:-1].copy()
     for i in range(n):
         for p in range(nb_start[i], nb_start[i + 1]):
@@ -222,7 +222,7 @@ def member_slots(nb_start, nb_j):
 def pair_first_index(nb_start):
     """The first member i of every pair slot (inverse of the CSR row pointer)."""
     n = nb_start.shape[0] - 1
-    out = np.empty(nb_start[n], np.int64)
+    out = np.empty(nb_start[n], np.int32)
     for i in range(n):
         for p in range(nb_start[i], nb_start[i + 1]):
             out[p] = i

@@ -123,23 +123,24 @@ class Simulation:
         """Build the list and compute the forces at t without advancing (dt = 0: no history update)."""
         s = self.state
         status, bad, *lists = rebuild(s.pos, s.vel, s.radius, self.skin, self.lo, self.hi, self.cell,
-                                      self.ncell, self.periodic, self.length, s.x_build, s.nb_start,
+                                      self.ncell, self.periodic, self.length, s.nb_start,
                                       s.nb_j, s.pair_flag, s.pair_hist)
         if status != STATUS_OK:
             raise ValueError(f"initial state: {STATUS_NAMES[status]} (particle id {s.ids[bad]})")
         s.nb_start, s.nb_j, s.slot_start, s.slot_ref, s.pair_flag, s.pair_hist = lists
+        s.list_travel = 0.0
         p = s.nb_j.shape[0]
         s.pair_ft, s.pair_roll = np.zeros((p, 6)), np.zeros((p, 3))
         inv_mass, inv_inertia = 1.0 / s.mass, 1.0 / s.inertia
         pair_forces(s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, inv_mass, inv_inertia, 0.0,
-                    pair_first_index(s.nb_start), s.nb_j, s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll, self.mat,
-                    self.normal_model, self.rolling, 0.0, self.length, self.periodic, self.overlap_limit)
+                    pair_first_index(s.nb_start), s.nb_j, s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll,
+                    self.mat, self.normal_model, self.rolling, 0.0, self.length, self.periodic, self.overlap_limit)
         gather_and_integrate(s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, inv_mass, inv_inertia,
                              s.ext_force, s.ext_torque, self._has_ext(), self.gravity, self._has_gravity(),
                              s.slot_start, s.slot_ref, s.pair_flag, s.pair_ft, s.pair_roll, False,
                              self.rolling, s.wall_flag, s.wall_hist, s.wall_force, self.wp, self.wflags,
-                             self.mat, self.normal_model, 0.0, 0.0, False, s.x_build, 0.25 * self.skin**2,
-                             self.lo, self.length, self.periodic, self.overlap_limit)
+                             self.mat, self.normal_model, 0.0, 0.0, False, self.lo, self.length, self.periodic,
+                             self.overlap_limit)
         s.list_built = True
         self._inv_mass = 1.0 / s.mass
         self._inv_inertia = 1.0 / s.inertia
@@ -176,16 +177,17 @@ class Simulation:
         if s.n < self.min_parallel_n:
             numba.set_num_threads(1)
         try:
-            info, *lists = run_steps(
+            info, travel, *lists = run_steps(
                 int(nsteps), s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, self._inv_mass,
                 self._inv_inertia, s.ext_force, s.ext_torque, self._has_ext(), self.gravity,
-                self._has_gravity(), s.x_build, s.nb_start, s.nb_j, s.slot_start, s.slot_ref, s.pair_flag,
+                self._has_gravity(), s.list_travel, s.nb_start, s.nb_j, s.slot_start, s.slot_ref, s.pair_flag,
                 s.pair_hist, s.pair_ft, s.pair_roll, s.wall_flag, s.wall_hist, s.wall_force, self.wp,
                 self.wflags, self.mat, self.normal_model, self.rolling, self.dt, self.predict, self.skin,
                 self.lo, self.hi, self.cell, self.ncell, self.periodic, self.length, self.overlap_limit)
         finally:
             numba.set_num_threads(threads)
         s.nb_start, s.nb_j, s.slot_start, s.slot_ref, s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll = lists
+        s.list_travel = float(travel)
         s.step += int(info[1])
         s.time = s.step * self.dt
         self.rebuilds += int(info[5])

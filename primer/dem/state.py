@@ -37,7 +37,6 @@ class State:
     torque: np.ndarray = None  # (N, 3) total torque of the last step [N m]
     ext_force: np.ndarray = None   # (N, 3) external force added every step (e.g. fluid) [N]
     ext_torque: np.ndarray = None  # (N, 3) external torque [N m]
-    x_build: np.ndarray = None     # (N, 3) positions at the last list build [m]
     wall_flag: np.ndarray = None   # (N, 3) 1 if in contact with bottom/top/rim wall
     wall_hist: np.ndarray = None   # (N, 3, 3) tangential history of wall contacts [m]
     wall_force: np.ndarray = None  # (N, 3, 3) wall contact force on the particle [N]
@@ -50,6 +49,7 @@ class State:
     pair_ft: np.ndarray = None     # (P, 6) contact force on i [N] and tq = -n x F_t [N]
     pair_roll: np.ndarray = None   # (P, 3) rolling torque on i [N m]
     time: float = 0.0              # [s]
+    list_travel: float = 0.0       # bound on any particle's displacement since the list build [m]
     step: int = 0
     list_built: bool = False
     meta: dict = field(default_factory=dict)
@@ -69,11 +69,11 @@ class State:
         z3 = lambda a: np.zeros((n, 3)) if a is None else np.ascontiguousarray(a, float).reshape(n, 3).copy()
         return cls(pos=pos.copy(), vel=z3(vel), omg=z3(omg), radius=radius, mass=mass,
                    ids=np.arange(n, dtype=np.int64), force=np.zeros((n, 3)), torque=np.zeros((n, 3)),
-                   ext_force=np.zeros((n, 3)), ext_torque=np.zeros((n, 3)), x_build=pos.copy(),
+                   ext_force=np.zeros((n, 3)), ext_torque=np.zeros((n, 3)),
                    wall_flag=np.zeros((n, N_WALLS), np.uint8), wall_hist=np.zeros((n, N_WALLS, 3)),
                    wall_force=np.zeros((n, N_WALLS, 3)), nb_start=np.zeros(n + 1, np.int64),
                    nb_j=np.zeros(0, np.int64), slot_start=np.zeros(n + 1, np.int64),
-                   slot_ref=np.zeros(0, np.int64), **_empty_pairs())
+                   slot_ref=np.zeros(0, np.int32), **_empty_pairs())
 
     @property
     def n(self) -> int:
@@ -103,7 +103,7 @@ class State:
         if self.list_built:
             raise RuntimeError("permute() must be called before the first step")
         for name in ("pos", "vel", "omg", "radius", "mass", "ids", "force", "torque", "ext_force",
-                     "ext_torque", "x_build", "wall_flag", "wall_hist", "wall_force"):
+                     "ext_torque", "wall_flag", "wall_hist", "wall_force"):
             setattr(self, name, np.ascontiguousarray(getattr(self, name)[order]))
 
     # ---------------------------------------------------------------- checkpoints
@@ -126,7 +126,7 @@ class State:
                 if f.name == "meta":
                     continue
                 a = z[f.name]
-                if f.name == "time":
+                if f.name in ("time", "list_travel"):
                     kw[f.name] = float(a)
                 elif f.name == "step":
                     kw[f.name] = int(a)

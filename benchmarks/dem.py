@@ -44,14 +44,41 @@ v4: wall contact only after a cheap distance test (inlined;   gather 16.7      �
     was reverted)
 tried: serial (non-prange) copies of the kernels for one       -2 ns         –       < 1 %
     thread — not kept (doubles compile time)
-final (10,000 timed steps after 2,000 warm-up, this file)     23.6        45.7        249.5
+session 1 final (10,000 timed steps after 2,000 warm-up)      23.6        45.7        249.5
+---- session 2, on an idle machine; kernel figures from ``--kernels`` (pair / gather) ----------------
+baseline re-measured (TBB threading layer, the default here)    25.3        46.2        241.5
+                                                               (2 thr 33.5) (2 thr 31.9) (2 thr 129.8)
+v5: pair kernel as a flat loop over pair slots instead of      pair 4.0    pair 14.2   pair 122
+    rows of particles (no inner loop of varying length: its      -> 1.4      -> 5.4      -> 114
+    exit mispredicted once per particle)
+v6: gather: one loop over a "member slot" list (p as first     gather 13.6 gather 24.5  gather ~88
+    member, ~p as second, sign decoded without a branch)         -> 11.5     -> 19.1     (unchanged)
+    instead of a forward and a reverse loop; wall tests in a
+    bit mask (one predictable branch when no wall is near)
+v7: numba threading layer OpenMP first (primer._threads):      17.5        29.3        236.5
+    a parallel region starts in ~6 µs (TBB: 18 µs on one      (2 thr 9.0)  (2 thr 15.5) (2 thr 127.3)
+    thread, 160 µs on two)
+v8: dense gather sums every slot without testing its flag     unchanged   unchanged   196.6
+    (slots out of contact hold zeros; used when >= 1/4 of                              (2 thr 109.1)
+    slots touch): the flag test, true for ~60 %, mispredicted:
+    gather 91 -> 57
+v9: rebuild trigger sum(dt max|v|) > skin/2 instead of a        14.8        25.1        see below
+    per-particle check against stored build positions;        (2 thr 7.9)  (2 thr 14.5)
+    32-bit slot indices (no measurable change alone)
+tried, no gain: the four per-particle constants of a pair in one (N, 4) row (dense pair kernel 116 ->
+    114, noise); branch-free Coulomb cap with selects (132 -> 132); history re-projection with
+    |h_proj|^2 = |h|^2 - (h.n)^2 (-2 %, not bit-identical: not kept)
 ==========================================================  ==========  ==========  ===========
 
-Two threads: with the second core busy with other work, every parallel region waits for a descheduled
-thread and two threads are 5-7x *slower* (133, 297 ns); on a quiet machine the first measurement of the
-dense case gave 122 ns on two threads (1.98x). Measure two threads only on an idle machine; on a busy
-one ``OMP_WAIT_POLICY=PASSIVE`` keeps two threads from being slower than one (measured 40 vs 40 ns at
-φ = 0.10 with the other core loaded, against 82–133 ns with the default spinning wait).
+Where the dense case spends its time (one thread, per particle-step, after v9): pair kernel ~130 ns
+(the tangential model ~65 of it, the Coulomb cap with its square root and two divisions ~37, the
+history re-projection ~14), gather + integrate ~64 ns, list rebuilds ~1 %. All results of v5-v9 are
+bit-identical to v4 (checked on 300 steps of the dense and φ = 0.30 cases).
+
+Two threads need an idle machine: with the second core busy, every parallel region waits for a
+descheduled thread (in session 1, under load, two threads were 5-7x *slower* with TBB);
+``OMP_WAIT_POLICY=PASSIVE`` keeps two threads from being slower than one on a busy machine. Repeated
+two-thread runs on the idle machine scatter by ~10 % (φ = 0.30: 1.73-1.89x).
 """
 
 from __future__ import annotations

@@ -52,6 +52,28 @@ def test_verlet_list_equals_brute_force_periodic():
     assert all(np.all(np.diff(nbj[start[i]:start[i + 1]]) > 0) for i in range(400))
 
 
+def test_list_stays_valid_between_rebuilds():
+    """The rebuild trigger bounds every particle's displacement since the build by
+    list_travel = sum(dt max|v|) <= skin/2; so after any step every pair closer than
+    r_i + r_j + skin - 2 list_travel (in particular every contact) must be in the list."""
+    sim = dense_slab(speed=2.0)
+    s = sim.state
+    length = sim.length
+    checked = 0
+    for _ in range(12):
+        sim.step(60)
+        assert 0.0 <= s.list_travel <= 0.5 * sim.skin
+        listed = {(i, int(j)) for i in range(s.n) for j in s.nb_j[s.nb_start[i]:s.nb_start[i + 1]]}
+        d = s.pos[:, None, :] - s.pos[None, :, :]
+        d[..., :2] -= length[:2] * np.rint(d[..., :2] / length[:2])
+        dist = np.linalg.norm(d, axis=2)
+        reach = s.radius[:, None] + s.radius[None, :] + sim.skin - 2.0 * s.list_travel
+        need = {(i, j) for i, j in zip(*np.nonzero(np.triu(dist < reach, 1)))}
+        assert need <= listed
+        checked += len(need)
+    assert sim.rebuilds >= 3 and checked > 1000
+
+
 def test_history_survives_rebuilds_bitwise():
     """A tiny skin rebuilds the list every few steps, a large one almost never: because the history
     is carried across rebuilds and the force sums run over contacts in a fixed order, the two

@@ -62,13 +62,22 @@ v8: dense gather sums every slot without testing its flag     unchanged   unchan
     (slots out of contact hold zeros; used when >= 1/4 of                              (2 thr 109.1)
     slots touch): the flag test, true for ~60 %, mispredicted:
     gather 91 -> 57
-v9: rebuild trigger sum(dt max|v|) > skin/2 instead of a        14.8        25.1        see below
+v9: rebuild trigger sum(dt max|v|) > skin/2 instead of a        14.8        25.1        see final
     per-particle check against stored build positions;        (2 thr 7.9)  (2 thr 14.5)
     32-bit slot indices (no measurable change alone)
+final, idle machine (2,000 + 10,000 steps; two threads in     15.6        24.8        192.7
+    brackets; five runs this session scatter: φ = 0.10 two-  (2 thr 8.7)  (2 thr 14.0) (2 thr 104.3)
+    thread speed-up 1.79-2.02x, φ = 0.30 1.73-1.90x, dense
+    two threads 102-107 ns)
 tried, no gain: the four per-particle constants of a pair in one (N, 4) row (dense pair kernel 116 ->
     114, noise); branch-free Coulomb cap with selects (132 -> 132); history re-projection with
     |h_proj|^2 = |h|^2 - (h.n)^2 (-2 %, not bit-identical: not kept)
 ==========================================================  ==========  ==========  ===========
+
+What limits two threads in the dilute cases: a fixed ~10 µs per step (two parallel regions, each
+~3-6 µs to start and join with OpenMP on two threads; measured with 48-191 particles), against a
+step of ~75 µs at φ = 0.10. One region per step would need the pair forces and the gather fused,
+which a race-free half list does not allow without double-buffering the whole state.
 
 Where the dense case spends its time (one thread, per particle-step, after v9): pair kernel ~130 ns
 (the tangential model ~65 of it, the Coulomb cap with its square root and two divisions ~37, the

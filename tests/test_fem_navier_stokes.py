@@ -62,6 +62,28 @@ def test_reaches_re_30_with_continuation():
     assert ns.torque_reaction > fem.solve_swirl(PLATE, Newtonian(), omega=120.0, mesh="M1").torque_reaction
 
 
+def test_tolerance_below_round_off_fails_fast_without_continuation(monkeypatch):
+    """A tolerance no iterate can meet is not a divergence: Newton gets within round-off, stalls, and
+    the error says so at once — one Newton solve, no continuation in ρ (which used to run for minutes
+    to no avail)."""
+    from primer.fem import navier_stokes
+    from primer.fem.newton import NewtonError
+    calls = []
+    real = navier_stokes.newton
+    monkeypatch.setattr(navier_stokes, "newton", lambda *a, **k: calls.append(1) or real(*a, **k))
+    with pytest.raises(NewtonError, match="round-off") as info:
+        fem.solve_navier_stokes(PLATE, Newtonian(), omega=20.0, density=1000.0, mesh="M1", tol=1e-19,
+                                max_iterations=8)
+    assert info.value.stagnated and info.value.best_update < 1e-8
+    assert len(calls) == 1
+
+
+def test_divergence_is_not_taken_for_stagnation():
+    from primer.fem.newton import NewtonError
+    err = NewtonError("x", [(1.0, 2.0), (3.0, 5.0), (0.5, 1.0)])
+    assert not err.stagnated
+
+
 def test_fast_assembly_equals_decorated_forms():
     d = ns_discretisation(PLATE, (5, 3))
     law = PowerLaw(1e-3, 0.4)

@@ -186,7 +186,9 @@ def solve_navier_stokes(plate, law=None, shear_rate=None, *, omega=None, density
     density ρ [kg/m³] (0 gives Stokes flow); other arguments as :func:`primer.fem.solve_swirl`.
     Start: ``initial`` — a DOF vector, or the :class:`NavierStokesResult` of a neighbouring case of a
     sweep (scaled by the ratio of plate speeds) — or by default the torsional field of Eq 6.
-    If Newton fails from there, ρ is raised in steps (ρ/2^k, …, ρ) from the Stokes solution.
+    If Newton fails from there, ρ is raised in steps (ρ/2^k, …, ρ) from the Stokes solution — unless
+    it failed by stagnating at round-off (``tol`` too small: ``NewtonError.stagnated``), which is
+    raised at once.
     Manufactured-solution data: body_force, rim_traction, mass_source, dirichlet (see
     :meth:`NavierStokesDiscretisation.load`) and pressure_pin, the pressure [Pa] at (r, z) = (0, 0).
     """
@@ -219,9 +221,9 @@ def solve_navier_stokes(plate, law=None, shear_rate=None, *, omega=None, density
     steps = 0
     try:
         x, report = solve(density, start)
-    except NewtonError:
-        if density == 0 or max_continuation < 1:
-            raise
+    except NewtonError as err:
+        if density == 0 or max_continuation < 1 or err.stagnated:
+            raise                     # a tolerance below round-off: continuation in ρ cannot help
         # continuation in ρ from the Stokes solution: grow the step after a success, halve it after a failure
         x_done, rho_done, step = solve(0.0, d.torsional_guess(omega))[0], 0.0, density / 2
         while rho_done < density:

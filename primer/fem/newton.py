@@ -7,13 +7,25 @@ import numpy as np
 from scipy.sparse.linalg import splu
 
 
+ROUND_OFF_UPDATE = 1e-8   # a Newton iterate this close to converged would square it: below is round-off
+
+
 class NewtonError(RuntimeError):
-    """Newton did not converge; ``history`` holds (relative update, residual norm) per iteration."""
+    """Newton did not converge; ``history`` holds (relative update, residual norm) per iteration.
+
+    ``stagnated`` is True when the iteration did get within ``ROUND_OFF_UPDATE`` (relative update)
+    but could not reach the tolerance: the tolerance asked for is below what round-off allows, and
+    no continuation or damping will help (unlike a divergence)."""
 
     def __init__(self, message, history):
+        self.history = history
+        self.best_update = min((du for du, _ in history), default=float("inf"))
+        self.stagnated = self.best_update < ROUND_OFF_UPDATE
+        if self.stagnated:
+            message += (f" — stagnated at round-off (best relative update {self.best_update:.1e}): "
+                        f"ask for tol ≥ {10 * self.best_update:.0e}")
         super().__init__(message + "\n  iteration  relative update   residual\n" + "\n".join(
             f"  {i:9d}  {du:15.3e}  {res:10.3e}" for i, (du, res) in enumerate(history, 1)))
-        self.history = history
 
 
 @dataclass

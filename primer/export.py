@@ -1,6 +1,6 @@
 r"""``primer export``: the rheometer case as an OpenFOAM case and as a LIGGGHTS input script.
 
-So that a user can rerun the primer case in the production codes::
+So that a user can rerun the primer case in the production codes:
 
     primer export --out DIR [--mesh M1] [--phi 0.1] [--shear-rate 100] [--power-law K N] [--rim slip]
 

@@ -1,7 +1,7 @@
 r"""``primer sweep``: a grid of coupled rheometer cases (φ × γ̇_R × seed × model options), resumable,
 on local processes or on a Dask distributed cluster.
 
-The grid is a TOML file::
+The grid is a TOML file:
 
     phi = [0.0, 0.1, 0.3]          # particle volume fraction [-]
     shear_rate = [20, 60, 100]     # rim shear rate γ̇_R [1/s]

@@ -6,7 +6,7 @@ lists), :mod:`.forces` (pair kernel), :mod:`.integrate` (velocity Verlet). Compo
 :mod:`.simulation` (driver, observers, outputs), :mod:`.impact` (two-body impacts),
 :mod:`.packing` (random packings), :mod:`.state` (arrays, checkpoints, VTK).
 
-Stable interface::
+Stable interface:
 
     from primer.dem import Material, impact
     beads = Material(youngs_modulus=3e9, poisson_ratio=0.33, restitution=0.9, friction=0.3, density=1000.0)

@@ -25,6 +25,16 @@ def material_constants(mat):
             mat[MAT_MUR])
 
 
+@njit(cache=True, inline="always")
+def predicted_velocity(k, vel, omg, force, torque, inv_mass, inv_inertia, hdt):
+    """Velocity estimate of particle k used by the velocity-dependent laws: ``v + hdt F/m`` [m/s] and
+    ``omega + hdt T/I`` [rad/s] from the half-step values and the previous step's F, T."""
+    hm = hdt * inv_mass[k]
+    hi = hdt * inv_inertia[k]
+    return (vel[k, 0] + hm * force[k, 0], vel[k, 1] + hm * force[k, 1], vel[k, 2] + hm * force[k, 2],
+            omg[k, 0] + hi * torque[k, 0], omg[k, 1] + hi * torque[k, 1], omg[k, 2] + hi * torque[k, 2])
+
+
 def material_vector(material: Material, char_speed: float = 1.0) -> np.ndarray:
     """Pack a :class:`Material` for the kernels (``char_speed`` [m/s] is used by the Hooke model only)."""
     return np.array([material.effective_youngs_modulus, material.effective_shear_modulus, material.beta,
@@ -64,14 +74,8 @@ def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inerti
                 nbad += 1
                 continue
             mi = mass[i]
-            hm = hdt * inv_mass[i]
-            hi = hdt * inv_inertia[i]
-            vxi = vel[i, 0] + hm * force[i, 0]
-            vyi = vel[i, 1] + hm * force[i, 1]
-            vzi = vel[i, 2] + hm * force[i, 2]
-            wxi = omg[i, 0] + hi * torque[i, 0]
-            wyi = omg[i, 1] + hi * torque[i, 1]
-            wzi = omg[i, 2] + hi * torque[i, 2]
+            vxi, vyi, vzi, wxi, wyi, wzi = predicted_velocity(i, vel, omg, force, torque, inv_mass,
+                                                              inv_inertia, hdt)
             d = math.sqrt(d2)
             inv = 1.0 / d
             nx = dx * inv
@@ -79,17 +83,13 @@ def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inerti
             nz = dz * inv
             overlap = rsum - d
             mj = mass[j]
-            hmj = hdt * inv_mass[j]
-            hij = hdt * inv_inertia[j]
-            wxj = omg[j, 0] + hij * torque[j, 0]
-            wyj = omg[j, 1] + hij * torque[j, 1]
-            wzj = omg[j, 2] + hij * torque[j, 2]
+            vxj, vyj, vzj, wxj, wyj, wzj = predicted_velocity(j, vel, omg, force, torque, inv_mass,
+                                                              inv_inertia, hdt)
             rstar = ri * rj / rsum
             mstar = mi * mj / (mi + mj)
             fx, fy, fz, tqx, tqy, tqz, hx, hy, hz, fn = contact_force(
                 normal_model, nx, ny, nz, overlap,
-                vxi - (vel[j, 0] + hmj * force[j, 0]), vyi - (vel[j, 1] + hmj * force[j, 1]),
-                vzi - (vel[j, 2] + hmj * force[j, 2]),
+                vxi - vxj, vyi - vyj, vzi - vzj,
                 ri * wxi + rj * wxj, ri * wyi + rj * wyj, ri * wzi + rj * wzj,
                 ystar, gstar, rstar, mstar, beta, rest, vchar, mu,
                 pair_hist[p, 0], pair_hist[p, 1], pair_hist[p, 2], dt)

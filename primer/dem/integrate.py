@@ -31,7 +31,7 @@ import numpy as np
 from numba import njit, prange
 
 from .contact import contact_force, rolling_cdt
-from .forces import material_constants, pair_forces
+from .forces import material_constants, pair_forces, predicted_velocity
 from .neighbours import _min_image, build_verlet_list, member_slots, pair_first_index, transfer_history
 from .walls import N_WALLS, WALL_BOTTOM, WALL_RIM, WALL_TOP, wall_geometry
 
@@ -104,15 +104,10 @@ def _wall_contact(w, i, pos, vel, omg, force, torque, radius, mass, inv_mass, in
             wall_hist[i, w, k] = 0.0
             wall_force[i, w, k] = 0.0
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0
-    hm = hdt * inv_mass[i]
-    hi = hdt * inv_inertia[i]
-    wxi = omg[i, 0] + hi * torque[i, 0]
-    wyi = omg[i, 1] + hi * torque[i, 1]
-    wzi = omg[i, 2] + hi * torque[i, 2]
+    vxi, vyi, vzi, wxi, wyi, wzi = predicted_velocity(i, vel, omg, force, torque, inv_mass, inv_inertia,
+                                                      hdt)
     fx, fy, fz, tqx, tqy, tqz, hx, hy, hz, fn = contact_force(
-        normal_model, nx, ny, nz, ov,
-        vel[i, 0] + hm * force[i, 0] - wvx, vel[i, 1] + hm * force[i, 1] - wvy,
-        vel[i, 2] + hm * force[i, 2] - wvz, ri * wxi, ri * wyi, ri * wzi,
+        normal_model, nx, ny, nz, ov, vxi - wvx, vyi - wvy, vzi - wvz, ri * wxi, ri * wyi, ri * wzi,
         ystar, gstar, ri, mass[i], beta, rest, vchar, mu,
         wall_hist[i, w, 0], wall_hist[i, w, 1], wall_hist[i, w, 2], dt)
     wall_hist[i, w, 0] = hx

@@ -45,23 +45,27 @@ def test_restitution_grid():
 
 
 @settings(max_examples=15, deadline=None, derandomize=True, database=None)
-@given(e=st.floats(0.7, 0.99), v=st.floats(1e-3, 1.0), target=st.sampled_from(["sphere", "wall"]))
-def test_restitution_random_at_tc50(e, v, target):
+@given(e=st.floats(0.7, 0.99), v=st.floats(1e-3, 1.0), target=st.sampled_from(["sphere", "wall"]),
+       k=st.floats(50.0, 100.0))
+def test_restitution_random_at_tc50(e, v, target, k):
+    """Any dt <= T_c/50 (k >= 50), so that the end of contact falls anywhere within a step."""
     mat = Material(3e9, 0.33, e, 0.3, 1000.0)
-    res = impact(mat, 100e-6, v, target=target, dt=mat.hertz_contact_time(100e-6, v, target) / 50)
+    res = impact(mat, 100e-6, v, target=target, dt=mat.hertz_contact_time(100e-6, v, target) / k)
     assert res.restitution == pytest.approx(e, rel=5e-3)
 
 
 @settings(max_examples=15, deadline=None, derandomize=True, database=None)
-@given(e=st.floats(0.1, 0.7), v=st.floats(1e-3, 1.0), target=st.sampled_from(["sphere", "wall"]))
-def test_restitution_random_low_e_at_tc200(e, v, target):
+@given(e=st.floats(0.1, 0.7), v=st.floats(1e-3, 1.0), target=st.sampled_from(["sphere", "wall"]),
+       k=st.floats(200.0, 300.0))
+def test_restitution_random_low_e_at_tc200(e, v, target, k):
     mat = Material(3e9, 0.33, e, 0.3, 1000.0)
-    res = impact(mat, 100e-6, v, target=target, dt=mat.hertz_contact_time(100e-6, v, target) / 200)
+    res = impact(mat, 100e-6, v, target=target, dt=mat.hertz_contact_time(100e-6, v, target) / k)
     assert res.restitution == pytest.approx(e, rel=5e-3)
 
 
 def test_restitution_low_e_at_tc50_is_outside_target():
-    """Documents the shortfall against the issue: e = 0.1 at dt = T_c/50 misses 0.5 % (about 0.9 %)."""
+    """Documents the shortfall against the issue: e = 0.1 at dt = T_c/50 misses 0.5 % (0.85 %, and
+    1.7 % at T_c/51, where the contact ends at another point of a step)."""
     mat = Material(3e9, 0.33, 0.1, 0.3, 1000.0)
     res = impact(mat, 100e-6, 0.1, dt=mat.hertz_contact_time(100e-6, 0.1) / 50)
     assert 5e-3 < abs(res.restitution / 0.1 - 1) < 2e-2

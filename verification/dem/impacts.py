@@ -8,11 +8,14 @@ Each check returns :class:`~verification.dem.contact_laws.CheckRecord` records. 
   energy error after the contact is O(dt^2) and measured ~1e-7 at T_c/100).
 * restitution within 0.5 %. The damped Hertz law reproduces e exactly in continuous time (checked to
   1e-8 by a stiff ODE solve), the DEM error comes from the non-smooth onset/end of contact
-  (F ~ delta^(1/4) v) and depends on where the end of contact falls between two steps. Measured
-  worst case over speeds 1e-3–1 m/s and both targets: < 0.35 % at dt = T_c/50 for e >= 0.7, but up
-  to 0.87 % (e = 0.1) and 0.58 % (e = 0.55) at T_c/50; < 0.3 % at dt = T_c/200 for all e in
-  [0.1, 0.7]. The checks use T_c/50 for e >= 0.7 and T_c/200 below — the issue's "T_c/50 for all e"
-  is NOT met for e < 0.7.
+  (F ~ delta^(1/4) v) and depends on where the end of contact falls between two steps (the
+  "phase"): e is always over-estimated, and at e = 0.1 the error alternates between 0.85 % and
+  1.7 % from dt = T_c/50 to T_c/51 (the contact lasts 1.51 T_c, so its end moves by half a step).
+  The speed scales out (dt is a fixed fraction of T_c(v)), so the phase is swept at one speed: dt =
+  T_c/k for k from 50 (or 200) to 51.5 (201.5) in quarter steps, against a sphere (a wall gives the
+  same errors to three digits). Worst case over the phase: at T_c/50, 0.35 % for e = 0.7, 0.56 % for e = 0.6, 0.76 % (0.5), 1.2 % (0.3), 1.7 % (0.1);
+  at T_c/200, 0.33 % for e = 0.1 and less above. The checks use T_c/50 for e >= 0.7 and T_c/200
+  below — the issue's "T_c/50 for all e" is NOT met for e < 0.7.
 * oblique wall impacts in gross sliding vs rigid-body Coulomb (Delta v_t = mu (1+e) v_n, Delta omega =
   5 Delta v_t/(2r)): within 0.1 % for e = 0.9 and 0.99 at dt = T_c/400. For strongly damped contacts
   (e = 0.5) the model departs by several % (the tangential spring cannot follow the cap mu|F_n| through
@@ -85,17 +88,21 @@ def check_elastic_hertz(speeds=(1e-3, 1e-1, 1.0), targets=("sphere", "wall")) ->
 
 def check_restitution(restitutions=(0.1, 0.3, 0.5, 0.7, 0.9, 0.99), speeds=(1e-3, 1.0),
                       targets=("sphere", "wall")) -> list[CheckRecord]:
-    """Head-on impacts recover e within 0.5 % at dt = T_c/50 (e >= 0.7) or T_c/200 (e < 0.7)."""
+    """Head-on impacts recover e within 0.5 % at dt = T_c/50 (e >= 0.7) or T_c/200 (e < 0.7), at every
+    speed and over the phase of the end of contact within a step (dt swept from T_c/k to T_c/(k+1.5))."""
     out = []
     for e in restitutions:
         per = 50 if e >= 0.7 else 200
+        mat = _mat(e)
         for target in targets:
-            for v in speeds:
-                mat = _mat(e)
-                dt = mat.hertz_contact_time(R, v, target) / per
+            runs = [(v, per) for v in speeds]
+            if target == targets[0]:     # the phase pattern is the same for a wall (measured)
+                runs += [(speeds[0], per + f) for f in (0.25, 0.5, 0.75, 1.0, 1.25, 1.5)]
+            for v, k in runs:
+                dt = mat.hertz_contact_time(R, v, target) / k
                 res = impact(mat, radius=R, speed=v, target=target, dt=dt)
                 err = abs(res.restitution / e - 1)
-                out.append(CheckRecord(f"restitution[e={e}, {target}, v={v:g}, dt=Tc/{per}]",
+                out.append(CheckRecord(f"restitution[e={e}, {target}, v={v:g}, dt=Tc/{k:g}]",
                                        err <= 5e-3, err, 5e-3))
     return out
 

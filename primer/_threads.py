@@ -15,6 +15,7 @@ use them. primer's own process pools (``primer sweep``) therefore start workers 
 
 from __future__ import annotations
 
+import contextlib
 import os
 
 PRIORITY = ["omp", "tbb", "workqueue"]
@@ -29,3 +30,21 @@ def prefer_openmp() -> None:
     if numba.config.THREADING_LAYER != "default":
         return
     numba.config.THREADING_LAYER_PRIORITY = list(PRIORITY)
+
+
+@contextlib.contextmanager
+def numba_threads(n: int | None):
+    """Run the block with ``n`` numba threads (``None``: unchanged), restoring the count after it.
+
+    Changing the count costs a new thread team at the next parallel region; a loop of many short
+    DEM calls (one step each) should hold the count around the loop rather than per call."""
+    import numba
+    before = numba.get_num_threads()
+    change = n is not None and n != before
+    if change:
+        numba.set_num_threads(n)
+    try:
+        yield
+    finally:
+        if change:
+            numba.set_num_threads(before)

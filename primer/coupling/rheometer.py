@@ -28,6 +28,7 @@ from . import drag as drag_laws
 from .fluid import VolumeAveragedFluid
 from .kernel import build_kernel, cylindrical
 from .lubrication import lubrication_forces
+from .._threads import numba_threads
 
 FORCE_UPDATES = ("held", "every_step")
 
@@ -240,6 +241,29 @@ class CoupledRheometer:
         fv = -self.volume[:, None] * k.interpolate(divtau)
         return self._to_cartesian(fp, th) + self._to_cartesian(fv, th)
 
+
+    def _dem_substeps(self, c, beta, u_new, f_drag_local, th) -> None:
+        """The DEM steps of one coupling step, with the fluid forces held or updated every step."""
+        if c.lubrication:
+            a = c.particle_radius
+            held = self.forces if c.force_update == "held" else None
+            u_cart = self._to_cartesian(u_new, th)
+            other = self.forces - self._to_cartesian(f_drag_local, th)
+            s = self.state
+            for _ in range(c.coupling_interval):
+                f = held.copy() if held is not None else beta[:, None] * (u_cart - s.vel) + other
+                lubrication_forces(s.pos, s.vel, s.radius, s.nb_start, s.nb_j, c.viscosity,
+                                   c.lubrication_min_gap * a, c.lubrication_cutoff * a, f)
+                self.sim.step(1, external_force=f)
+        elif c.force_update == "held":
+            self.sim.step(c.coupling_interval, external_force=self.forces)
+        else:
+            other = self.forces - self._to_cartesian(f_drag_local, th)
+            u_cart = self._to_cartesian(u_new, th)
+            for _ in range(c.coupling_interval):
+                f = beta[:, None] * (u_cart - self.state.vel) + other
+                self.sim.step(1, external_force=f)
+
     def step(self):
         """One coupling step; returns its :class:`CouplingRecord`."""
         c = self.case
@@ -282,26 +306,11 @@ class CoupledRheometer:
             self.forces = (self._to_cartesian(f_drag_local, th) + buoyancy
                            + self._pressure_and_stress_forces(k, self.x, r, th, z))
         t3 = time.perf_counter()
+        # hold the DEM's thread count over the substeps (changing it per one-step call costs a new
+        # thread team each time)
         if self.n:
-            if c.lubrication:
-                a = c.particle_radius
-                held = self.forces if c.force_update == "held" else None
-                u_cart = self._to_cartesian(u_new, th)
-                other = self.forces - self._to_cartesian(f_drag_local, th)
-                s = self.state
-                for _ in range(c.coupling_interval):
-                    f = held.copy() if held is not None else beta[:, None] * (u_cart - s.vel) + other
-                    lubrication_forces(s.pos, s.vel, s.radius, s.nb_start, s.nb_j, c.viscosity,
-                                       c.lubrication_min_gap * a, c.lubrication_cutoff * a, f)
-                    self.sim.step(1, external_force=f)
-            elif c.force_update == "held":
-                self.sim.step(c.coupling_interval, external_force=self.forces)
-            else:
-                other = self.forces - self._to_cartesian(f_drag_local, th)
-                u_cart = self._to_cartesian(u_new, th)
-                for _ in range(c.coupling_interval):
-                    f = beta[:, None] * (u_cart - self.state.vel) + other
-                    self.sim.step(1, external_force=f)
+            with numba_threads(1 if c.dem_threads == 1 else None):
+                self._dem_substeps(c, beta, u_new, f_drag_local, th)
         t4 = time.perf_counter()
         self.time += c.cfd_dt
         fluid_T = self.d.plate_torque(self.law, self.x, "top")

@@ -19,7 +19,6 @@ import warnings
 from pathlib import Path
 from typing import Callable, Iterable
 
-import numba
 import numpy as np
 
 from .contact import NORMAL_HERTZ, NORMAL_HOOKE
@@ -29,6 +28,7 @@ from .integrate import (STATUS_NAMES, STATUS_OK, STATUS_OVERLAP, gather_and_inte
 from .material import Material, check_time_step
 from .neighbours import cell_grid, pair_first_index, spatial_order
 from .state import State, write_vtk
+from .._threads import numba_threads
 from .walls import WALL_BOTTOM, WALL_RIM, WALL_TOP, Domain
 
 __all__ = ["Simulation", "SimulationError", "Recorder"]
@@ -173,10 +173,7 @@ class Simulation:
             new = np.asarray(external_torque, float).reshape(s.n, 3)
             s.torque += new - s.ext_torque
             s.ext_torque[:] = new
-        threads = numba.get_num_threads()
-        if s.n < self.min_parallel_n:
-            numba.set_num_threads(1)
-        try:
+        with numba_threads(1 if s.n < self.min_parallel_n else None):
             info, travel, *lists = run_steps(
                 int(nsteps), s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, self._inv_mass,
                 self._inv_inertia, s.ext_force, s.ext_torque, self._has_ext(), self.gravity,
@@ -184,8 +181,6 @@ class Simulation:
                 s.pair_hist, s.pair_ft, s.pair_roll, s.wall_flag, s.wall_hist, s.wall_force, self.wp,
                 self.wflags, self.mat, self.normal_model, self.rolling, self.dt, self.predict, self.skin,
                 self.lo, self.hi, self.cell, self.ncell, self.periodic, self.length, self.overlap_limit)
-        finally:
-            numba.set_num_threads(threads)
         s.nb_start, s.nb_j, s.slot_start, s.slot_ref, s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll = lists
         s.list_travel = float(travel)
         s.step += int(info[1])

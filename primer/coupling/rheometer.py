@@ -152,7 +152,8 @@ class CoupledRheometer:
         self.law = Newtonian(c.viscosity) if c.flow_index == 1.0 else PowerLaw(c.viscosity, c.flow_index)
         self.material = dem.Material(youngs_modulus=c.youngs_modulus, poisson_ratio=c.poisson_ratio,
                                      restitution=c.restitution, friction=c.friction, density=c.particle_density)
-        if state is None:
+        fresh = state is None
+        if fresh:
             if packing is None and c.phi > 0:
                 packing = dem.pack_gap(c.phi, c.plate_radius, c.gap, c.particle_radius, seed=c.seed)
             pos = packing.pos if packing is not None else np.zeros((0, 3))
@@ -168,6 +169,10 @@ class CoupledRheometer:
         self.sim = None if not self.n else dem.Simulation(
             self.material, state, dem.rheometer_gap(c.plate_radius, c.gap, self.omega), c.dem_dt,
             gravity=(0.0, 0.0, -c.gravity), **({} if c.dem_threads > 1 else {"min_parallel_n": 10**12}))
+        if fresh and self.n:
+            # particles in cell order: neighbours close in memory (coupled DEM at φ = 0.30: 0.288 -> 0.228 s
+            # per coupling step on one thread, 0.253 -> 0.130 s on two)
+            self.sim.sort_spatially()
         self.volume = 4.0 / 3.0 * math.pi * self.state.radius**3
         self.d = ns_discretisation(self.plate, c.mesh)
         self.fluid = VolumeAveragedFluid(self.d, self.law, c.fluid_density)

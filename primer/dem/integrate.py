@@ -16,9 +16,11 @@ in one call or many (restarts and chunked runs are bit-identical).
 
 Velocity used by the velocity-dependent laws (damping, tangential history, rolling). LAMMPS and
 LIGGGHTS evaluate them with the half-step velocity ``v(t - dt/2)``, a first-order error in dt: for
-strong damping (e = 0.1) the restitution is 1.7 % low at dt = T_c/100. The default here
-(``velocity_estimate="predicted"``) uses ``v(t - dt/2) + dt/2 F(t - dt)/m``, which is v(t) to O(dt^2)
-and brings the error below 0.1 %; ``"half_step"`` reproduces the LAMMPS/LIGGGHTS behaviour.
+strong damping (e = 0.1) the restitution is 1.7-1.9 % low at dt = T_c/100 and 0.9 % at T_c/200. The
+default here (``velocity_estimate="predicted"``) uses ``v(t - dt/2) + dt/2 F(t - dt)/m``, which is v(t)
+to O(dt^2); what remains comes from the non-smooth start and end of the contact and depends on where
+they fall within a step (e = 0.1: +0.4 to +0.8 % at T_c/100, +0.2 % at T_c/200; see lesson 5).
+``"half_step"`` reproduces the LAMMPS/LIGGGHTS behaviour.
 
 Moments of inertia are those of solid spheres, I = 2/5 m r^2 [kg m^2].
 """

@@ -181,18 +181,16 @@ def time_kernels(name: str, threads: int = 1, warmup: int = 200) -> dict | None:
     import numba
     from primer.dem.forces import pair_forces
     from primer.dem.integrate import gather_and_integrate
-    from primer.dem.neighbours import pair_first_index
     sim = make_case(name)
     if sim is None:
         return None
     numba.set_num_threads(threads)
     sim.step(warmup)
     s, hdt = sim.state, 0.5 * sim.dt
-    pair_i = pair_first_index(s.nb_start)
     calls = {
         "pair_forces": lambda: pair_forces(
             s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, sim._inv_mass, sim._inv_inertia, hdt,
-            pair_i, s.nb_j, s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll, sim.mat, sim.normal_model,
+            s.pair_i, s.nb_j, s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll, sim.mat, sim.normal_model,
             sim.rolling, sim.dt, sim.length, sim.periodic, sim.overlap_limit),
         "gather_and_integrate": lambda: gather_and_integrate(
             s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, sim._inv_mass, sim._inv_inertia,

@@ -247,8 +247,9 @@ class CoupledRheometer:
         return self._to_cartesian(fp, th) + self._to_cartesian(fv, th)
 
 
-    def _dem_substeps(self, c, beta, u_new, f_drag_local, th) -> None:
+    def _dem_substeps(self, beta, u_new, f_drag_local, th) -> None:
         """The DEM steps of one coupling step, with the fluid forces held or updated every step."""
+        c = self.case
         if c.lubrication:
             a = c.particle_radius
             held = self.forces if c.force_update == "held" else None
@@ -315,7 +316,7 @@ class CoupledRheometer:
         # thread team each time)
         if self.n:
             with numba_threads(1 if c.dem_threads == 1 else None):
-                self._dem_substeps(c, beta, u_new, f_drag_local, th)
+                self._dem_substeps(beta, u_new, f_drag_local, th)
         t4 = time.perf_counter()
         self.time += c.cfd_dt
         fluid_T = self.d.plate_torque(self.law, self.x, "top")

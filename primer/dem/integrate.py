@@ -67,6 +67,22 @@ def _drift(pos, i, z_start, vx, vy, vz, dt, lo, length, periodic):
     return v2 if v2 == v2 else math.inf
 
 
+@njit(cache=True, inline="always")
+def _store(vel, omg, i, vx, vy, vz, wx, wy, wz):
+    vel[i, 0] = vx
+    vel[i, 1] = vy
+    vel[i, 2] = vz
+    omg[i, 0] = wx
+    omg[i, 1] = wy
+    omg[i, 2] = wz
+
+
+@njit(cache=True, inline="always")
+def _kick(vx, vy, vz, wx, wy, wz, fx, fy, fz, tx, ty, tz, hm, hi):
+    """Half kick: (v + hm F, omega + hi T) with hm = dt/(2m), hi = dt/(2I)."""
+    return vx + fx * hm, vy + fy * hm, vz + fz * hm, wx + tx * hi, wy + ty * hi, wz + tz * hi
+
+
 @njit(cache=True, parallel=True)
 def initial_integrate(pos, vel, omg, force, torque, inv_mass, inv_inertia, dt, lo, length, periodic):
     """First half kick + drift. Returns the largest |v|^2 of the drift [m^2/s^2] (inf if any velocity
@@ -74,20 +90,10 @@ def initial_integrate(pos, vel, omg, force, torque, inv_mass, inv_inertia, dt, l
     n = pos.shape[0]
     vmax2 = 0.0
     for i in prange(n):
-        hm = 0.5 * dt * inv_mass[i]
-        hi = 0.5 * dt * inv_inertia[i]
-        vx = vel[i, 0] + force[i, 0] * hm
-        vy = vel[i, 1] + force[i, 1] * hm
-        vz = vel[i, 2] + force[i, 2] * hm
-        vel[i, 0] = vx
-        vel[i, 1] = vy
-        vel[i, 2] = vz
-        wx = omg[i, 0] + torque[i, 0] * hi
-        wy = omg[i, 1] + torque[i, 1] * hi
-        wz = omg[i, 2] + torque[i, 2] * hi
-        omg[i, 0] = wx
-        omg[i, 1] = wy
-        omg[i, 2] = wz
+        vx, vy, vz, wx, wy, wz = _kick(vel[i, 0], vel[i, 1], vel[i, 2], omg[i, 0], omg[i, 1], omg[i, 2],
+                                       force[i, 0], force[i, 1], force[i, 2], torque[i, 0], torque[i, 1],
+                                       torque[i, 2], 0.5 * dt * inv_mass[i], 0.5 * dt * inv_inertia[i])
+        _store(vel, omg, i, vx, vy, vz, wx, wy, wz)
         vmax2 = max(vmax2, _drift(pos, i, pos[i, 2], vx, vy, vz, dt, lo, length, periodic))
     return vmax2
 
@@ -140,8 +146,8 @@ def gather_and_integrate(pos, vel, omg, force, torque, radius, mass, inv_mass, i
     """Gather pair forces, add walls/external/gravity, final half kick and (if ``do_next``) the next
     step's half kick and drift. ``dense`` (1 when at least a quarter of the pair slots are in
     contact) sums every slot without testing its flag (same result). Wall contacts see
-    ``v + hdt F_old/m`` (``hdt`` as in :func:`~primer.dem.forces.pair_forces`). External force/torque are read only if ``has_ext``,
-    gravity only if ``has_gravity``. Returns (largest |v|^2 of the drift [m^2/s^2], 0 if
+    ``v + hdt F_old/m`` (``hdt`` as in :func:`~primer.dem.forces.pair_forces`). External force/torque
+    are read only if ``has_ext``, gravity only if ``has_gravity``. Returns (largest |v|^2 of the drift [m^2/s^2], 0 if
     ``do_next`` is false; wall contacts; bad wall overlaps)."""
     n = pos.shape[0]
     ystar, gstar, beta, rest, vchar, mu, mu_r = material_constants(mat)
@@ -230,26 +236,12 @@ def gather_and_integrate(pos, vel, omg, force, torque, radius, mass, inv_mass, i
         torque[i, 2] = tz
         hm = 0.5 * dt * inv_mass[i]
         hi = 0.5 * dt * inv_inertia[i]
-        vx = vel[i, 0] + fx * hm
-        vy = vel[i, 1] + fy * hm
-        vz = vel[i, 2] + fz * hm
-        wx = omg[i, 0] + tx * hi
-        wy = omg[i, 1] + ty * hi
-        wz = omg[i, 2] + tz * hi
+        vx, vy, vz, wx, wy, wz = _kick(vel[i, 0], vel[i, 1], vel[i, 2], omg[i, 0], omg[i, 1], omg[i, 2],
+                                       fx, fy, fz, tx, ty, tz, hm, hi)
         if do_next:
-            vx = vx + fx * hm
-            vy = vy + fy * hm
-            vz = vz + fz * hm
-            wx = wx + tx * hi
-            wy = wy + ty * hi
-            wz = wz + tz * hi
+            vx, vy, vz, wx, wy, wz = _kick(vx, vy, vz, wx, wy, wz, fx, fy, fz, tx, ty, tz, hm, hi)
             vmax2 = max(vmax2, _drift(pos, i, zi, vx, vy, vz, dt, lo, length, periodic))
-        vel[i, 0] = vx
-        vel[i, 1] = vy
-        vel[i, 2] = vz
-        omg[i, 0] = wx
-        omg[i, 1] = wy
-        omg[i, 2] = wz
+        _store(vel, omg, i, vx, vy, vz, wx, wy, wz)
     return vmax2, nwall, nbad
 
 
@@ -282,12 +274,13 @@ def rebuild(pos, vel, radius, skin, lo, hi, cell, ncell, periodic, length, nb_st
     new_hist = np.zeros((npairs, 3))
     transfer_history(nb_start, nb_j, pair_flag, pair_hist, new_start, new_j, new_flag, new_hist)
     slot_start, slot_ref = member_slots(new_start, new_j)
-    return status, bad, new_start, new_j, slot_start, slot_ref, new_flag, new_hist
+    return (status, bad, new_start, new_j, pair_first_index(new_start), slot_start, slot_ref, new_flag,
+            new_hist)
 
 
 @njit(cache=True)
 def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia,
-              ext_force, ext_torque, has_ext, gravity, has_gravity, travel, nb_start, nb_j, slot_start,
+              ext_force, ext_torque, has_ext, gravity, has_gravity, travel, nb_start, nb_j, pair_i, slot_start,
               slot_ref, pair_flag, pair_hist, pair_ft, pair_roll, wall_flag, wall_hist, wall_force, wp,
               wflags, mat, normal_model, rolling, dt, predict, skin, lo, hi, cell, ncell, periodic,
               length, overlap_limit):
@@ -302,17 +295,15 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
     travel += math.sqrt(initial_integrate(pos, vel, omg, force, torque, inv_mass, inv_inertia, dt, lo,
                                           length, periodic)) * dt
     hdt = 0.5 * dt if predict else 0.0
-    pair_i = pair_first_index(nb_start)
     for s in range(nsteps):
         if not travel <= half_skin:
-            status, bad, nb_start, nb_j, slot_start, slot_ref, pair_flag, pair_hist = rebuild(
+            status, bad, nb_start, nb_j, pair_i, slot_start, slot_ref, pair_flag, pair_hist = rebuild(
                 pos, vel, radius, skin, lo, hi, cell, ncell, periodic, length, nb_start, nb_j, pair_flag,
                 pair_hist)
             travel = 0.0
             npairs = nb_j.shape[0]
             pair_ft = np.zeros((npairs, 6))
             pair_roll = np.zeros((npairs, 3))
-            pair_i = pair_first_index(nb_start)
             info[5] += 1
             if status != STATUS_OK:
                 info[0] = status
@@ -335,4 +326,4 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
         if nbad + nbadw > 0:
             info[0] = STATUS_OVERLAP
             break
-    return info, travel, nb_start, nb_j, slot_start, slot_ref, pair_flag, pair_hist, pair_ft, pair_roll
+    return info, travel, nb_start, nb_j, pair_i, slot_start, slot_ref, pair_flag, pair_hist, pair_ft, pair_roll

@@ -26,7 +26,7 @@ from .forces import material_vector, pair_forces
 from .integrate import (STATUS_NAMES, STATUS_OK, STATUS_OVERLAP, gather_and_integrate, rebuild,
                         run_steps)
 from .material import Material, check_time_step
-from .neighbours import cell_grid, pair_first_index, spatial_order
+from .neighbours import cell_grid, spatial_order
 from .state import State, write_vtk
 from .._threads import numba_threads
 from .walls import WALL_BOTTOM, WALL_RIM, WALL_TOP, Domain
@@ -127,13 +127,13 @@ class Simulation:
                                       s.nb_j, s.pair_flag, s.pair_hist)
         if status != STATUS_OK:
             raise ValueError(f"initial state: {STATUS_NAMES[status]} (particle id {s.ids[bad]})")
-        s.nb_start, s.nb_j, s.slot_start, s.slot_ref, s.pair_flag, s.pair_hist = lists
+        s.nb_start, s.nb_j, s.pair_i, s.slot_start, s.slot_ref, s.pair_flag, s.pair_hist = lists
         s.list_travel = 0.0
         p = s.nb_j.shape[0]
         s.pair_ft, s.pair_roll = np.zeros((p, 6)), np.zeros((p, 3))
         inv_mass, inv_inertia = 1.0 / s.mass, 1.0 / s.inertia
         pair_forces(s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, inv_mass, inv_inertia, 0.0,
-                    pair_first_index(s.nb_start), s.nb_j, s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll,
+                    s.pair_i, s.nb_j, s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll,
                     self.mat, self.normal_model, self.rolling, 0.0, self.length, self.periodic, self.overlap_limit)
         gather_and_integrate(s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, inv_mass, inv_inertia,
                              s.ext_force, s.ext_torque, self._has_ext(), self.gravity, self._has_gravity(),
@@ -177,11 +177,12 @@ class Simulation:
             info, travel, *lists = run_steps(
                 int(nsteps), s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, self._inv_mass,
                 self._inv_inertia, s.ext_force, s.ext_torque, self._has_ext(), self.gravity,
-                self._has_gravity(), s.list_travel, s.nb_start, s.nb_j, s.slot_start, s.slot_ref, s.pair_flag,
-                s.pair_hist, s.pair_ft, s.pair_roll, s.wall_flag, s.wall_hist, s.wall_force, self.wp,
-                self.wflags, self.mat, self.normal_model, self.rolling, self.dt, self.predict, self.skin,
+                self._has_gravity(), s.list_travel, s.nb_start, s.nb_j, s.pair_i, s.slot_start, s.slot_ref,
+                s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll, s.wall_flag, s.wall_hist, s.wall_force,
+                self.wp, self.wflags, self.mat, self.normal_model, self.rolling, self.dt, self.predict, self.skin,
                 self.lo, self.hi, self.cell, self.ncell, self.periodic, self.length, self.overlap_limit)
-        s.nb_start, s.nb_j, s.slot_start, s.slot_ref, s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll = lists
+        (s.nb_start, s.nb_j, s.pair_i, s.slot_start, s.slot_ref, s.pair_flag, s.pair_hist, s.pair_ft,
+         s.pair_roll) = lists
         s.list_travel = float(travel)
         s.step += int(info[1])
         s.time = s.step * self.dt
@@ -229,7 +230,7 @@ class Simulation:
         """(first, second, overlap [m], branch x_i - x_j [m]) of the pairs in contact."""
         s = self.state
         on = s.pair_flag.astype(bool)
-        first = pair_first_index(s.nb_start)[on]
+        first = s.pair_i[on]
         second = s.nb_j[on]
         d = s.pos[first] - s.pos[second]
         for k in range(2):

@@ -42,6 +42,7 @@ class State:
     wall_force: np.ndarray = None  # (N, 3, 3) wall contact force on the particle [N]
     nb_start: np.ndarray = None    # (N+1,) CSR row pointer of the half Verlet list
     nb_j: np.ndarray = None        # (P,) second member of each pair slot
+    pair_i: np.ndarray = None      # (P,) first member of each pair slot (neighbours.pair_first_index)
     slot_start: np.ndarray = None  # (N+1,) member-slot CSR (neighbours.member_slots)
     slot_ref: np.ndarray = None    # (2P,) slot p (first member) or ~p (second)
     pair_flag: np.ndarray = None   # (P,) 1 if the slot is in contact
@@ -72,7 +73,8 @@ class State:
                    ext_force=np.zeros((n, 3)), ext_torque=np.zeros((n, 3)),
                    wall_flag=np.zeros((n, N_WALLS), np.uint8), wall_hist=np.zeros((n, N_WALLS, 3)),
                    wall_force=np.zeros((n, N_WALLS, 3)), nb_start=np.zeros(n + 1, np.int64),
-                   nb_j=np.zeros(0, np.int64), slot_start=np.zeros(n + 1, np.int64),
+                   nb_j=np.zeros(0, np.int64), pair_i=np.zeros(0, np.int32),
+                   slot_start=np.zeros(n + 1, np.int64),
                    slot_ref=np.zeros(0, np.int32), **_empty_pairs())
 
     @property
@@ -141,9 +143,8 @@ class State:
         """Number of particle–particle + particle–wall contacts of each particle."""
         cnt = self.wall_flag.sum(axis=1).astype(np.int64)
         if self.nb_j.size:
-            first = np.repeat(np.arange(self.n), np.diff(self.nb_start))
             on = self.pair_flag.astype(bool)
-            cnt += np.bincount(first[on], minlength=self.n) + np.bincount(self.nb_j[on], minlength=self.n)
+            cnt += np.bincount(self.pair_i[on], minlength=self.n) + np.bincount(self.nb_j[on], minlength=self.n)
         return cnt
 
 

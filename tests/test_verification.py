@@ -44,9 +44,13 @@ def test_quick_study_passes(run):
 
 @pytest.fixture
 def fresh_caches(monkeypatch):
-    """Discretisations (and their cached mass matrices and features) must be rebuilt with the patch."""
-    monkeypatch.setattr(swirl, "_CACHE", {})
-    monkeypatch.setattr(navier_stokes, "_CACHE", {})
+    """Discretisations (and their cached mass matrices and features) must be rebuilt with the patch,
+    and none built with it may outlive the test."""
+    for cache in (swirl._cached, navier_stokes._cached):
+        cache.cache_clear()
+    yield
+    for cache in (swirl._cached, navier_stokes._cached):
+        cache.cache_clear()
 
 
 def test_dropping_the_hoop_strain_fails_the_swirl_study(monkeypatch, fresh_caches):

@@ -12,7 +12,7 @@ Open for extra terms: subclass :class:`NavierStokesDiscretisation` and extend ``
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 from skfem import Basis, ElementTriP1, ElementTriP2, ElementVector, FacetBasis
@@ -163,18 +163,14 @@ class NavierStokesResult:
         return self.discretisation.probe(self.x, r, z, component)
 
 
-_CACHE: dict = {}
+_cached = lru_cache(maxsize=32)(NavierStokesDiscretisation)
 
 
 def ns_discretisation(plate, mesh="M1", rim="free", intorder=None, refine=0):
+    """Cached :class:`NavierStokesDiscretisation` for named or (nr, nz) meshes (a mesh object is not cached)."""
     if not isinstance(mesh, (str, tuple, list)):
         return NavierStokesDiscretisation(plate, mesh, rim, intorder, refine)
-    key = (plate, tuple(mesh) if not isinstance(mesh, str) else mesh, rim, intorder, refine)
-    if key not in _CACHE:
-        if len(_CACHE) > 32:
-            _CACHE.clear()
-        _CACHE[key] = NavierStokesDiscretisation(plate, mesh, rim, intorder, refine)
-    return _CACHE[key]
+    return _cached(plate, mesh if isinstance(mesh, str) else tuple(mesh), rim, intorder, refine)
 
 
 def solve_navier_stokes(plate, law=None, shear_rate=None, *, omega=None, density=1000.0, mesh="M1",

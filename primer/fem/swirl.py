@@ -8,7 +8,7 @@ finite-volume set-ups; not the same as traction free since τ_rθ = η (∂v/∂
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 from scipy.sparse.linalg import splu
@@ -166,19 +166,14 @@ class SwirlResult:
         return self.discretisation.basis.N
 
 
-_CACHE: dict = {}
+_cached = lru_cache(maxsize=64)(SwirlDiscretisation)
 
 
 def discretisation(plate, mesh="M1", order=2, rim="free", intorder=None, refine=0) -> SwirlDiscretisation:
-    """Cached :class:`SwirlDiscretisation` for named or (nr, nz) meshes."""
+    """Cached :class:`SwirlDiscretisation` for named or (nr, nz) meshes (a mesh object is not cached)."""
     if not isinstance(mesh, (str, tuple, list)):
         return SwirlDiscretisation(plate, mesh, order, rim, intorder, refine)
-    key = (plate, tuple(mesh) if not isinstance(mesh, str) else mesh, order, rim, intorder, refine)
-    if key not in _CACHE:
-        if len(_CACHE) > 64:
-            _CACHE.clear()
-        _CACHE[key] = SwirlDiscretisation(plate, mesh, order, rim, intorder, refine)
-    return _CACHE[key]
+    return _cached(plate, mesh if isinstance(mesh, str) else tuple(mesh), order, rim, intorder, refine)
 
 
 def solve_swirl(plate, law=None, shear_rate=None, *, omega=None, mesh="M1", order=2, rim="free",

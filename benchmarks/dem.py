@@ -66,10 +66,10 @@ v9: rebuild trigger sum(dt max|v|) > skin/2 instead of a        14.8        25.1
     per-particle check against stored build positions;        (2 thr 7.9)  (2 thr 14.5)
     32-bit slot indices (no measurable change alone)
 final, idle machine (2,000 + 10,000 steps; two threads in     15.6        24.8        192.7
-    brackets). Five full runs of this code scatter: φ = 0.10  (2 thr 8.7)  (2 thr 14.0) (2 thr 104.3)
-    one thread 14.8-16.2, speed-up 1.66-2.02x; φ = 0.30
-    24.8-25.7, 1.72-1.90x; dense one thread 192.7-215.1,
-    two threads 102.0-119.6 (five of seven runs <= 105)
+    brackets). All full runs of this code scatter:          (2 thr 8.7)  (2 thr 14.0) (2 thr 104.3)
+    φ = 0.10 one thread 14.8-16.2, speed-up 1.18-2.02x (8
+    runs); φ = 0.30 24.8-25.7, 1.72-1.90x (5); dense one
+    thread 192.7-235.5 (7), two 102.0-129.8 (5 of 10 <= 105)
 tried, no gain: the four per-particle constants of a pair in one (N, 4) row (dense pair kernel 116 ->
     114, noise); branch-free Coulomb cap with selects (132 -> 132); history re-projection with
     |h_proj|^2 = |h|^2 - (h.n)^2 (-2 %, not bit-identical: not kept)

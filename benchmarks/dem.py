@@ -187,16 +187,18 @@ def time_kernels(name: str, threads: int = 1, warmup: int = 200) -> dict | None:
     numba.set_num_threads(threads)
     sim.step(warmup)
     s, hdt = sim.state, 0.5 * sim.dt
+    hw = hdt if sim.average else 0.0
+    margin = 2.0 * sim.dt * (float(np.sqrt((s.vel**2).sum(1).max())) + sim.wall_speed) if sim.average else 0.0
     calls = {
         "pair_forces": lambda: pair_forces(
             s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, sim._inv_mass, sim._inv_inertia, hdt,
             s.pair_i, s.nb_j, s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll, sim.mat, sim.normal_model,
-            sim.rolling, sim.dt, sim.length, sim.periodic, sim.overlap_limit),
+            sim.rolling, sim.dt, hw, margin, sim.length, sim.periodic, sim.overlap_limit),
         "gather_and_integrate": lambda: gather_and_integrate(
             s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, sim._inv_mass, sim._inv_inertia,
             s.ext_force, s.ext_torque, 0, sim.gravity, 0, s.slot_start, s.slot_ref, s.pair_flag,
             s.pair_ft, s.pair_roll, 4 * int(s.pair_flag.sum()) >= s.nb_j.size, sim.rolling, s.wall_flag, s.wall_hist, s.wall_force, sim.wp, sim.wflags,
-            sim.mat, sim.normal_model, sim.dt, hdt, False, sim.lo, sim.length,
+            sim.mat, sim.normal_model, sim.dt, hdt, hw, margin, False, sim.lo, sim.length,
             sim.periodic, sim.overlap_limit),
     }
     out = dict(case=name, threads=threads)

@@ -1,9 +1,10 @@
 """Impacts with the real kernels vs Hertz theory, restitution, rigid-body Coulomb, rolling.
 
 Tolerances (see verification/dem/impacts.py for the reasons): Hertz t_c and delta_max 0.5 %, energy at
-e = 1 1e-6, restitution 0.5 % (dt = T_c/50 for e >= 0.7, T_c/200 below: the issue asks T_c/50 for
-all e; e < 0.7 misses that at T_c/50, see test_restitution_low_e_at_tc50_is_outside_target),
-oblique gross sliding 0.1 %, 5/7 v0 rolling 0.5 %.
+e = 1 1e-6, restitution 0.5 % at any dt <= T_c/50 for e in [0.1, 0.99] (with the step-averaged normal
+damping; the point-sampled damping of LAMMPS/LIGGGHTS misses this for e < 0.7, which a test shows),
+observed order 2 +- 0.3, oblique gross sliding 0.1 % (e = 0.99) and 0.3 % (e = 0.9), 5/7 v0 rolling
+0.5 %.
 """
 import os
 
@@ -13,7 +14,8 @@ from hypothesis import strategies as st
 
 from primer.dem import Material, impact
 from verification.dem import (check_continuous_restitution, check_elastic_hertz, check_oblique_coulomb, check_restitution,
-                              check_sliding_to_rolling, oblique_deviation)
+                              check_restitution_order, check_sliding_to_rolling, oblique_deviation,
+                              restitution_error)
 
 slow = pytest.mark.skipif(os.environ.get("PRIMER_SLOW") != "1", reason="slow: set PRIMER_SLOW=1")
 
@@ -44,31 +46,29 @@ def test_restitution_grid():
     _assert(check_restitution(speeds=(1e-3, 1.0)))
 
 
-@settings(max_examples=15, deadline=None, derandomize=True, database=None)
-@given(e=st.floats(0.7, 0.99), v=st.floats(1e-3, 1.0), target=st.sampled_from(["sphere", "wall"]),
-       k=st.floats(50.0, 100.0))
-def test_restitution_random_at_tc50(e, v, target, k):
-    """Any dt <= T_c/50 (k >= 50), so that the end of contact falls anywhere within a step."""
+@settings(max_examples=25, deadline=None, derandomize=True, database=None)
+@given(e=st.floats(0.1, 0.99), v=st.floats(1e-3, 1.0), target=st.sampled_from(["sphere", "wall"]),
+       k=st.floats(50.0, 100.0), onset=st.floats(0.0, 0.999))
+def test_restitution_random_at_tc50(e, v, target, k, onset):
+    """Any dt <= T_c/50 (k >= 50) and any onset phase, so that the start and the end of contact fall
+    anywhere within a step."""
     mat = Material(3e9, 0.33, e, 0.3, 1000.0)
-    res = impact(mat, 100e-6, v, target=target, dt=mat.hertz_contact_time(100e-6, v, target) / k)
+    res = impact(mat, 100e-6, v, target=target, dt=mat.hertz_contact_time(100e-6, v, target) / k,
+                 onset_phase=onset)
     assert res.restitution == pytest.approx(e, rel=5e-3)
 
 
-@settings(max_examples=15, deadline=None, derandomize=True, database=None)
-@given(e=st.floats(0.1, 0.7), v=st.floats(1e-3, 1.0), target=st.sampled_from(["sphere", "wall"]),
-       k=st.floats(200.0, 300.0))
-def test_restitution_random_low_e_at_tc200(e, v, target, k):
-    mat = Material(3e9, 0.33, e, 0.3, 1000.0)
-    res = impact(mat, 100e-6, v, target=target, dt=mat.hertz_contact_time(100e-6, v, target) / k)
-    assert res.restitution == pytest.approx(e, rel=5e-3)
+def test_restitution_error_is_second_order():
+    _assert(check_restitution_order())
 
 
-def test_restitution_low_e_at_tc50_is_outside_target():
-    """Documents the shortfall against the issue: e = 0.1 at dt = T_c/50 misses 0.5 % (0.85 %, and
-    1.7 % at T_c/51, where the contact ends at another point of a step)."""
-    mat = Material(3e9, 0.33, 0.1, 0.3, 1000.0)
-    res = impact(mat, 100e-6, 0.1, dt=mat.hertz_contact_time(100e-6, 0.1) / 50)
-    assert 5e-3 < abs(res.restitution / 0.1 - 1) < 2e-2
+def test_point_sampled_damping_misses_the_target_at_low_e():
+    """Why the damping is averaged over the step: sampled at the step points (as LAMMPS/LIGGGHTS do),
+    e = 0.1 at dt = T_c/51 is 1.7 % off (first order, phase dependent), the average gives -0.3 %."""
+    point = restitution_error(0.1, 51.0, damping_quadrature="point", onset_phase=0.0)
+    window = restitution_error(0.1, 51.0, damping_quadrature="window", onset_phase=0.0)
+    assert 1e-2 < abs(point) < 2.5e-2
+    assert abs(window) < 4e-3
 
 
 def test_oblique_gross_sliding_matches_rigid_body_coulomb():

@@ -7,7 +7,7 @@ import pytest
 
 from primer.dem import Material, damping_ratio
 from primer.dem.contact import hertz_coefficients, hooke_coefficients, tangential_history
-from verification.dem import (check_coulomb_bound, check_frame_invariance, check_golden,
+from verification.dem import (check_coulomb_bound, check_damping_mean, check_frame_invariance, check_golden,
                               check_momentum_periodic, check_newton_third_law)
 
 slow = pytest.mark.skipif(os.environ.get("PRIMER_SLOW") != "1", reason="slow: set PRIMER_SLOW=1")
@@ -71,6 +71,11 @@ def test_coulomb_bound():
     assert rec.passed, rec.detail
 
 
+def test_step_averaged_damping_matches_its_definition():
+    rec = check_damping_mean(max_examples=200)
+    assert rec.passed, rec.detail
+
+
 def test_momentum_conserved_in_periodic_box():
     rec = check_momentum_periodic()
     assert rec.passed, (rec.value, rec.detail)
@@ -79,4 +84,4 @@ def test_momentum_conserved_in_periodic_box():
 def test_golden_forces():
     recs = check_golden()
     bad = [(r.name, r.value, r.detail) for r in recs if not r.passed]
-    assert len(recs) == 7 and not bad, bad
+    assert len(recs) == 9 and not bad, bad

@@ -78,6 +78,58 @@ def normal_force(kn, gn, overlap, vn):
 
 
 @njit(cache=True, inline="always")
+def hertz_damping_integral(ystar, rstar, mstar, beta, overlap):
+    """G(delta) = integral of gamma_n from 0 to delta [kg m/s] for the Hertz damping of
+    :func:`hertz_coefficients` (gamma_n grows as delta^(1/4), so G = 4/5 delta gamma_n(delta)); 0 for
+    delta <= 0. The damping force is dG/dt, so its impulse over an interval is a difference of G."""
+    if overlap <= 0.0:
+        return 0.0
+    gn = -2.0 * SQRT_5_6 * beta * math.sqrt(2.0 * ystar * math.sqrt(rstar * overlap) * mstar)
+    return 0.8 * overlap * gn
+
+
+# series of the window mean of the Hertz damping in u = |v_n| h / delta (see normal_damping_mean):
+# (G(delta + u delta) - G(delta - u delta)) / (2 u delta) = gamma_n(delta) (1 - u^2/32 - 0.00752 u^4 - ...)
+_HERTZ_MEAN_C2 = 1.0 / 32.0
+_HERTZ_MEAN_C4 = 231.0 / 30720.0
+
+
+@njit(cache=True, inline="always")
+def normal_damping_mean(normal_model, gn, overlap, vn, hw, ystar, rstar, mstar, beta):
+    """Damping part of the normal force [N] (positive = repulsive), averaged over the window t +- hw.
+
+    The damping force is gamma_n(delta) d(delta)/dt = dG/dt (:func:`hertz_damping_integral`), so its
+    mean over the window is (G(delta(t + hw)) - G(delta(t - hw))) / (2 hw), taken with the overlap
+    moving linearly at its current rate -v_n [m/s]. This is the same law as ``-gamma_n v_n`` (the two
+    agree to O(hw^2) inside a contact) but it integrates the switch-on and switch-off of the damping
+    (gamma_n ~ delta^(1/4) has an infinite slope at delta = 0) instead of sampling it: the restitution
+    error of velocity Verlet falls from first to second order in dt (lesson 5). ``hw = 0`` gives the
+    point value ``-gamma_n v_n``. ``gn`` is gamma_n(overlap) [kg/s] (used only if overlap > 0 for Hertz);
+    a window that reaches delta <= 0 needs no gamma_n there (G = 0), so this also gives the force of a
+    pair that touches during the second half of the window or left contact in the first half.
+    """
+    dd = abs(vn) * hw
+    if 2.0 * dd < overlap:
+        # window well inside the contact: the series of the exact mean (no square roots)
+        if normal_model == NORMAL_HERTZ:
+            u = dd / overlap
+            u2 = u * u
+            return -gn * vn * (1.0 - u2 * (_HERTZ_MEAN_C2 + _HERTZ_MEAN_C4 * u2))
+        return -gn * vn
+    if hw == 0.0:
+        return -gn * vn if overlap > 0.0 else 0.0
+    later = overlap - vn * hw       # overlap at t + hw
+    earlier = overlap + vn * hw     # overlap at t - hw
+    if normal_model == NORMAL_HERTZ:
+        g1 = hertz_damping_integral(ystar, rstar, mstar, beta, later)
+        g0 = hertz_damping_integral(ystar, rstar, mstar, beta, earlier)
+    else:
+        g1 = gn * max(later, 0.0)
+        g0 = gn * max(earlier, 0.0)
+    return (g1 - g0) / (2.0 * hw)
+
+
+@njit(cache=True, inline="always")
 def tangential_history(hx, hy, hz, nx, ny, nz, vtx, vty, vtz, kt, gt, fscrit, dt):
     """One step of the history (Mindlin-type) tangential model.
 
@@ -136,11 +188,24 @@ def rolling_cdt(wx, wy, wz, mu_r, rstar, fn_abs):
 
 @njit(cache=True, inline="always")
 def contact_force(normal_model, nx, ny, nz, overlap, dvx, dvy, dvz, wsx, wsy, wsz,
-                  ystar, gstar, rstar, mstar, beta, restitution, char_speed, mu, hx, hy, hz, dt):
+                  ystar, gstar, rstar, mstar, beta, restitution, char_speed, mu, hx, hy, hz, dt, hw):
     """Full contact: normal (Hertz or Hooke) + tangential history with Coulomb cap.
+
+    ``hw`` [s] is the half-width of the window over which the normal damping is averaged
+    (:func:`normal_damping_mean`; dt/2 in a run, 0 for the point law). With ``overlap <= 0`` the only
+    force is that averaged damping (nonzero when the window reaches into the contact), without
+    tangential force, and the history is cleared.
 
     Returns (F on i [N] x3, tq [N] x3, new history [m] x3, |F_n| [N]). The contact torque on i is
     ``r_i * tq`` and on j ``r_j * tq`` (tq = -n x F_t)."""
+    vn = dvx * nx + dvy * ny + dvz * nz
+    if overlap <= 0.0:
+        if normal_model == NORMAL_HERTZ:
+            gn = 0.0
+        else:
+            gn = hooke_coefficients(ystar, rstar, mstar, restitution, char_speed)[1]
+        fn = normal_damping_mean(normal_model, gn, overlap, vn, hw, ystar, rstar, mstar, beta)
+        return fn * nx, fn * ny, fn * nz, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, abs(fn)
     if normal_model == NORMAL_HERTZ:
         kn, gn, kt, gt = hertz_coefficients(ystar, gstar, rstar, mstar, beta, overlap)
     else:
@@ -149,11 +214,10 @@ def contact_force(normal_model, nx, ny, nz, overlap, dvx, dvy, dvz, wsx, wsy, ws
     vrx = dvx - (wsy * nz - wsz * ny)
     vry = dvy - (wsz * nx - wsx * nz)
     vrz = dvz - (wsx * ny - wsy * nx)
-    vn = dvx * nx + dvy * ny + dvz * nz
     vtx = vrx - vn * nx
     vty = vry - vn * ny
     vtz = vrz - vn * nz
-    fn = normal_force(kn, gn, overlap, vn)
+    fn = kn * overlap + normal_damping_mean(normal_model, gn, overlap, vn, hw, ystar, rstar, mstar, beta)
     ftx, fty, ftz, hx, hy, hz = tangential_history(hx, hy, hz, nx, ny, nz, vtx, vty, vtz, kt, gt,
                                                    mu * abs(fn), dt)
     fx = fn * nx + ftx

@@ -43,17 +43,21 @@ def material_vector(material: Material, char_speed: float = 1.0) -> np.ndarray:
 
 @njit(cache=True, parallel=True)
 def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, hdt, pair_i, nb_j,
-                pair_flag, pair_hist, pair_ft, pair_roll, mat, normal_model, rolling, dt, length, periodic,
-                overlap_limit):
+                pair_flag, pair_hist, pair_ft, pair_roll, mat, normal_model, rolling, dt, hw, margin, length,
+                periodic, overlap_limit):
     """Contact forces of every pair slot p of the Verlet list (pair ``pair_i[p]``, ``nb_j[p]``).
 
     Velocities used by the laws are ``v + hdt F/m`` and ``omega + hdt T/I`` (``hdt`` = dt/2 gives the
     full-step prediction, 0 the half-step velocity; ``force``/``torque`` hold the previous step's).
-    Writes, for slots in contact, ``pair_ft[p] = (F on i [N], tq [N])`` with tq = -n x F_t (torques
-    r_i tq on i and r_j tq on j) and the rolling torque on i [N m]; updates the history [m]; clears
-    flag, history and forces of slots that left contact (slots out of contact always hold zeros: the
-    gather may sum them without testing the flag). Returns (number of contacts, number of contacts
-    with overlap > overlap_limit (r_i + r_j) or coincident centres)."""
+    ``dt`` [s] advances the tangential history; ``hw`` [s] is the half-width of the window of the
+    normal-damping mean (:func:`~primer.dem.contact.normal_damping_mean`, 0 = point law), and
+    ``margin`` [m] bounds |v_n| hw over all pairs: pairs closer than r_i + r_j + margin are tested.
+    Writes, for slots with a force, ``pair_ft[p] = (F on i [N], tq [N])`` with tq = -n x F_t (torques
+    r_i tq on i and r_j tq on j) and the rolling torque on i [N m]; updates the history [m]. Flags:
+    1 = in contact (overlap > 0), 2 = not touching but inside the damping window (a normal force
+    only), 0 = no force; slots without a force always hold zeros (the gather may sum them without
+    testing the flag). Returns (number of contacts, number of contacts with overlap > overlap_limit
+    (r_i + r_j) or coincident centres)."""
     ystar, gstar, beta, rest, vchar, mu, mu_r = material_constants(mat)
     ncontact = 0
     nbad = 0
@@ -69,7 +73,8 @@ def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inerti
         rj = radius[j]
         rsum = ri + rj
         d2 = dx * dx + dy * dy + dz * dz
-        if d2 < rsum * rsum:
+        reach = rsum + margin
+        if d2 < reach * reach:
             if d2 == 0.0:
                 nbad += 1
                 continue
@@ -92,7 +97,11 @@ def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inerti
                 vxi - vxj, vyi - vyj, vzi - vzj,
                 ri * wxi + rj * wxj, ri * wyi + rj * wyj, ri * wzi + rj * wzj,
                 ystar, gstar, rstar, mstar, beta, rest, vchar, mu,
-                pair_hist[p, 0], pair_hist[p, 1], pair_hist[p, 2], dt)
+                pair_hist[p, 0], pair_hist[p, 1], pair_hist[p, 2], dt, hw)
+            if overlap <= 0.0 and fn == 0.0:
+                if pair_flag[p]:
+                    _clear_slot(p, pair_flag, pair_hist, pair_ft, pair_roll)
+                continue
             pair_hist[p, 0] = hx
             pair_hist[p, 1] = hy
             pair_hist[p, 2] = hz
@@ -102,22 +111,32 @@ def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inerti
             pair_ft[p, 3] = tqx
             pair_ft[p, 4] = tqy
             pair_ft[p, 5] = tqz
-            if rolling:
-                mx, my, mz = rolling_cdt(wxi - wxj, wyi - wyj, wzi - wzj, mu_r, rstar, fn)
-                pair_roll[p, 0] = mx
-                pair_roll[p, 1] = my
-                pair_roll[p, 2] = mz
-            pair_flag[p] = 1
-            ncontact += 1
-            if overlap > overlap_limit * rsum:
-                nbad += 1
+            if overlap > 0.0:
+                if rolling:
+                    mx, my, mz = rolling_cdt(wxi - wxj, wyi - wyj, wzi - wzj, mu_r, rstar, fn)
+                    pair_roll[p, 0] = mx
+                    pair_roll[p, 1] = my
+                    pair_roll[p, 2] = mz
+                pair_flag[p] = 1
+                ncontact += 1
+                if overlap > overlap_limit * rsum:
+                    nbad += 1
+            else:
+                # inside the damping window only: a normal force, no history, no rolling torque
+                pair_flag[p] = 2
+                for k in range(3):
+                    pair_roll[p, k] = 0.0
         elif pair_flag[p]:
-            pair_flag[p] = 0
-            pair_hist[p, 0] = 0.0
-            pair_hist[p, 1] = 0.0
-            pair_hist[p, 2] = 0.0
-            for k in range(6):
-                pair_ft[p, k] = 0.0
-            for k in range(3):
-                pair_roll[p, k] = 0.0
+            _clear_slot(p, pair_flag, pair_hist, pair_ft, pair_roll)
     return ncontact, nbad
+
+
+@njit(cache=True, inline="always")
+def _clear_slot(p, pair_flag, pair_hist, pair_ft, pair_roll):
+    """Slot p holds no force: flag, history and forces set to zero."""
+    pair_flag[p] = 0
+    for k in range(3):
+        pair_hist[p, k] = 0.0
+        pair_roll[p, k] = 0.0
+    for k in range(6):
+        pair_ft[p, k] = 0.0

@@ -3,10 +3,15 @@
 ``impact(material, radius, speed, angle_deg, target)`` shoots a sphere of ``radius`` [m] at ``speed``
 [m/s] onto an identical resting sphere (``target="sphere"``) or onto the plate z = 0
 (``target="wall"``); ``angle_deg`` is the angle between the incoming velocity and the contact normal
-(0 = head-on). The sphere starts exactly touching, so the contact begins at t = 0. Measured:
+(0 = head-on). The sphere starts a gap (1 + ``onset_phase``) v_n dt away, so the contact begins
+``onset_phase`` of a step after the first step (0 <= onset_phase < 1): the phase of contact start and
+end within a step is what the time-step error of an impact depends on, and a start from rest outside
+the damping window (:func:`~primer.dem.contact.normal_damping_mean`) is what a real run sees. Measured:
 
-* ``restitution`` e = -v_n,out / v_n,in (relative normal velocity along the final line of centres);
-* ``contact_time`` [s]: end of contact found by linear interpolation of the overlap between steps;
+* ``restitution`` e = -v_n,out / v_n,in (relative normal velocity along the final line of centres),
+  once the contact and its damping window have ended;
+* ``contact_time`` [s]: start and end of contact found by linear interpolation of the overlap
+  between steps;
 * ``max_overlap`` [m]: parabola through the three largest sampled overlaps;
 * ``tangential_velocity`` [m/s]: tangential velocity of the projectile's centre after the impact
   (in the plane of incidence, positive along the incoming tangential direction);
@@ -46,15 +51,17 @@ class ImpactResult:
     steps_in_contact: int
     hertz_contact_time: float    # elastic Hertz theory at this speed
     hertz_max_overlap: float
-    overlap_history: np.ndarray = field(default=None, repr=False)   # overlap [m] at t = k dt, k = 0, 1, ...
+    overlap_history: np.ndarray = field(default=None, repr=False)   # overlap [m] at t = k dt, k = 0, 1, ... (< 0 before contact)
 
 
 def impact(material: Material, radius: float, speed: float, angle_deg: float = 0.0,
            target: str = "sphere", dt: float | None = None, normal_model: str = "hertz",
            char_speed: float | None = None, max_steps: int = 1_000_000,
-           velocity_estimate: str = "predicted") -> ImpactResult:
+           velocity_estimate: str = "predicted", damping_quadrature: str = "window",
+           onset_phase: float = 0.5) -> ImpactResult:
     """Run one impact with the DEM kernels; ``dt`` defaults to T_c/100 (T_c = Hertz contact time at
-    ``speed``). See the module docstring for what is measured."""
+    ``speed``). ``velocity_estimate`` and ``damping_quadrature`` are passed to
+    :class:`~primer.dem.simulation.Simulation`. See the module docstring for what is measured."""
     if not (math.isfinite(radius) and radius > 0):
         raise ValueError(f"radius={radius!r} is outside the allowed range (0, inf) m")
     if not (math.isfinite(speed) and speed > 0):
@@ -63,6 +70,8 @@ def impact(material: Material, radius: float, speed: float, angle_deg: float = 0
         raise ValueError(f"angle_deg={angle_deg!r} is outside the allowed range [0, 90) degrees")
     if target not in ("sphere", "wall"):
         raise ValueError(f"target={target!r} is outside the allowed range {{'sphere', 'wall'}}")
+    if not (0.0 <= onset_phase < 1.0):
+        raise ValueError(f"onset_phase={onset_phase!r} is outside the allowed range [0, 1)")
     tc = material.hertz_contact_time(radius, speed * math.cos(math.radians(angle_deg)), target)
     dmax = material.hertz_max_overlap(radius, speed * math.cos(math.radians(angle_deg)), target)
     if dt is None:
@@ -71,19 +80,20 @@ def impact(material: Material, radius: float, speed: float, angle_deg: float = 0
     vn, vt = speed * math.cos(th), speed * math.sin(th)
     r = radius
     box = 40.0 * r
+    gap = (1.0 + onset_phase) * vn * dt
     if target == "wall":
-        pos = np.array([[0.0, 0.0, r]])
+        pos = np.array([[0.0, 0.0, r + gap]])
         vel = np.array([[vt, 0.0, -vn]])
         domain = free_space((-box, -box, 0.0), (box, box, box), bottom_wall=True)
     else:
         # projectile (0) moves along +x onto the target (1); contact normal = x
-        pos = np.array([[-r, 0.0, 0.0], [r, 0.0, 0.0]])
+        pos = np.array([[-r - gap, 0.0, 0.0], [r, 0.0, 0.0]])
         vel = np.array([[vn, vt, 0.0], [0.0, 0.0, 0.0]])
         domain = free_space((-box, -box, -box), (box, box, box))
     state = State.from_positions(pos, r, material.density, vel=vel)
     sim = Simulation(material, state, domain, dt=dt, skin=0.5 * r, normal_model=normal_model,
                      char_speed=speed if char_speed is None else char_speed, overlap_limit=0.5,
-                     velocity_estimate=velocity_estimate)
+                     velocity_estimate=velocity_estimate, damping_quadrature=damping_quadrature)
     ke0 = sim.kinetic_energy()
 
     def overlap():
@@ -92,21 +102,24 @@ def impact(material: Material, radius: float, speed: float, angle_deg: float = 0
             return r - p[0, 2]
         return 2 * r - float(np.linalg.norm(p[0] - p[1]))
 
-    ovs = [0.0]
+    ovs = [overlap()]
     in_contact = 0
+    last = -1                                 # last sample in contact
     for k in range(max_steps):
         sim.step(1)
         ov = overlap()
         ovs.append(ov)
         if ov > 0:
             in_contact += 1
-        elif k > 0:
-            break
+            last = k + 1
+        elif last >= 0 and not sim.state.force.any():
+            break                             # contact and damping window over: no force left
     else:
         raise RuntimeError(f"impact did not end within max_steps={max_steps}")
     ovs = np.array(ovs)
-    last = len(ovs) - 2                       # last sample in contact
-    t_end = (last + ovs[last] / (ovs[last] - ovs[last + 1])) * dt
+    first = int(np.argmax(ovs > 0))           # first sample in contact
+    t_start = (first - ovs[first] / (ovs[first] - ovs[first - 1])) * dt
+    t_end = (last + ovs[last] / (ovs[last] - ovs[last + 1])) * dt - t_start
     kmax = int(np.argmax(ovs))
     if 1 <= kmax < len(ovs) - 1:
         a, b, c = ovs[kmax - 1], ovs[kmax], ovs[kmax + 1]

@@ -99,35 +99,47 @@ def initial_integrate(pos, vel, omg, force, torque, inv_mass, inv_inertia, dt, l
 
 
 @njit(cache=True, inline="always")
+def _clear_wall(i, w, wall_flag, wall_hist, wall_force):
+    wall_flag[i, w] = 0
+    for k in range(3):
+        wall_hist[i, w, k] = 0.0
+        wall_force[i, w, k] = 0.0
+
+
+@njit(cache=True, inline="always")
 def _wall_contact(w, i, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, wall_flag,
                   wall_hist, wall_force, wp, ystar, gstar, beta, rest, vchar, mu, mu_r, rolling,
-                  normal_model, dt, hdt, overlap_limit):
+                  normal_model, dt, hdt, hw, margin, overlap_limit):
     """Contact of particle i with wall w: updates its history/force/flag and returns (force [N] x3,
-    torque [N m] x3, code) with code 0 = no contact, 1 = contact, 2 = overlap above the limit."""
+    torque [N m] x3, code) with code 0 = no contact (there may still be the normal force of the
+    damping window, flag 2), 1 = contact, 2 = overlap above the limit."""
     ri = radius[i]
     ov, nx, ny, nz, cx, cy, cz, wvx, wvy, wvz = wall_geometry(w, pos[i, 0], pos[i, 1], pos[i, 2], ri, wp)
-    if ov <= 0.0:
-        wall_flag[i, w] = 0
-        for k in range(3):
-            wall_hist[i, w, k] = 0.0
-            wall_force[i, w, k] = 0.0
+    if ov + margin <= 0.0:
+        _clear_wall(i, w, wall_flag, wall_hist, wall_force)
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0
     vxi, vyi, vzi, wxi, wyi, wzi = predicted_velocity(i, vel, omg, force, torque, inv_mass, inv_inertia,
                                                       hdt)
     fx, fy, fz, tqx, tqy, tqz, hx, hy, hz, fn = contact_force(
         normal_model, nx, ny, nz, ov, vxi - wvx, vyi - wvy, vzi - wvz, ri * wxi, ri * wyi, ri * wzi,
         ystar, gstar, ri, mass[i], beta, rest, vchar, mu,
-        wall_hist[i, w, 0], wall_hist[i, w, 1], wall_hist[i, w, 2], dt)
+        wall_hist[i, w, 0], wall_hist[i, w, 1], wall_hist[i, w, 2], dt, hw)
+    if ov <= 0.0 and fn == 0.0:
+        _clear_wall(i, w, wall_flag, wall_hist, wall_force)
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0
     wall_hist[i, w, 0] = hx
     wall_hist[i, w, 1] = hy
     wall_hist[i, w, 2] = hz
     wall_force[i, w, 0] = fx
     wall_force[i, w, 1] = fy
     wall_force[i, w, 2] = fz
-    wall_flag[i, w] = 1
     tx = ri * tqx
     ty = ri * tqy
     tz = ri * tqz
+    if ov <= 0.0:
+        wall_flag[i, w] = 2
+        return fx, fy, fz, tx, ty, tz, 0
+    wall_flag[i, w] = 1
     if rolling:
         mx, my, mz = rolling_cdt(wxi, wyi, wzi, mu_r, ri, fn)
         tx += mx
@@ -141,12 +153,13 @@ def _wall_contact(w, i, pos, vel, omg, force, torque, radius, mass, inv_mass, in
 def gather_and_integrate(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia,
                          ext_force, ext_torque, has_ext, gravity, has_gravity, slot_start, slot_ref,
                          pair_flag, pair_ft, pair_roll, dense, rolling, wall_flag, wall_hist,
-                         wall_force, wp, wflags, mat, normal_model, dt, hdt, do_next, lo, length,
-                         periodic, overlap_limit):
+                         wall_force, wp, wflags, mat, normal_model, dt, hdt, hw, margin, do_next, lo,
+                         length, periodic, overlap_limit):
     """Gather pair forces, add walls/external/gravity, final half kick and (if ``do_next``) the next
     step's half kick and drift. ``dense`` (1 when at least a quarter of the pair slots are in
     contact) sums every slot without testing its flag (same result). Wall contacts see
-    ``v + hdt F_old/m`` (``hdt`` as in :func:`~primer.dem.forces.pair_forces`). External force/torque
+    ``v + hdt F_old/m`` (``hdt``, ``hw`` and ``margin`` as in :func:`~primer.dem.forces.pair_forces`;
+    walls closer than the radius + ``margin`` are tested). External force/torque
     are read only if ``has_ext``, gravity only if ``has_gravity``. Returns (largest |v|^2 of the drift [m^2/s^2], 0 if
     ``do_next`` is false; wall contacts; bad wall overlaps)."""
     n = pos.shape[0]
@@ -190,12 +203,13 @@ def gather_and_integrate(pos, vel, omg, force, torque, radius, mass, inv_mass, i
         # so the common case is one well-predicted branch
         zi = pos[i, 2]
         mask = 0
-        if wf_bottom and (ri - zi > 0.0 or wall_flag[i, WALL_BOTTOM]):
+        rm = ri + margin
+        if wf_bottom and (rm - zi > 0.0 or wall_flag[i, WALL_BOTTOM]):
             mask |= 1
-        if wf_top and (ri - (wp[0] - zi) > 0.0 or wall_flag[i, WALL_TOP]):
+        if wf_top and (rm - (wp[0] - zi) > 0.0 or wall_flag[i, WALL_TOP]):
             mask |= 2
         if wf_rim:
-            rr = wp[4] - ri
+            rr = wp[4] - rm
             if rr <= 0.0 or pos[i, 0] ** 2 + pos[i, 1] ** 2 > rr * rr or wall_flag[i, WALL_RIM]:
                 mask |= 4
         if mask:
@@ -205,7 +219,7 @@ def gather_and_integrate(pos, vel, omg, force, torque, radius, mass, inv_mass, i
                 wfx, wfy, wfz, wtx, wty, wtz, code = _wall_contact(
                     w, i, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, wall_flag,
                     wall_hist, wall_force, wp, ystar, gstar, beta, rest, vchar, mu, mu_r, rolling,
-                    normal_model, dt, hdt, overlap_limit)
+                    normal_model, dt, hdt, hw, margin, overlap_limit)
                 fx += wfx
                 fy += wfy
                 fz += wfz
@@ -282,21 +296,26 @@ def rebuild(pos, vel, radius, skin, lo, hi, cell, ncell, periodic, length, nb_st
 def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia,
               ext_force, ext_torque, has_ext, gravity, has_gravity, travel, nb_start, nb_j, pair_i, slot_start,
               slot_ref, pair_flag, pair_hist, pair_ft, pair_roll, wall_flag, wall_hist, wall_force, wp,
-              wflags, mat, normal_model, rolling, dt, predict, skin, lo, hi, cell, ncell, periodic,
-              length, overlap_limit):
+              wflags, mat, normal_model, rolling, dt, predict, average, wall_speed, skin, lo, hi, cell,
+              ncell, periodic, length, overlap_limit):
     """Advance ``nsteps`` velocity-Verlet steps. Returns (info int64[6], travel, lists...).
 
     ``info = [status, steps done, bad particle, contacts, wall contacts, rebuilds]``. ``travel`` [m]
     bounds the distance any particle has moved since the list was built (the sum over steps of
-    max |v| dt); the list is rebuilt when it exceeds skin/2 (a non-finite velocity makes it inf,
-    and the rebuild's position check reports the particle)."""
+    max |v| dt); the list is rebuilt when it exceeds (skin - margin)/2 (a non-finite velocity makes
+    it inf, and the rebuild's position check reports the particle). With ``average`` the normal
+    damping is the mean over t +- dt/2 (:func:`~primer.dem.contact.normal_damping_mean`); its window
+    reaches pairs up to ``margin`` = 2 dt (max |v| + ``wall_speed``) [m] apart (twice the bound on
+    |v_n| dt/2), which the list must hold."""
     info = np.zeros(6, np.int64)
-    half_skin = 0.5 * skin
-    travel += math.sqrt(initial_integrate(pos, vel, omg, force, torque, inv_mass, inv_inertia, dt, lo,
-                                          length, periodic)) * dt
+    vmax = math.sqrt(initial_integrate(pos, vel, omg, force, torque, inv_mass, inv_inertia, dt, lo,
+                                       length, periodic))
+    travel += vmax * dt
     hdt = 0.5 * dt if predict else 0.0
+    hw = 0.5 * dt if average else 0.0
     for s in range(nsteps):
-        if not travel <= half_skin:
+        margin = 2.0 * dt * (vmax + wall_speed) if average else 0.0
+        if not travel <= 0.5 * (skin - margin):
             status, bad, nb_start, nb_j, pair_i, slot_start, slot_ref, pair_flag, pair_hist = rebuild(
                 pos, vel, radius, skin, lo, hi, cell, ncell, periodic, length, nb_start, nb_j, pair_flag,
                 pair_hist)
@@ -312,14 +331,15 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
                 break
         ncontact, nbad = pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia,
                                      hdt, pair_i, nb_j, pair_flag, pair_hist, pair_ft, pair_roll, mat,
-                                     normal_model, rolling, dt, length, periodic, overlap_limit)
+                                     normal_model, rolling, dt, hw, margin, length, periodic, overlap_limit)
         dense = 4 * ncontact >= nb_j.shape[0] and ncontact > 0
         vmax2, nwall, nbadw = gather_and_integrate(
             pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, ext_force, ext_torque,
             has_ext, gravity, has_gravity, slot_start, slot_ref, pair_flag, pair_ft, pair_roll,
             dense, rolling, wall_flag, wall_hist, wall_force, wp, wflags, mat, normal_model, dt, hdt,
-            s < nsteps - 1, lo, length, periodic, overlap_limit)
-        travel += math.sqrt(vmax2) * dt
+            hw, margin, s < nsteps - 1, lo, length, periodic, overlap_limit)
+        vmax = math.sqrt(vmax2)
+        travel += vmax * dt
         info[1] = s + 1
         info[3] = ncontact
         info[4] = nwall

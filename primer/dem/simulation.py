@@ -64,12 +64,17 @@ class Simulation:
         than it saves for them, and much more on a loaded machine); others use numba's thread count.
     velocity_estimate : "predicted" (v(t) to O(dt^2), default) or "half_step" (LAMMPS/LIGGGHTS) for
         the velocity-dependent contact terms; see :mod:`primer.dem.integrate`.
+    damping_quadrature : "window" (default): the normal damping force of a step is its mean over
+        t +- dt/2 (:func:`~primer.dem.contact.normal_damping_mean`), which integrates the switch-on
+        and -off of the Hertz damping and makes the restitution error second order in dt;
+        "point": the damping sampled at t, as LAMMPS/LIGGGHTS do (first order at contact start/end).
     """
 
     def __init__(self, material: Material, state: State, domain: Domain, dt: float,
                  skin: float | None = None, gravity=(0.0, 0.0, 0.0), normal_model: str = "hertz",
                  char_speed: float = 1.0, rolling: bool | None = None, overlap_limit: float = 0.1,
-                 failure_dir=".", velocity_estimate: str = "predicted", min_parallel_n: int = 4096):
+                 failure_dir=".", velocity_estimate: str = "predicted", min_parallel_n: int = 4096,
+                 damping_quadrature: str = "window"):
         if normal_model not in NORMAL_MODELS:
             raise ValueError(f"normal_model={normal_model!r} is outside the allowed range "
                              f"{set(NORMAL_MODELS)}")
@@ -94,6 +99,10 @@ class Simulation:
             raise ValueError(f"velocity_estimate={velocity_estimate!r} is outside the allowed range "
                              "{'predicted', 'half_step'}")
         self.predict = int(velocity_estimate == "predicted")
+        if damping_quadrature not in ("window", "point"):
+            raise ValueError(f"damping_quadrature={damping_quadrature!r} is outside the allowed range "
+                             "{'window', 'point'}")
+        self.average = int(damping_quadrature == "window")
         self.min_parallel_n = int(min_parallel_n)
         self.rolling = int(material.rolling_friction > 0 if rolling is None else rolling)
         self.mat = material_vector(material, char_speed)
@@ -106,6 +115,11 @@ class Simulation:
         self.ncell, self.cell = cell_grid(self.lo, self.hi, 2 * rmax + self.skin, self.periodic)
         self.wp = domain.wall_params()
         self.wflags = domain.wall_flags()
+        # largest wall speed [m/s]: the top plate's translation plus its rotation at the farthest point
+        reach = float(np.hypot(np.abs(self.lo[:2]).max(), np.abs(self.hi[:2]).max()))
+        if domain.rim_radius > 0:
+            reach = min(reach, float(domain.rim_radius))
+        self.wall_speed = float(np.hypot(self.wp[1], self.wp[2]) + abs(self.wp[3]) * reach)
         self.last_info = np.zeros(6, np.int64)
         self.rebuilds = 0
         if not state.list_built:
@@ -132,15 +146,20 @@ class Simulation:
         p = s.nb_j.shape[0]
         s.pair_ft, s.pair_roll = np.zeros((p, 6)), np.zeros((p, 3))
         inv_mass, inv_inertia = 1.0 / s.mass, 1.0 / s.inertia
+        # forces at t from v(t) (no prediction, no history increment); the damping window as in a step
+        hw = 0.5 * self.dt if self.average else 0.0
+        vmax = float(np.sqrt((s.vel**2).sum(1).max())) if s.n else 0.0
+        margin = 2.0 * self.dt * (vmax + self.wall_speed) if self.average else 0.0
         pair_forces(s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, inv_mass, inv_inertia, 0.0,
                     s.pair_i, s.nb_j, s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll,
-                    self.mat, self.normal_model, self.rolling, 0.0, self.length, self.periodic, self.overlap_limit)
+                    self.mat, self.normal_model, self.rolling, 0.0, hw, margin, self.length, self.periodic,
+                    self.overlap_limit)
         gather_and_integrate(s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, inv_mass, inv_inertia,
                              s.ext_force, s.ext_torque, self._has_ext(), self.gravity, self._has_gravity(),
                              s.slot_start, s.slot_ref, s.pair_flag, s.pair_ft, s.pair_roll, False,
                              self.rolling, s.wall_flag, s.wall_hist, s.wall_force, self.wp, self.wflags,
-                             self.mat, self.normal_model, 0.0, 0.0, False, self.lo, self.length, self.periodic,
-                             self.overlap_limit)
+                             self.mat, self.normal_model, 0.0, 0.0, hw, margin, False, self.lo, self.length,
+                             self.periodic, self.overlap_limit)
         s.list_built = True
         self._inv_mass = 1.0 / s.mass
         self._inv_inertia = 1.0 / s.inertia
@@ -179,7 +198,8 @@ class Simulation:
                 self._inv_inertia, s.ext_force, s.ext_torque, self._has_ext(), self.gravity,
                 self._has_gravity(), s.list_travel, s.nb_start, s.nb_j, s.pair_i, s.slot_start, s.slot_ref,
                 s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll, s.wall_flag, s.wall_hist, s.wall_force,
-                self.wp, self.wflags, self.mat, self.normal_model, self.rolling, self.dt, self.predict, self.skin,
+                self.wp, self.wflags, self.mat, self.normal_model, self.rolling, self.dt, self.predict,
+                self.average, self.wall_speed, self.skin,
                 self.lo, self.hi, self.cell, self.ncell, self.periodic, self.length, self.overlap_limit)
         (s.nb_start, s.nb_j, s.pair_i, s.slot_start, s.slot_ref, s.pair_flag, s.pair_hist, s.pair_ft,
          s.pair_roll) = lists
@@ -227,7 +247,8 @@ class Simulation:
 
     # ------------------------------------------------------------------ outputs
     def pair_overlaps(self):
-        """(first, second, overlap [m], branch x_i - x_j [m]) of the pairs in contact."""
+        """(first, second, overlap [m], branch x_i - x_j [m], mask of the slots) of the pairs that carry
+        a force: those in contact (overlap > 0) and those inside the damping window (overlap <= 0)."""
         s = self.state
         on = s.pair_flag.astype(bool)
         first = s.pair_i[on]
@@ -297,10 +318,10 @@ class Simulation:
         """Instantaneous diagnostics of the current step (SI units)."""
         s = self.state
         first, second, ov, d, on = self.pair_overlaps()
-        ratio = (ov / (s.radius[first] + s.radius[second])).max() if ov.size else 0.0
+        ratio = max(0.0, float((ov / (s.radius[first] + s.radius[second])).max())) if ov.size else 0.0
         for w in range(3):
             if self.wflags[w]:
-                m = s.wall_flag[:, w].astype(bool)
+                m = s.wall_flag[:, w] == 1
                 if m.any():
                     if w == WALL_BOTTOM:
                         wov = s.radius[m] - s.pos[m, 2]
@@ -311,7 +332,7 @@ class Simulation:
                     ratio = max(ratio, float((wov / (2 * s.radius[m])).max()))
         return dict(time=s.time, step=s.step, wall_force=self.wall_forces(), wall_torque=self.wall_torques(),
                     stress=self.stress(), kinetic_energy=self.kinetic_energy(),
-                    n_contacts=int(on.sum()), n_wall_contacts=int(s.wall_flag.sum()),
+                    n_contacts=int((s.pair_flag == 1).sum()), n_wall_contacts=int((s.wall_flag == 1).sum()),
                     max_overlap_ratio=float(ratio))
 
     def _worst_overlap_particle(self) -> int:

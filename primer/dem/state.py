@@ -37,7 +37,7 @@ class State:
     torque: np.ndarray = None  # (N, 3) total torque of the last step [N m]
     ext_force: np.ndarray = None   # (N, 3) external force added every step (e.g. fluid) [N]
     ext_torque: np.ndarray = None  # (N, 3) external torque [N m]
-    wall_flag: np.ndarray = None   # (N, 3) 1 if in contact with bottom/top/rim wall
+    wall_flag: np.ndarray = None   # (N, 3) bottom/top/rim wall: 1 in contact, 2 damping window only
     wall_hist: np.ndarray = None   # (N, 3, 3) tangential history of wall contacts [m]
     wall_force: np.ndarray = None  # (N, 3, 3) wall contact force on the particle [N]
     nb_start: np.ndarray = None    # (N+1,) CSR row pointer of the half Verlet list
@@ -45,7 +45,7 @@ class State:
     pair_i: np.ndarray = None      # (P,) first member of each pair slot (neighbours.pair_first_index)
     slot_start: np.ndarray = None  # (N+1,) member-slot CSR (neighbours.member_slots)
     slot_ref: np.ndarray = None    # (2P,) slot p (first member) or ~p (second)
-    pair_flag: np.ndarray = None   # (P,) 1 if the slot is in contact
+    pair_flag: np.ndarray = None   # (P,) 1 in contact, 2 inside the damping window only, 0 no force
     pair_hist: np.ndarray = None   # (P, 3) tangential history [m]
     pair_ft: np.ndarray = None     # (P, 6) contact force on i [N] and tq = -n x F_t [N]
     pair_roll: np.ndarray = None   # (P, 3) rolling torque on i [N m]
@@ -141,9 +141,9 @@ class State:
 
     def contact_counts(self) -> np.ndarray:
         """Number of particle–particle + particle–wall contacts of each particle."""
-        cnt = self.wall_flag.sum(axis=1).astype(np.int64)
+        cnt = (self.wall_flag == 1).sum(axis=1).astype(np.int64)
         if self.nb_j.size:
-            on = self.pair_flag.astype(bool)
+            on = self.pair_flag == 1
             cnt += np.bincount(self.pair_i[on], minlength=self.n) + np.bincount(self.nb_j[on], minlength=self.n)
         return cnt
 

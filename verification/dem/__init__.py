@@ -4,15 +4,19 @@ Every check returns :class:`CheckRecord` (name, passed, value, tolerance, detail
 ``tests/test_dem_*.py`` assert on them. Run all with ``python -m verification.dem``.
 """
 
-from .contact_laws import (CheckRecord, all_contact_law_checks, check_coulomb_bound, check_frame_invariance,
+from .contact_laws import (CheckRecord, all_contact_law_checks, check_coulomb_bound, check_damping_mean,
+                           check_frame_invariance,
                            check_momentum_periodic, check_newton_third_law)
 from .golden_forces import check_golden, golden_cases
 from .impacts import (all_impact_checks, check_continuous_restitution, check_elastic_hertz, check_oblique_coulomb, check_restitution,
+                      check_restitution_order, restitution_error,
                       check_sliding_to_rolling, oblique_deviation, sliding_to_rolling)
 
 __all__ = ["studies", "CheckRecord", "all_contact_law_checks", "all_impact_checks", "check_coulomb_bound",
+           "check_damping_mean",
            "check_continuous_restitution", "check_elastic_hertz", "check_frame_invariance", "check_golden", "check_momentum_periodic",
-           "check_newton_third_law", "check_oblique_coulomb", "check_restitution",
+           "check_newton_third_law", "check_oblique_coulomb", "check_restitution", "check_restitution_order",
+           "restitution_error",
            "check_sliding_to_rolling", "golden_cases", "oblique_deviation", "sliding_to_rolling"]
 
 

@@ -39,14 +39,15 @@ vec3 = lambda s: st.tuples(*[st.floats(-s, s, **finite)] * 3)
 MATERIAL = Material(youngs_modulus=3e9, poisson_ratio=0.33, restitution=0.9, friction=0.3, density=1000.0)
 
 
-def _force(model, n, overlap, dv, wsum, hist, mat=MATERIAL, ri=100e-6, rj=100e-6, dt=1e-8):
+def _force(model, n, overlap, dv, wsum, hist, mat=MATERIAL, ri=100e-6, rj=100e-6, dt=1e-8, hw=None):
+    """contact_force with the damping window of a run (hw = dt/2) unless ``hw`` is given."""
     m = mat.mass(1.0)
     mi, mj = m * ri**3, m * rj**3
     n = np.asarray(n, float) / np.linalg.norm(n)
     out = contact_force(model, n[0], n[1], n[2], overlap, dv[0], dv[1], dv[2], wsum[0], wsum[1], wsum[2],
                         mat.effective_youngs_modulus, mat.effective_shear_modulus, ri * rj / (ri + rj),
                         mi * mj / (mi + mj), mat.beta, mat.restitution, 0.1, mat.friction,
-                        hist[0], hist[1], hist[2], dt)
+                        hist[0], hist[1], hist[2], dt, 0.5 * dt if hw is None else hw)
     return np.array(out[0:3]), np.array(out[3:6]), np.array(out[6:9]), out[9]
 
 
@@ -70,10 +71,11 @@ def _tangent_hist(n, h):
 
 def check_newton_third_law(max_examples: int = 150) -> CheckRecord:
     """Swapping i and j (n -> -n, dv -> -dv, history -> -history) gives exactly the opposite force
-    and the same torque factor tq (torques r_i tq and r_j tq), for Hertz and Hooke."""
+    and the same torque factor tq (torques r_i tq and r_j tq), for Hertz and Hooke; overlaps from
+    -2e-9 m cover the pairs that only the damping window reaches (|v_n| dt/2 up to 4e-9 m here)."""
     tol = 1e-12
 
-    @given(st.sampled_from([NORMAL_HERTZ, NORMAL_HOOKE]), unit3, st.floats(1e-9, 5e-6),
+    @given(st.sampled_from([NORMAL_HERTZ, NORMAL_HOOKE]), unit3, st.one_of(st.floats(-2e-9, 1e-8), st.floats(1e-9, 5e-6)),
            vec3(0.5), vec3(0.05), vec3(2e-6))
     def prop(worst, model, n, overlap, dv, wsum, h):
         h = _tangent_hist(n, h)
@@ -132,10 +134,11 @@ def check_frame_invariance(max_examples: int = 150) -> CheckRecord:
 
 
 def check_coulomb_bound(max_examples: int = 200) -> CheckRecord:
-    """|F_t| <= mu |F_n| after every update, for any history and velocities (Eqs 22–23)."""
+    """|F_t| <= mu |F_n| after every update, for any history and velocities (Eqs 22–23), also where
+    the damping window reaches beyond the contact (overlap from -5e-9 m)."""
     tol = 1e-12
 
-    @given(st.sampled_from([NORMAL_HERTZ, NORMAL_HOOKE]), unit3, st.floats(1e-10, 5e-6),
+    @given(st.sampled_from([NORMAL_HERTZ, NORMAL_HOOKE]), unit3, st.one_of(st.floats(-5e-9, 1e-8), st.floats(1e-10, 5e-6)),
            vec3(1.0), vec3(0.1), vec3(1e-4), st.floats(0.0, 2.0))
     def prop(worst, model, n, overlap, dv, wsum, h, mu):
         mat = Material(3e9, 0.33, 0.5, mu, 1000.0)
@@ -147,6 +150,53 @@ def check_coulomb_bound(max_examples: int = 200) -> CheckRecord:
         assert excess <= tol, f"|F_t| = {np.linalg.norm(ft)} > mu |F_n| = {mu * fn}"
 
     return _run("coulomb_bound", prop, tol, max_examples)
+
+
+def check_damping_mean(max_examples: int = 300) -> CheckRecord:
+    """The step-averaged normal damping (:func:`~primer.dem.contact.normal_damping_mean`) against its
+    definition, (G(delta + rate hw) - G(delta - rate hw)) / (2 hw) with G = integral of gamma_n,
+    evaluated independently in extended precision (numpy longdouble) and by quadrature where the window
+    is wide: relative error <= 1e-4 of the damping scale (the kernel uses a series up to u^4 when the
+    window is inside the contact, u = |v_n| hw / delta <= 1/2: truncation 0.0032 u^6 <= 5e-5), for
+    Hertz and Hooke, inside the contact, across its start/end and outside it; the mean has the sign of
+    the overlap rate -v_n; and hw -> 0 gives the point law -gamma_n v_n exactly."""
+    from primer.dem.contact import hertz_coefficients, hooke_coefficients, normal_damping_mean
+    tol = 1e-4
+    mat = MATERIAL
+    y, g = mat.effective_youngs_modulus, mat.effective_shear_modulus
+    rs, ms = 50e-6, mat.mass(100e-6) / 2
+    beta = mat.beta
+
+    def big_g(model, x, gn_hooke):
+        x = np.longdouble(x)
+        if x <= 0:
+            return np.longdouble(0)
+        if model == NORMAL_HOOKE:
+            return np.longdouble(gn_hooke) * x
+        c = -2 * np.sqrt(np.longdouble(5) / 6) * np.longdouble(beta) * np.sqrt(2 * np.longdouble(y) * ms)
+        return np.longdouble(0.8) * c * x * np.sqrt(np.sqrt(np.longdouble(rs) * x))
+
+    # no subnormal-scale inputs: there the reference's own rounding is the error measured
+    @given(st.sampled_from([NORMAL_HERTZ, NORMAL_HOOKE]), st.floats(-5e-9, 5e-6).filter(lambda x: abs(x) > 1e-14),
+           st.floats(-1.0, 1.0).filter(lambda x: x == 0.0 or abs(x) > 1e-8), st.floats(1e-10, 1e-7))
+    def prop(worst, model, overlap, vn, hw):
+        gn_hooke = hooke_coefficients(y, rs, ms, mat.restitution, 0.1)[1]
+        gn = hertz_coefficients(y, g, rs, ms, beta, overlap)[1] if (model == NORMAL_HERTZ and overlap > 0) else gn_hooke
+        got = normal_damping_mean(model, gn, overlap, vn, hw, y, rs, ms, beta)
+        ref = float((big_g(model, overlap - vn * hw, gn_hooke) - big_g(model, overlap + vn * hw, gn_hooke))
+                    / (2 * np.longdouble(hw)))
+        # scale: the damping at the larger end of the window
+        top = max(overlap + abs(vn) * hw, 1e-30)
+        gtop = hertz_coefficients(y, g, rs, ms, beta, top)[1] if model == NORMAL_HERTZ else gn_hooke
+        scale = max(gtop * abs(vn), 1e-300)
+        err = abs(got - ref) / scale
+        worst[0] = max(worst[0], err)
+        assert err <= tol, f"mean damping {got} vs {ref} (scale {scale})"
+        assert got * vn <= 0.0, f"damping {got} does not oppose the overlap rate (v_n = {vn})"
+        if overlap > 0:
+            assert normal_damping_mean(model, gn, overlap, vn, 0.0, y, rs, ms, beta) == -gn * vn
+
+    return _run("damping_mean", prop, tol, max_examples)
 
 
 def check_momentum_periodic(n_side: int = 4, steps: int = 400, seed: int = 3) -> CheckRecord:
@@ -178,5 +228,5 @@ def check_momentum_periodic(n_side: int = 4, steps: int = 400, seed: int = 3) ->
 
 
 def all_contact_law_checks() -> list[CheckRecord]:
-    return [check_newton_third_law(), check_frame_invariance(), check_coulomb_bound(),
+    return [check_newton_third_law(), check_frame_invariance(), check_coulomb_bound(), check_damping_mean(),
             check_momentum_periodic()]

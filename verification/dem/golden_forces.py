@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from primer.dem.contact import (NORMAL_HERTZ, NORMAL_HOOKE, contact_force, hertz_coefficients,
-                                hooke_coefficients, rolling_cdt, tangential_history)
+                                hooke_coefficients, normal_damping_mean, rolling_cdt, tangential_history)
 from primer.dem.walls import wall_geometry
 
 from .contact_laws import CheckRecord
@@ -39,7 +39,8 @@ def golden_cases() -> dict[str, list[dict]]:
     rng = np.random.default_rng(2026)
     beta = np.log(0.9) / np.sqrt(np.log(0.9) ** 2 + np.pi**2)
     cases = {"hertz_coefficients": [], "hooke_coefficients": [], "tangential_history": [],
-             "rolling_cdt": [], "contact_force_hertz": [], "contact_force_hooke": [], "wall_geometry": []}
+             "rolling_cdt": [], "contact_force_hertz": [], "contact_force_hooke": [], "wall_geometry": [],
+             "normal_damping_mean": [], "contact_force_window": []}
     for d in [1e-9, 1e-7, 3e-6]:
         cases["hertz_coefficients"].append(dict(ystar=Y, gstar=G, rstar=50e-6, mstar=M / 2, beta=beta, overlap=d))
     for e, v in [(0.9, 0.1), (0.1, 1.0), (1.0, 0.01)]:
@@ -57,6 +58,19 @@ def golden_cases() -> dict[str, list[dict]]:
                                    dv=list(rng.normal(0, 0.1, 3)), wsum=list(rng.normal(0, 0.01, 3)),
                                    ystar=Y, gstar=G, rstar=50e-6, mstar=M / 2, beta=beta, restitution=0.9,
                                    char_speed=0.1, mu=0.3, h=list(rng.normal(0, 1e-8 * k, 3)), dt=1e-8))
+    # step-averaged damping: window inside the contact (series), reaching its start/end, outside it
+    for model in (NORMAL_HERTZ, NORMAL_HOOKE):
+        for overlap, vn in [(2e-6, -0.05), (2e-9, -0.3), (1e-9, 0.3), (-1e-9, -0.4), (-1e-9, 0.4)]:
+            cases["normal_damping_mean"].append(dict(model=model, overlap=overlap, vn=vn, hw=5e-9, ystar=Y,
+                                                     rstar=50e-6, mstar=M / 2, beta=beta, restitution=0.9,
+                                                     char_speed=0.1))
+    for model in (NORMAL_HERTZ, NORMAL_HOOKE):
+        for overlap in (1e-6, 1e-9, -1e-9):
+            n = _unit(rng.normal(size=3))
+            cases["contact_force_window"].append(dict(
+                model=model, n=n, overlap=overlap, dv=list(-0.4 * np.asarray(n) + rng.normal(0, 0.05, 3)),
+                wsum=list(rng.normal(0, 0.01, 3)), ystar=Y, gstar=G, rstar=50e-6, mstar=M / 2, beta=beta,
+                restitution=0.9, char_speed=0.1, mu=0.3, h=list(rng.normal(0, 1e-9, 3)), dt=1e-8, hw=5e-9))
     wp = [0.5e-3, 0.05, 0.0, 2.0, 15e-3, 0.0, 0.0]
     for w, x in [(0, [1e-3, 2e-3, 0.9e-4]), (1, [1e-3, -2e-3, 0.41e-3]), (2, [14.95e-3, 0.1e-3, 0.2e-3])]:
         cases["wall_geometry"].append(dict(wall=w, x=x, r=100e-6, wp=wp))
@@ -76,7 +90,14 @@ def evaluate(model: str, c: dict) -> list[float]:
     elif model.startswith("contact_force"):
         out = contact_force(c["model"], *c["n"], c["overlap"], *c["dv"], *c["wsum"], c["ystar"], c["gstar"],
                             c["rstar"], c["mstar"], c["beta"], c["restitution"], c["char_speed"], c["mu"],
-                            *c["h"], c["dt"])
+                            *c["h"], c["dt"], c.get("hw", 0.0))
+    elif model == "normal_damping_mean":
+        if c["model"] == NORMAL_HERTZ:
+            gn = hertz_coefficients(c["ystar"], 0.0, c["rstar"], c["mstar"], c["beta"], max(c["overlap"], 0.0))[1]
+        else:
+            gn = hooke_coefficients(c["ystar"], c["rstar"], c["mstar"], c["restitution"], c["char_speed"])[1]
+        out = [normal_damping_mean(c["model"], gn, c["overlap"], c["vn"], c["hw"], c["ystar"], c["rstar"],
+                                   c["mstar"], c["beta"])]
     elif model == "wall_geometry":
         out = wall_geometry(c["wall"], *c["x"], c["r"], np.asarray(c["wp"], float))
     else:

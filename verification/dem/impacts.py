@@ -6,21 +6,27 @@ Each check returns :class:`~verification.dem.contact_laws.CheckRecord` records. 
   target; the Hertz prefactor 2.868 vs the quoted 2.87 differs by 0.06 %, the interpolated end of
   contact is O(dt^2) at dt = T_c/100); energy conserved to 1e-6 (velocity Verlet is symplectic: the
   energy error after the contact is O(dt^2) and measured ~1e-7 at T_c/100).
-* restitution within 0.5 %. The damped Hertz law reproduces e exactly in continuous time (checked to
-  1e-8 by a stiff ODE solve), the DEM error comes from the non-smooth onset/end of contact
-  (F ~ delta^(1/4) v) and depends on where the end of contact falls between two steps (the
-  "phase"): e is always over-estimated, and at e = 0.1 the error alternates between 0.85 % and
-  1.7 % from dt = T_c/50 to T_c/51 (the contact lasts 1.51 T_c, so its end moves by half a step).
-  The speed scales out (dt is a fixed fraction of T_c(v)), so the phase is swept at one speed: dt =
-  T_c/k for k from 50 (or 200) to 51.5 (201.5) in quarter steps, against a sphere (a wall gives the
-  same errors to three digits). Worst case over the phase: at T_c/50, 0.35 % for e = 0.7, 0.56 % for e = 0.6, 0.76 % (0.5), 1.2 % (0.3), 1.7 % (0.1);
-  at T_c/200, 0.33 % for e = 0.1 and less above. The checks use T_c/50 for e >= 0.7 and T_c/200
-  below — the issue's "T_c/50 for all e" is NOT met for e < 0.7.
+* restitution within 0.5 % at dt = T_c/50 for every e in [0.1, 0.99]. The damped Hertz law
+  reproduces e exactly in continuous time (checked to 1e-7 by a stiff ODE solve); the DEM error comes
+  from the time step. Sampled at the step points (``damping_quadrature="point"``, LAMMPS/LIGGGHTS) the
+  damping gamma_n(delta) v_n ~ delta^(1/4) switches on and off with an infinite slope and the error is
+  first order and set by where the start and end of contact fall within a step (the "phase"): at
+  T_c/50 ... T_c/51.5 from -1.3 % to +1.7 % for e = 0.1, +-0.76 % for e = 0.5. Averaged over the step
+  (the default, :func:`primer.dem.contact.normal_damping_mean`) it is second order and the phase no
+  longer matters: -0.27 ... -0.30 % for e = 0.1, -0.12 ... -0.14 % for e = 0.5, below 0.03 % for e >= 0.9
+  (and a quarter of that at T_c/100). The speed scales out (dt is a fixed fraction of T_c(v)), so the
+  phase is swept at one speed: dt = T_c/k for k = 50 ... 51.5 (the end of contact moves through a
+  whole step) and the onset at 0 and 1/2 of a step, against a sphere (a wall gives the same errors to
+  three digits); each record is the worst case of its sweep.
 * oblique wall impacts in gross sliding vs rigid-body Coulomb (Delta v_t = mu (1+e) v_n, Delta omega =
-  5 Delta v_t/(2r)): within 0.1 % for e = 0.9 and 0.99 at dt = T_c/400. For strongly damped contacts
-  (e = 0.5) the model departs by several % (the tangential spring cannot follow the cap mu|F_n| through
-  the damping-dominated, partly tensile end of the contact); not asserted, reported by
-  :func:`oblique_deviation`.
+  5 Delta v_t/(2r)) at dt = T_c/400: within 0.1 % for e = 0.99 (measured below 0.002 % at every angle
+  from 65 to 88 deg) and 0.3 % for e = 0.9. The e = 0.9 tolerance is the model's own departure, not a
+  time-step error (converged at T_c/1600: -0.21 % at 65 deg, -0.11 % at 70, -0.01 % at 80, +0.04 % at
+  85, +0.08 % at 88; T_c/400 gives the same to 0.01 %): rigid-body theory has friction mu F_n with
+  F_n >= 0, while the damped contact ends with an attractive normal force on which the cap mu|F_n|
+  (as in LIGGGHTS) still acts, and the tangential spring and dashpot need part of the contact to reach
+  the cap. The departure grows with damping: for e = 0.5 it is several % (-1.7 % at 85 deg, -7.6 % at
+  70); not asserted, reported by :func:`oblique_deviation`.
 * sphere sliding on a plate under gravity reaches rolling at v = 5/7 v_0 within 0.5 % (the
   tangential spring makes the transition elastic: residual stick-slip oscillation of ~0.1 %).
 """
@@ -87,23 +93,51 @@ def check_elastic_hertz(speeds=(1e-3, 1e-1, 1.0), targets=("sphere", "wall")) ->
 
 
 def check_restitution(restitutions=(0.1, 0.3, 0.5, 0.7, 0.9, 0.99), speeds=(1e-3, 1.0),
-                      targets=("sphere", "wall")) -> list[CheckRecord]:
-    """Head-on impacts recover e within 0.5 % at dt = T_c/50 (e >= 0.7) or T_c/200 (e < 0.7), at every
-    speed and over the phase of the end of contact within a step (dt swept from T_c/k to T_c/(k+1.5))."""
+                      targets=("sphere", "wall"), per=50, end_phases=(0.0, 0.5, 1.0, 1.5),
+                      onset_phases=(0.0, 0.5)) -> list[CheckRecord]:
+    """Head-on impacts recover e within 0.5 % at dt = T_c/``per``, at every speed; at the first speed
+    against the first target, the worst case over the phase of the end of contact (dt = T_c/(per + f),
+    f in ``end_phases``) and of its start (``onset_phases`` of a step)."""
     out = []
     for e in restitutions:
-        per = 50 if e >= 0.7 else 200
         mat = _mat(e)
         for target in targets:
-            runs = [(v, per) for v in speeds]
-            if target == targets[0]:     # the phase pattern is the same for a wall (measured)
-                runs += [(speeds[0], per + f) for f in (0.25, 0.5, 0.75, 1.0, 1.25, 1.5)]
-            for v, k in runs:
-                dt = mat.hertz_contact_time(R, v, target) / k
-                res = impact(mat, radius=R, speed=v, target=target, dt=dt)
-                err = abs(res.restitution / e - 1)
-                out.append(CheckRecord(f"restitution[e={e}, {target}, v={v:g}, dt=Tc/{k:g}]",
+            for v in speeds:
+                sweep = target == targets[0] and v == speeds[0]
+                grid = [(per + f, o) for f in end_phases for o in onset_phases] if sweep else [(per, 0.5)]
+                errs = []
+                for k, onset in grid:
+                    dt = mat.hertz_contact_time(R, v, target) / k
+                    res = impact(mat, radius=R, speed=v, target=target, dt=dt, onset_phase=onset)
+                    errs.append(res.restitution / e - 1)
+                err = max(abs(x) for x in errs)
+                where = f"worst of {len(grid)} phases" if sweep else "onset 1/2 step"
+                out.append(CheckRecord(f"restitution[e={e}, {target}, v={v:g}, dt=Tc/{per}, {where}]",
                                        err <= 5e-3, err, 5e-3))
+    return out
+
+
+def restitution_error(e: float, per: float, damping_quadrature: str = "window", onset_phase: float = 0.5,
+                      target: str = "sphere", speed: float = 0.1) -> float:
+    """Relative restitution error of one head-on impact at dt = T_c/``per``."""
+    mat = _mat(e)
+    dt = mat.hertz_contact_time(R, speed, target) / per
+    res = impact(mat, radius=R, speed=speed, target=target, dt=dt, damping_quadrature=damping_quadrature,
+                 onset_phase=onset_phase)
+    return res.restitution / e - 1
+
+
+def check_restitution_order(restitutions=(0.1, 0.5), pers=(50, 100, 200)) -> list[CheckRecord]:
+    """Observed order of the restitution error in dt with the step-averaged damping: p =
+    log2(err(T_c/k) / err(T_c/2k)) within 2 +- 0.3 (second order; the point-sampled damping gives
+    about 1 to 1.25 with a phase-dependent scatter, so this fails if the average is switched off)."""
+    out = []
+    for e in restitutions:
+        errs = [abs(restitution_error(e, k)) for k in pers]
+        for (k1, e1), (k2, e2) in zip(zip(pers, errs), zip(pers[1:], errs[1:])):
+            p = math.log(e1 / e2) / math.log(k2 / k1)
+            out.append(CheckRecord(f"restitution_order[e={e}, Tc/{k1} -> Tc/{k2}]", abs(p - 2) <= 0.3,
+                                   abs(p - 2), 0.3, detail=f"observed order p = {p:.2f}"))
     return out
 
 
@@ -117,17 +151,22 @@ def _oblique(e, angle, mu=0.3, per=400):
     return res, dvt, pred_dvt
 
 
+OBLIQUE_TOLERANCE = {0.9: 3e-3, 0.99: 1e-3}   # relative; see the module docstring
+
+
 def check_oblique_coulomb(restitutions=(0.9, 0.99), angles=(70.0, 80.0, 85.0), mu=0.3) -> list[CheckRecord]:
-    """Gross sliding (tan(angle) > 7/2 mu (1 + e)): Delta v_t and Delta omega vs rigid-body Coulomb."""
+    """Gross sliding (tan(angle) > 7/2 mu (1 + e)): Delta v_t and Delta omega vs rigid-body Coulomb,
+    within :data:`OBLIQUE_TOLERANCE` of each e."""
     out = []
     for e in restitutions:
+        tol = OBLIQUE_TOLERANCE[e]
         for ang in angles:
             assert math.tan(math.radians(ang)) > 3.5 * mu * (1 + e), "not in gross sliding"
             res, dvt, pred = _oblique(e, ang, mu)
             err_v = abs(dvt / pred - 1)
             err_w = abs(res.spin / (5 * pred / (2 * R)) - 1)
-            out += [CheckRecord(f"oblique_dvt[e={e}, {ang} deg]", err_v <= 1e-3, err_v, 1e-3),
-                    CheckRecord(f"oblique_spin[e={e}, {ang} deg]", err_w <= 1e-3, err_w, 1e-3)]
+            out += [CheckRecord(f"oblique_dvt[e={e}, {ang} deg]", err_v <= tol, err_v, tol),
+                    CheckRecord(f"oblique_spin[e={e}, {ang} deg]", err_w <= tol, err_w, tol)]
     return out
 
 
@@ -174,5 +213,5 @@ def check_sliding_to_rolling(v0=0.01) -> list[CheckRecord]:
 
 
 def all_impact_checks() -> list[CheckRecord]:
-    return (check_continuous_restitution() + check_elastic_hertz() + check_restitution() + check_oblique_coulomb()
-            + check_sliding_to_rolling())
+    return (check_continuous_restitution() + check_elastic_hertz() + check_restitution()
+            + check_restitution_order() + check_oblique_coulomb() + check_sliding_to_rolling())

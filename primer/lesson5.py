@@ -5,8 +5,9 @@
 * ``overlap_history.png`` — overlap vs time of head-on impacts for e = 1, 0.9, 0.5, 0.1, scaled by the
   elastic Hertz maximum overlap and contact time;
 * ``hertz_scaling.png`` — contact time and maximum overlap vs impact speed (e = 1) against Hertz theory;
-* ``restitution.png`` — recovered restitution vs input e at dt = T_c/50, T_c/200, and the LAMMPS/LIGGGHTS
-  half-step damping velocity at T_c/50;
+* ``restitution.png`` — error of the recovered restitution: vs input e at dt = T_c/50 over every phase of
+  the contact's start and end within a step, damping sampled at the step points (LAMMPS/LIGGGHTS) or
+  averaged over the step (primer's default); and vs the time step at e = 0.1 (first vs second order);
 * ``oblique.png`` — rebound tangential velocity and spin of oblique sphere–wall impacts vs the
   rigid-body Coulomb model, for mu = 0.1 and 0.3;
 * ``results.json`` — every number quoted in the lesson page.
@@ -50,7 +51,7 @@ def main(argv=None):
     rows = []
     for e in (1.0, 0.9, 0.5, 0.1):
         r = impact(beads(e), R, v, target="sphere")
-        t = np.arange(len(r.overlap_history)) * r.dt
+        t = np.arange(len(r.overlap_history)) * r.dt - r.contact_start
         ax.plot(t / r.hertz_contact_time, r.overlap_history / r.hertz_max_overlap, label=f"e = {e}")
         rows.append([e, r.restitution, r.contact_time / r.hertz_contact_time, r.max_overlap / r.hertz_max_overlap])
     ax.axhline(0, color="k", lw=0.5)
@@ -96,35 +97,67 @@ def main(argv=None):
                  ["energy (e = 1)", res["hertz"]["max_energy_error"]]])
 
     # 3. restitution -------------------------------------------------------------------------------
-    es = np.array([0.1, 0.3, 0.5, 0.7, 0.9, 0.99]) if quick else np.linspace(0.1, 0.99, 15)
-    series = {}
-    for label, per, est in [("dt = t_c/50", 50, "predicted"), ("dt = t_c/200", 200, "predicted"),
-                            ("dt = t_c/50, half-step velocity (LIGGGHTS)", 50, "half_step")]:
-        meas = []
-        for e in es:
-            m = beads(e)
-            r = impact(m, R, 0.1, target="sphere", dt=m.hertz_contact_time(R, 0.1) / per, velocity_estimate=est)
-            meas.append(r.restitution)
-        series[label] = np.array(meas)
-    fig, ax = figure(figsize=(6, 4))
-    for label, meas in series.items():
-        ax.plot(es, (meas / es - 1) * 100, "o-", label=label)
-    ax.axhspan(-0.5, 0.5, color="g", alpha=0.1, label="±0.5 %")
-    ax.set_xlabel("input restitution e [-]")
-    ax.set_ylabel("error of recovered restitution [%]")
-    ax.set_title("Head-on sphere–sphere impacts, v = 0.1 m/s")
-    ax.legend(fontsize=8)
+    # every position of the contact's start and end within a step: dt = t_c/k, k = 50 ... 51.5 (the end
+    # moves through a whole step) and the start at 0 or 1/2 of a step
+    es = np.array([0.1, 0.3, 0.5, 0.7, 0.9, 0.99]) if quick else np.linspace(0.1, 0.99, 12)
+    phases = [(50 + f, o) for f in (0.0, 0.5, 1.0, 1.5) for o in (0.0, 0.5)]
+    modes = {"damping sampled at t (LAMMPS/LIGGGHTS)": dict(damping_quadrature="point"),
+             "damping averaged over the step (primer)": dict(damping_quadrature="window")}
+
+    def error(e, per, onset=0.5, **kw):
+        m = beads(e)
+        r = impact(m, R, 0.1, target="sphere", dt=m.hertz_contact_time(R, 0.1) / per, onset_phase=onset, **kw)
+        return r.restitution / e - 1
+
+    spread = {label: np.array([[error(e, k, o, **kw) for k, o in phases] for e in es]) for label, kw in modes.items()}
+    half_step = np.array([error(e, 50, damping_quadrature="point", velocity_estimate="half_step") for e in es])
+    pers = np.array([25, 50, 100, 200, 400] if quick else [25, 35, 50, 70, 100, 140, 200, 280, 400])
+    conv = {label: np.array([[abs(error(0.1, k, o, **kw)) for o in (0.0, 0.25, 0.5, 0.75)] for k in pers])
+            for label, kw in modes.items()}
+    fig, (a1, a2) = figure(1, 2, figsize=(11, 4.2))
+    for (label, err), col, dx in zip(spread.items(), ("C3", "C0"), (-0.008, 0.008)):
+        lo, hi = err.min(1) * 100, err.max(1) * 100
+        a1.errorbar(es + dx, (lo + hi) / 2, yerr=(hi - lo) / 2, fmt="o", ms=3, color=col, ecolor=col,
+                    elinewidth=5, alpha=0.75, capsize=3, label=label)
+    a1.plot(es, half_step * 100, "k^--", ms=5, lw=1, label="sampled, half-step velocity (LIGGGHTS)")
+    a1.axhspan(-0.5, 0.5, color="g", alpha=0.1, label="target ±0.5 %")
+    a1.axhline(0, color="k", lw=0.5)
+    a1.set_ylim(-5.0, 3.0)
+    a1.set_xlabel("input restitution e [-]")
+    a1.set_ylabel("error of recovered restitution [%]")
+    a1.set_title("dt = t_c/50 … t_c/51.5 (bars: every phase), v = 0.1 m/s", fontsize=10)
+    a1.legend(fontsize=7.5, loc="lower right")
+    for (label, err), col in zip(conv.items(), ("C3", "C0")):
+        a2.fill_between(pers, err.min(1) * 100, err.max(1) * 100, color=col, alpha=0.3)
+        a2.loglog(pers, err.max(1) * 100, "o-", color=col, label=label)
+    ref = conv["damping averaged over the step (primer)"].max(1)[1] * 100
+    a2.loglog(pers, ref * (50 / pers) ** 2, "k:", lw=1, label="slope -2")
+    a2.loglog(pers, 3 * ref * (50 / pers) ** 1.25, "k--", lw=1, label="slope -5/4")
+    a2.axhline(0.5, color="g", lw=1)
+    a2.set_xticks(pers[::2] if not quick else pers)
+    a2.xaxis.set_major_formatter("{x:.0f}")
+    a2.xaxis.set_minor_formatter("")
+    a2.set_xlabel("t_c / dt [-]")
+    a2.set_ylabel("|error| at e = 0.1 [%] (band: onset phase)")
+    a2.set_title("Convergence in the time step, e = 0.1")
+    a2.legend(fontsize=7.5)
     save(fig, out, "restitution.png")
-    res["restitution"] = dict(e=es, **{k: v for k, v in series.items()},
-                              max_error_tc50=float(np.abs(series["dt = t_c/50"] / es - 1).max()),
-                              max_error_tc50_e_ge_07=float(np.abs(series["dt = t_c/50"][es >= 0.7] / es[es >= 0.7] - 1).max()),
-                              max_error_tc200=float(np.abs(series["dt = t_c/200"] / es - 1).max()),
-                              max_error_half_step_tc50=float(np.abs(series["dt = t_c/50, half-step velocity (LIGGGHTS)"] / es - 1).max()))
-    print_table("Restitution recovered (max relative error over e)", ["time step", "max error"],
-                [["t_c/50", res["restitution"]["max_error_tc50"]],
-                 ["t_c/50, e >= 0.7", res["restitution"]["max_error_tc50_e_ge_07"]],
-                 ["t_c/200", res["restitution"]["max_error_tc200"]],
-                 ["t_c/50 half-step", res["restitution"]["max_error_half_step_tc50"]]])
+    window = spread["damping averaged over the step (primer)"]
+    point = spread["damping sampled at t (LAMMPS/LIGGGHTS)"]
+    wmax = conv["damping averaged over the step (primer)"].max(1)
+    order = float(np.polyfit(np.log(pers[pers >= 50]), np.log(wmax[pers >= 50]), 1)[0])
+    res["restitution"] = dict(
+        e=es, phases=phases, window_min=window.min(1), window_max=window.max(1), point_min=point.min(1),
+        point_max=point.max(1), half_step=half_step, conv_dt_over=pers, conv_window_max=wmax,
+        conv_point_max=conv["damping sampled at t (LAMMPS/LIGGGHTS)"].max(1),
+        max_error_tc50=float(np.abs(window).max()), max_error_tc50_point=float(np.abs(point).max()),
+        max_error_half_step_tc50=float(np.abs(half_step).max()), observed_order=-order)
+    print_table("Restitution recovered at t_c/50 ... t_c/51.5 (max relative error over e and phase)",
+                ["damping", "max error"],
+                [["averaged over the step (default)", res["restitution"]["max_error_tc50"]],
+                 ["sampled at t", res["restitution"]["max_error_tc50_point"]],
+                 ["sampled, half-step velocity", res["restitution"]["max_error_half_step_tc50"]],
+                 ["observed order (averaged)", res["restitution"]["observed_order"]]])
 
     # 4. oblique impacts ---------------------------------------------------------------------------
     angles = np.array([10, 30, 50, 65, 75, 85.0]) if quick else np.array([5, 10, 20, 30, 40, 50, 60, 65, 70, 75, 80, 85.0])

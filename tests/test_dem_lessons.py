@@ -16,8 +16,9 @@ def test_lesson5_quick(tmp_path):
     assert res["hertz"]["max_rel_error_contact_time"] < 5e-3
     assert res["hertz"]["max_rel_error_max_overlap"] < 5e-3
     assert res["hertz"]["max_energy_error"] < 1e-6
-    assert res["restitution"]["max_error_tc200"] < 5e-3
-    assert res["restitution"]["max_error_tc50_e_ge_07"] < 5e-3
+    assert res["restitution"]["max_error_tc50"] < 5e-3            # every e and phase at t_c/50
+    assert res["restitution"]["max_error_tc50_point"] > 1e-2      # what the averaging removes
+    assert abs(res["restitution"]["observed_order"] - 2) < 0.3
     assert res["oblique"]["mu=0.3"]["max_dev_sliding"] < 2e-3
 
 

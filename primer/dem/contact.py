@@ -21,6 +21,9 @@ LAMMPS ``pair_style granular`` (``hertz/material``, ``linear_history``/``mindlin
   ``k_n = 16/15 sqrt(R*) Y* (15 m* V^2 / (16 sqrt(R*) Y*))^(1/5)`` for a characteristic impact speed V,
   ``gamma_n = sqrt(4 m* k_n / (1 + (pi/ln e)^2))``, ``k_t = k_n``, ``gamma_t = gamma_n``;
 * :func:`normal_force` — F_n = (k_n delta - gamma_n v_n) n (Eq 12/24; v_n = dv.n < 0 approaching);
+* :func:`normal_damping_mean` — the damping term -gamma_n v_n averaged over a time window t +- hw
+  (numerics of the same law: a difference of :func:`hertz_damping_integral`; see
+  :mod:`primer.dem.integrate` for why the DEM step uses it);
 * :func:`tangential_history` — Eqs 18–23: history spring + dashpot, history rotated into the current
   tangent plane with its magnitude kept (LAMMPS GRANULAR ``tangential_history``), Coulomb cap
   |F_t| <= mu |F_n| with the history rescaled so that -k_t xi - gamma_t v_t equals the capped force;

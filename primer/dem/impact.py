@@ -51,6 +51,7 @@ class ImpactResult:
     steps_in_contact: int
     hertz_contact_time: float    # elastic Hertz theory at this speed
     hertz_max_overlap: float
+    contact_start: float         # time [s] at which the overlap becomes positive (interpolated)
     overlap_history: np.ndarray = field(default=None, repr=False)   # overlap [m] at t = k dt, k = 0, 1, ... (< 0 before contact)
 
 
@@ -119,7 +120,7 @@ def impact(material: Material, radius: float, speed: float, angle_deg: float = 0
     ovs = np.array(ovs)
     first = int(np.argmax(ovs > 0))           # first sample in contact
     t_start = (first - ovs[first] / (ovs[first] - ovs[first - 1])) * dt
-    t_end = (last + ovs[last] / (ovs[last] - ovs[last + 1])) * dt - t_start
+    t_end = (last + ovs[last] / (ovs[last] - ovs[last + 1])) * dt - t_start   # contact duration
     kmax = int(np.argmax(ovs))
     if 1 <= kmax < len(ovs) - 1:
         a, b, c = ovs[kmax - 1], ovs[kmax], ovs[kmax + 1]
@@ -149,4 +150,5 @@ def impact(material: Material, radius: float, speed: float, angle_deg: float = 0
                         normal_velocity_out=vn_out, tangential_velocity_in=vt,
                         energy_ratio=sim.kinetic_energy() / ke0, dt=float(dt),
                         steps_in_contact=in_contact, hertz_contact_time=tc, hertz_max_overlap=dmax,
+                        contact_start=float(t_start),
                         overlap_history=ovs)

@@ -15,12 +15,19 @@ two half kicks applied one after the other so that the arithmetic is identical w
 in one call or many (restarts and chunked runs are bit-identical).
 
 Velocity used by the velocity-dependent laws (damping, tangential history, rolling). LAMMPS and
-LIGGGHTS evaluate them with the half-step velocity ``v(t - dt/2)``, a first-order error in dt: for
-strong damping (e = 0.1) the restitution is 1.7-1.9 % low at dt = T_c/100 and 0.9 % at T_c/200. The
+LIGGGHTS evaluate them with the half-step velocity ``v(t - dt/2)``, a first-order error in dt. The
 default here (``velocity_estimate="predicted"``) uses ``v(t - dt/2) + dt/2 F(t - dt)/m``, which is v(t)
-to O(dt^2); what remains comes from the non-smooth start and end of the contact and depends on where
-they fall within a step (e = 0.1: +0.4 to +0.8 % at T_c/100, +0.2 % at T_c/200; see lesson 5).
-``"half_step"`` reproduces the LAMMPS/LIGGGHTS behaviour.
+to O(dt^2); ``"half_step"`` reproduces the LAMMPS/LIGGGHTS behaviour.
+
+Normal damping over the step. The Hertz damping gamma_n ~ delta^(1/4) switches on and off with an
+infinite slope, so a damping force sampled at t misrepresents the impulse of the steps in which a
+contact starts or ends: the restitution error is then first order and depends on where the start and
+end fall within a step (e = 0.1 at T_c/50 ... T_c/51.5: -1.3 ... +1.7 %). By default
+(``average``) the damping of a step is its mean over t +- dt/2,
+:func:`~primer.dem.contact.normal_damping_mean` (a difference of G = integral of gamma_n, exact for an
+overlap moving linearly): second order, phase independent, -0.30 % at T_c/50 for e = 0.1. Its window
+reaches pairs and walls that are up to |v_n| dt/2 apart: they carry that normal force only (flag 2;
+``margin`` below bounds the distance at which they are looked for).
 
 Moments of inertia are those of solid spheres, I = 2/5 m r^2 [kg m^2].
 """

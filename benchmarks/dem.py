@@ -192,12 +192,13 @@ def time_kernels(name: str, threads: int = 1, warmup: int = 200) -> dict | None:
     calls = {
         "pair_forces": lambda: pair_forces(
             s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, sim._inv_mass, sim._inv_inertia, hdt,
-            s.pair_i, s.nb_j, s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll, sim.mat, sim.normal_model,
+            s.nb_start, s.pair_i, s.nb_j, s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll, sim._acc, sim.mat,
+            sim.normal_model,
             sim.rolling, sim.dt, hw, margin, sim.length, sim.periodic, sim.overlap_limit),
         "gather_and_integrate": lambda: gather_and_integrate(
             s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, sim._inv_mass, sim._inv_inertia,
-            s.ext_force, s.ext_torque, 0, sim.gravity, 0, s.slot_start, s.slot_ref, s.pair_flag,
-            s.pair_ft, s.pair_roll, 4 * int(s.pair_flag.sum()) >= s.nb_j.size, sim.rolling, s.wall_flag, s.wall_hist, s.wall_force, sim.wp, sim.wflags,
+            s.ext_force, s.ext_torque, 0, sim.gravity, 0, sim._acc, sim.rolling, s.wall_flag, s.wall_hist,
+            s.wall_force, sim.wp, sim.wflags,
             sim.mat, sim.normal_model, sim.dt, hdt, hw, margin, False, sim.lo, sim.length,
             sim.periodic, sim.overlap_limit),
     }

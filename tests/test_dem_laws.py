@@ -4,6 +4,8 @@ import os
 
 import numpy as np
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
 from primer.dem import Material, damping_ratio
 from primer.dem.contact import hertz_coefficients, hooke_coefficients, tangential_history
@@ -54,6 +56,30 @@ def test_tangential_history_stick_then_slip_rescale():
     # history with a normal component is rotated into the tangent plane, keeping its length
     fx, fy, fz, hx, hy, hz = tangential_history(3e-9, 0.0, 4e-9, *n, 0.0, 0.0, 0.0, 1e4, 0.0, 1.0, 1e-8)
     assert hz == 0.0 and hx == pytest.approx(5e-9, rel=1e-14)
+
+
+@settings(max_examples=200, deadline=None, derandomize=True, database=None)
+@given(st.tuples(*[st.floats(-1.0, 1.0)] * 3).filter(lambda v: np.linalg.norm(v) > 1e-3),
+       st.tuples(*[st.floats(-1.0, 1.0)] * 3).filter(lambda v: np.linalg.norm(v) > 1e-3),
+       st.floats(-12.0, 0.0), st.floats(1e-12, 1e-6))
+def test_history_rotation_keeps_length_and_is_tangent(h_dir, tilt_dir, log_tilt, h_len):
+    """The history rotated into a new tangent plane keeps its length and loses its normal part, for
+    tilts from 1e-12 rad (the square-root-free small-tilt branch) to 1 rad (the exact branch): length
+    to 4 ulp, normal part below 1e-15 |h|."""
+    h = np.asarray(h_dir, float)
+    n0 = np.cross(h, np.asarray(tilt_dir, float))
+    assume(np.linalg.norm(n0) > 1e-6)
+    n0 /= np.linalg.norm(n0)                      # h is tangent to n0 ...
+    h = h / np.linalg.norm(h) * h_len
+    t = np.cross(n0, h) / np.linalg.norm(np.cross(n0, h))
+    ang = 10.0**log_tilt                          # ... and n is n0 tilted by ang towards h
+    n = np.cos(ang) * n0 + np.sin(ang) * h / h_len
+    n /= np.linalg.norm(n)
+    out = tangential_history(*h, *n, 0.0, 0.0, 0.0, 1e4, 0.0, 1e30, 1e-8)
+    hn = np.array(out[3:6])
+    assert abs(np.linalg.norm(hn) / h_len - 1) <= 4 * np.finfo(float).eps
+    assert abs(np.dot(hn, n)) <= 1e-15 * h_len
+    assert abs(np.dot(hn, t)) <= 1e-15 * h_len
 
 
 def test_newton_third_law():

@@ -145,12 +145,21 @@ def tangential_history(hx, hy, hz, nx, ny, nz, vtx, vty, vtz, kt, gt, fscrit, dt
         hx -= rsht * nx
         hy -= rsht * ny
         hz -= rsht * nz
-        mag1sq = hx * hx + hy * hy + hz * hz
-        if mag1sq > 0.0:
-            s = math.sqrt(mag0sq / mag1sq)
+        if rsht * rsht < 1e-8 * mag0sq:
+            # small tilt, x = (h.n)^2/|h|^2 < 1e-8: |h - (h.n) n|^2 = |h|^2 (1 - x), so the length-keeping
+            # factor is (1 - x)^(-1/2) = 1 + x/2 + 3x^2/8 + ...: 1 + x/2 is within 4e-17 (half an ulp),
+            # without the square root (-5 ns per particle-step in the dense benchmark)
+            s = 1.0 + 0.5 * (rsht * rsht / mag0sq)
             hx *= s
             hy *= s
             hz *= s
+        else:
+            mag1sq = hx * hx + hy * hy + hz * hz
+            if mag1sq > 0.0:
+                s = math.sqrt(mag0sq / mag1sq)
+                hx *= s
+                hy *= s
+                hz *= s
     # accumulate the tangential displacement
     hx += vtx * dt
     hy += vty * dt

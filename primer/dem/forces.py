@@ -1,4 +1,6 @@
-"""Per-pair contact forces over the half Verlet list (race-free: each pair slot is written once).
+"""Per-pair contact forces over the half Verlet list, summed per particle without write races: the pair
+slots are split into :data:`PAIR_CHUNKS` fixed chunks, each adding its forces to its own (N, 6)
+accumulator (see :func:`pair_forces`).
 
 ``mat`` (float64 array) carries the material scalars read by the kernels, in this order:
 ``[Y* (Pa), G* (Pa), beta, e, V_char (m/s), mu, mu_r]`` — see :func:`material_vector`.
@@ -14,6 +16,10 @@ from numba import njit, prange
 from .contact import contact_force, rolling_cdt
 from .material import Material
 from .neighbours import _min_image
+
+# the pair loop runs in this many chunks, each with its own force accumulator: the sums (and so the
+# results) do not depend on the thread count; a pass uses at most this many threads
+PAIR_CHUNKS = 2
 
 MAT_YSTAR, MAT_GSTAR, MAT_BETA, MAT_E, MAT_VCHAR, MAT_MU, MAT_MUR = range(7)
 
@@ -41,29 +47,16 @@ def material_vector(material: Material, char_speed: float = 1.0) -> np.ndarray:
                      material.restitution, char_speed, material.friction, material.rolling_friction])
 
 
-@njit(cache=True, parallel=True)
-def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, hdt, pair_i, nb_j,
-                pair_flag, pair_hist, pair_ft, pair_roll, mat, normal_model, rolling, dt, hw, margin, length,
-                periodic, overlap_limit):
-    """Contact forces of every pair slot p of the Verlet list (pair ``pair_i[p]``, ``nb_j[p]``).
-
-    Velocities used by the laws are ``v + hdt F/m`` and ``omega + hdt T/I`` (``hdt`` = dt/2 gives the
-    full-step prediction, 0 the half-step velocity; ``force``/``torque`` hold the previous step's).
-    ``dt`` [s] advances the tangential history; ``hw`` [s] is the half-width of the window of the
-    normal-damping mean (:func:`~primer.dem.contact.normal_damping_mean`, 0 = point law), and
-    ``margin`` [m] bounds |v_n| hw over all pairs: pairs closer than r_i + r_j + margin are tested.
-    Writes, for slots with a force, ``pair_ft[p] = (F on i [N], tq [N])`` with tq = -n x F_t (torques
-    r_i tq on i and r_j tq on j) and the rolling torque on i [N m]; updates the history [m]. Flags:
-    1 = in contact (overlap > 0), 2 = not touching but inside the damping window (a normal force
-    only), 0 = no force; slots without a force always hold zeros (the gather may sum them without
-    testing the flag). Returns (number of contacts, number of contacts with overlap > overlap_limit
-    (r_i + r_j) or coincident centres)."""
-    ystar, gstar, beta, rest, vchar, mu, mu_r = material_constants(mat)
-    ncontact = 0
-    nbad = 0
-    # a flat loop over pair slots (not rows of particles): no inner loop of varying length, so no
-    # mispredicted loop exits; the data of i is reread per slot but stays in cache (rows are sorted)
-    for p in prange(nb_j.shape[0]):
+@njit(cache=True)
+def _pair_chunk(c, p0, p1, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, hdt, pair_i, nb_j,
+                pair_flag, pair_hist, pair_ft, pair_roll, acc, ystar, gstar, beta, rest, vchar, mu, mu_r,
+                normal_model, rolling, dt, hw, margin, length, periodic, overlap_limit):
+    """Pair slots p0 <= p < p1 of :func:`pair_forces`, summed into ``acc[c]``; returns (contacts, bad)."""
+    # a flat loop over the chunk's pair slots (not rows of particles): no inner loop of varying
+    # length, so no mispredicted loop exits
+    nc = 0
+    nb = 0
+    for p in range(p0, p1):
         i = pair_i[p]
         j = nb_j[p]
         ri = radius[i]
@@ -74,61 +67,125 @@ def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inerti
         rsum = ri + rj
         d2 = dx * dx + dy * dy + dz * dz
         reach = rsum + margin
-        if d2 < reach * reach:
-            if d2 == 0.0:
-                nbad += 1
-                continue
-            mi = mass[i]
-            vxi, vyi, vzi, wxi, wyi, wzi = predicted_velocity(i, vel, omg, force, torque, inv_mass,
-                                                              inv_inertia, hdt)
-            d = math.sqrt(d2)
-            inv = 1.0 / d
-            nx = dx * inv
-            ny = dy * inv
-            nz = dz * inv
-            overlap = rsum - d
-            mj = mass[j]
-            vxj, vyj, vzj, wxj, wyj, wzj = predicted_velocity(j, vel, omg, force, torque, inv_mass,
-                                                              inv_inertia, hdt)
-            rstar = ri * rj / rsum
-            mstar = mi * mj / (mi + mj)
-            fx, fy, fz, tqx, tqy, tqz, hx, hy, hz, fn = contact_force(
-                normal_model, nx, ny, nz, overlap,
-                vxi - vxj, vyi - vyj, vzi - vzj,
-                ri * wxi + rj * wxj, ri * wyi + rj * wyj, ri * wzi + rj * wzj,
-                ystar, gstar, rstar, mstar, beta, rest, vchar, mu,
-                pair_hist[p, 0], pair_hist[p, 1], pair_hist[p, 2], dt, hw)
-            if overlap <= 0.0 and fn == 0.0:
-                if pair_flag[p]:
-                    _clear_slot(p, pair_flag, pair_hist, pair_ft, pair_roll)
-                continue
-            pair_hist[p, 0] = hx
-            pair_hist[p, 1] = hy
-            pair_hist[p, 2] = hz
-            pair_ft[p, 0] = fx
-            pair_ft[p, 1] = fy
-            pair_ft[p, 2] = fz
-            pair_ft[p, 3] = tqx
-            pair_ft[p, 4] = tqy
-            pair_ft[p, 5] = tqz
-            if overlap > 0.0:
-                if rolling:
-                    mx, my, mz = rolling_cdt(wxi - wxj, wyi - wyj, wzi - wzj, mu_r, rstar, fn)
-                    pair_roll[p, 0] = mx
-                    pair_roll[p, 1] = my
-                    pair_roll[p, 2] = mz
-                pair_flag[p] = 1
-                ncontact += 1
-                if overlap > overlap_limit * rsum:
-                    nbad += 1
-            else:
-                # inside the damping window only: a normal force, no history, no rolling torque
-                pair_flag[p] = 2
-                for k in range(3):
-                    pair_roll[p, k] = 0.0
-        elif pair_flag[p]:
-            _clear_slot(p, pair_flag, pair_hist, pair_ft, pair_roll)
+        if not d2 < reach * reach:
+            if pair_flag[p]:
+                _clear_slot(p, pair_flag, pair_hist, pair_ft, pair_roll)
+            continue
+        if d2 == 0.0:
+            nb += 1
+            continue
+        mi = mass[i]
+        vxi, vyi, vzi, wxi, wyi, wzi = predicted_velocity(i, vel, omg, force, torque, inv_mass,
+                                                          inv_inertia, hdt)
+        d = math.sqrt(d2)
+        inv = 1.0 / d
+        nx = dx * inv
+        ny = dy * inv
+        nz = dz * inv
+        overlap = rsum - d
+        mj = mass[j]
+        vxj, vyj, vzj, wxj, wyj, wzj = predicted_velocity(j, vel, omg, force, torque, inv_mass,
+                                                          inv_inertia, hdt)
+        rstar = ri * rj / rsum
+        mstar = mi * mj / (mi + mj)
+        fx, fy, fz, tqx, tqy, tqz, hx, hy, hz, fn = contact_force(
+            normal_model, nx, ny, nz, overlap,
+            vxi - vxj, vyi - vyj, vzi - vzj,
+            ri * wxi + rj * wxj, ri * wyi + rj * wyj, ri * wzi + rj * wzj,
+            ystar, gstar, rstar, mstar, beta, rest, vchar, mu,
+            pair_hist[p, 0], pair_hist[p, 1], pair_hist[p, 2], dt, hw)
+        if overlap <= 0.0 and fn == 0.0:
+            if pair_flag[p]:
+                _clear_slot(p, pair_flag, pair_hist, pair_ft, pair_roll)
+            continue
+        pair_hist[p, 0] = hx
+        pair_hist[p, 1] = hy
+        pair_hist[p, 2] = hz
+        pair_ft[p, 0] = fx
+        pair_ft[p, 1] = fy
+        pair_ft[p, 2] = fz
+        pair_ft[p, 3] = tqx
+        pair_ft[p, 4] = tqy
+        pair_ft[p, 5] = tqz
+        # contact torques r_i tq on i, r_j tq on j (tq = -n x F_t); rolling: +M on i, -M on j
+        txi = ri * tqx
+        tyi = ri * tqy
+        tzi = ri * tqz
+        txj = rj * tqx
+        tyj = rj * tqy
+        tzj = rj * tqz
+        if overlap > 0.0:
+            if rolling:
+                mx, my, mz = rolling_cdt(wxi - wxj, wyi - wyj, wzi - wzj, mu_r, rstar, fn)
+                pair_roll[p, 0] = mx
+                pair_roll[p, 1] = my
+                pair_roll[p, 2] = mz
+                txi += mx
+                tyi += my
+                tzi += mz
+                txj -= mx
+                tyj -= my
+                tzj -= mz
+            pair_flag[p] = 1
+            nc += 1
+            if overlap > overlap_limit * rsum:
+                nb += 1
+        else:
+            # inside the damping window only: a normal force, no history, no rolling torque
+            pair_flag[p] = 2
+        _add6(acc, c, i, fx, fy, fz, txi, tyi, tzi)
+        _add6(acc, c, j, -fx, -fy, -fz, txj, tyj, tzj)
+    return nc, nb
+
+
+@njit(cache=True, parallel=True)
+def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, hdt, nb_start, pair_i,
+                nb_j, pair_flag, pair_hist, pair_ft, pair_roll, acc, mat, normal_model, rolling, dt, hw, margin,
+                length, periodic, overlap_limit):
+    """Contact forces of every pair slot p of the Verlet list (pair ``pair_i[p]``, ``nb_j[p]``; rows
+    ``nb_start``), summed per particle into ``acc``.
+
+    Velocities used by the laws are ``v + hdt F/m`` and ``omega + hdt T/I`` (``hdt`` = dt/2 gives the
+    full-step prediction, 0 the half-step velocity; ``force``/``torque`` hold the previous step's).
+    ``dt`` [s] advances the tangential history; ``hw`` [s] is the half-width of the window of the
+    normal-damping mean (:func:`~primer.dem.contact.normal_damping_mean`, 0 = point law), and
+    ``margin`` [m] bounds |v_n| hw over all pairs: pairs closer than r_i + r_j + margin are tested.
+
+    The rows of the list are split into ``acc.shape[0]`` fixed chunks of particles (:data:`PAIR_CHUNKS`)
+    run in parallel; chunk c adds the force and torque on each particle [N, N m] to ``acc[c]`` (N, 6), so no two threads write
+    the same memory, and :func:`~primer.dem.integrate.gather_and_integrate` sums the chunks in order
+    (the same sums for any thread count) and clears them. The slots of one particle are consecutive,
+    so the sums of i are kept in registers until i changes. Also writes, for slots with a force,
+    ``pair_ft[p] = (F on i [N], tq [N])`` with tq = -n x F_t and the rolling torque on i [N m]
+    (outputs: stress, pair forces); updates the history [m]. Flags: 1 = in contact (overlap > 0),
+    2 = not touching but inside the damping window (a normal force only), 0 = no force (the slot's
+    history and forces are zero). Returns (number of contacts, number of contacts with overlap >
+    overlap_limit (r_i + r_j) or coincident centres)."""
+    ystar, gstar, beta, rest, vchar, mu, mu_r = material_constants(mat)
+    ncontact = 0
+    nbad = 0
+    nchunk = acc.shape[0]
+    n = pos.shape[0]
+    for c in prange(nchunk):
+        # chunk c: the rows (first members) c N/C <= i < (c+1) N/C, a split that depends on the particles
+        # only, not on the list, so each particle's sums are the same for any skin or rebuild history
+        nc, nb = _pair_chunk(c, nb_start[c * n // nchunk], nb_start[(c + 1) * n // nchunk], pos, vel, omg, force, torque,
+                             radius, mass, inv_mass, inv_inertia, hdt, pair_i, nb_j, pair_flag, pair_hist,
+                             pair_ft, pair_roll, acc, ystar, gstar, beta, rest, vchar, mu, mu_r, normal_model,
+                             rolling, dt, hw, margin, length, periodic, overlap_limit)
+        ncontact += nc
+        nbad += nb
     return ncontact, nbad
+
+
+@njit(cache=True, inline="always")
+def _add6(acc, c, k, fx, fy, fz, tx, ty, tz):
+    acc[c, k, 0] += fx
+    acc[c, k, 1] += fy
+    acc[c, k, 2] += fz
+    acc[c, k, 3] += tx
+    acc[c, k, 4] += ty
+    acc[c, k, 5] += tz
 
 
 @njit(cache=True, inline="always")

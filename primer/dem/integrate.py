@@ -41,7 +41,7 @@ from numba import njit, prange
 
 from .contact import contact_force, rolling_cdt
 from .forces import material_constants, pair_forces, predicted_velocity
-from .neighbours import _min_image, build_verlet_list, member_slots, pair_first_index, transfer_history
+from .neighbours import _min_image, build_verlet_list, pair_first_index, transfer_history
 from .walls import N_WALLS, WALL_BOTTOM, WALL_RIM, WALL_TOP, wall_geometry
 
 STATUS_OK = 0
@@ -158,13 +158,12 @@ def _wall_contact(w, i, pos, vel, omg, force, torque, radius, mass, inv_mass, in
 
 @njit(cache=True, parallel=True)
 def gather_and_integrate(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia,
-                         ext_force, ext_torque, has_ext, gravity, has_gravity, slot_start, slot_ref,
-                         pair_flag, pair_ft, pair_roll, dense, rolling, wall_flag, wall_hist,
+                         ext_force, ext_torque, has_ext, gravity, has_gravity, acc, rolling, wall_flag, wall_hist,
                          wall_force, wp, wflags, mat, normal_model, dt, hdt, hw, margin, do_next, lo,
                          length, periodic, overlap_limit):
-    """Gather pair forces, add walls/external/gravity, final half kick and (if ``do_next``) the next
-    step's half kick and drift. ``dense`` (1 when at least a quarter of the pair slots are in
-    contact) sums every slot without testing its flag (same result). Wall contacts see
+    """Gather pair forces (the chunk sums ``acc`` of :func:`~primer.dem.forces.pair_forces`, read in
+    chunk order and cleared), add walls/external/gravity, final half kick and (if ``do_next``) the next
+    step's half kick and drift. Wall contacts see
     ``v + hdt F_old/m`` (``hdt``, ``hw`` and ``margin`` as in :func:`~primer.dem.forces.pair_forces`;
     walls closer than the radius + ``margin`` are tested). External force/torque
     are read only if ``has_ext``, gravity only if ``has_gravity``. Returns (largest |v|^2 of the drift [m^2/s^2], 0 if
@@ -185,27 +184,17 @@ def gather_and_integrate(pos, vel, omg, force, torque, radius, mass, inv_mass, i
         tx = 0.0
         ty = 0.0
         tz = 0.0
-        # one loop over the slots of i: p as first member (+F), ~p as second (-F); the sign is
-        # decoded without a branch (neg = 0 or -1). Slots out of contact hold zero force, so when
-        # most slots are in contact (``dense``) they are summed without testing the flag: a test that
-        # is true for ~60 % of slots mispredicts often (dense gather 91 -> 54 ns per particle), while
-        # in dilute systems the well-predicted test saves reading the force rows.
-        for q in range(slot_start[i], slot_start[i + 1]):
-            e = slot_ref[q]
-            neg = e >> 31          # 0 for p >= 0, -1 for ~p (int32 entries)
-            p = e ^ neg
-            if dense or pair_flag[p]:
-                sgn = 1.0 + 2.0 * neg
-                fx += sgn * pair_ft[p, 0]
-                fy += sgn * pair_ft[p, 1]
-                fz += sgn * pair_ft[p, 2]
-                tx += ri * pair_ft[p, 3]
-                ty += ri * pair_ft[p, 4]
-                tz += ri * pair_ft[p, 5]
-                if rolling:
-                    tx += sgn * pair_roll[p, 0]
-                    ty += sgn * pair_roll[p, 1]
-                    tz += sgn * pair_roll[p, 2]
+        # the pair forces of i, accumulated per chunk of the pair loop; read in chunk order (the
+        # same sum for any thread count) and cleared for the next step
+        for c in range(acc.shape[0]):
+            fx += acc[c, i, 0]
+            fy += acc[c, i, 1]
+            fz += acc[c, i, 2]
+            tx += acc[c, i, 3]
+            ty += acc[c, i, 4]
+            tz += acc[c, i, 5]
+            for k in range(6):
+                acc[c, i, k] = 0.0
         # walls: cheap distance tests first, collected in a bit mask; most particles touch no wall,
         # so the common case is one well-predicted branch
         zi = pos[i, 2]
@@ -294,15 +283,13 @@ def rebuild(pos, vel, radius, skin, lo, hi, cell, ncell, periodic, length, nb_st
     new_flag = np.zeros(npairs, np.uint8)
     new_hist = np.zeros((npairs, 3))
     transfer_history(nb_start, nb_j, pair_flag, pair_hist, new_start, new_j, new_flag, new_hist)
-    slot_start, slot_ref = member_slots(new_start, new_j)
-    return (status, bad, new_start, new_j, pair_first_index(new_start), slot_start, slot_ref, new_flag,
-            new_hist)
+    return status, bad, new_start, new_j, pair_first_index(new_start), new_flag, new_hist
 
 
 @njit(cache=True)
 def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia,
-              ext_force, ext_torque, has_ext, gravity, has_gravity, travel, nb_start, nb_j, pair_i, slot_start,
-              slot_ref, pair_flag, pair_hist, pair_ft, pair_roll, wall_flag, wall_hist, wall_force, wp,
+              ext_force, ext_torque, has_ext, gravity, has_gravity, travel, nb_start, nb_j, pair_i,
+              pair_flag, pair_hist, pair_ft, pair_roll, acc, wall_flag, wall_hist, wall_force, wp,
               wflags, mat, normal_model, rolling, dt, predict, average, wall_speed, skin, lo, hi, cell,
               ncell, periodic, length, overlap_limit):
     """Advance ``nsteps`` velocity-Verlet steps. Returns (info int64[6], travel, lists...).
@@ -323,7 +310,7 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
     for s in range(nsteps):
         margin = 2.0 * dt * (vmax + wall_speed) if average else 0.0
         if not travel <= 0.5 * (skin - margin):
-            status, bad, nb_start, nb_j, pair_i, slot_start, slot_ref, pair_flag, pair_hist = rebuild(
+            status, bad, nb_start, nb_j, pair_i, pair_flag, pair_hist = rebuild(
                 pos, vel, radius, skin, lo, hi, cell, ncell, periodic, length, nb_start, nb_j, pair_flag,
                 pair_hist)
             travel = 0.0
@@ -337,13 +324,12 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
                 info[2] = bad
                 break
         ncontact, nbad = pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia,
-                                     hdt, pair_i, nb_j, pair_flag, pair_hist, pair_ft, pair_roll, mat,
-                                     normal_model, rolling, dt, hw, margin, length, periodic, overlap_limit)
-        dense = 4 * ncontact >= nb_j.shape[0] and ncontact > 0
+                                     hdt, nb_start, pair_i, nb_j, pair_flag, pair_hist, pair_ft, pair_roll, acc,
+                                     mat, normal_model, rolling, dt, hw, margin, length, periodic,
+                                     overlap_limit)
         vmax2, nwall, nbadw = gather_and_integrate(
             pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, ext_force, ext_torque,
-            has_ext, gravity, has_gravity, slot_start, slot_ref, pair_flag, pair_ft, pair_roll,
-            dense, rolling, wall_flag, wall_hist, wall_force, wp, wflags, mat, normal_model, dt, hdt,
+            has_ext, gravity, has_gravity, acc, rolling, wall_flag, wall_hist, wall_force, wp, wflags, mat, normal_model, dt, hdt,
             hw, margin, s < nsteps - 1, lo, length, periodic, overlap_limit)
         vmax = math.sqrt(vmax2)
         travel += vmax * dt
@@ -353,4 +339,4 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
         if nbad + nbadw > 0:
             info[0] = STATUS_OVERLAP
             break
-    return info, travel, nb_start, nb_j, pair_i, slot_start, slot_ref, pair_flag, pair_hist, pair_ft, pair_roll
+    return info, travel, nb_start, nb_j, pair_i, pair_flag, pair_hist, pair_ft, pair_roll

@@ -2,12 +2,8 @@
 
 The Verlet list is a compressed-sparse-row (CSR) *half* list: the neighbours ``j > i`` of particle i are
 ``nb_j[nb_start[i]:nb_start[i+1]]`` (sorted ascending), every pair with
-``|x_i - x_j| < r_i + r_j + skin`` (minimum image in periodic directions). A second CSR, the *member
-slots* (``slot_start``, ``slot_ref``), lists for each particle every pair slot it belongs to: first the
-slots where it is the first member (stored as ``p``), then those where it is the second (stored as
-``~p = -p - 1``, ascending in p). Per-pair forces are gathered per particle from it without write
-races, each particle summing its own slots in a fixed order (the result does not depend on the number
-of threads), in one loop whose sign is decoded without a branch.
+``|x_i - x_j| < r_i + r_j + skin`` (minimum image in periodic directions). Each pair slot p is one pair (``pair_first_index(nb_start)[p]``, ``nb_j[p]``); the force kernels
+loop over the slots and never need the reverse (who-is-my-first-member) list.
 
 The list is rebuilt when any particle has moved more than skin/2 since the last build (checked by the
 integrator). Contact history lives in per-pair arrays and is carried from the old list to the new one
@@ -21,7 +17,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-__all__ = ["cell_grid", "build_verlet_list", "transfer_history", "member_slots", "spatial_order"]
+__all__ = ["cell_grid", "build_verlet_list", "transfer_history", "pair_first_index", "spatial_order"]
 
 
 def cell_grid(lo, hi, cutoff: float, periodic) -> tuple[np.ndarray, np.ndarray]:
@@ -189,33 +185,6 @@ def transfer_history(old_start, old_j, old_flag, old_hist, new_start, new_j, new
                         new_hist[p, 2] = old_hist[q, 2]
                     a0 = q + 1
                     break
-
-
-@njit(cache=True)
-def member_slots(nb_start, nb_j):
-    """Member-slot CSR: for each particle i, the slots p of its own row (as p, ascending), then the
-    slots p with ``nb_j[p] == i`` (as ``~p``, ascending in p). Returns (slot_start int64[N+1],
-    slot_ref int32[2P]); 32-bit entries halve the memory the gather streams through (P < 2^31)."""
-    n = nb_start.shape[0] - 1
-    npairs = nb_j.shape[0]
-    count = np.zeros(n + 1, np.int64)
-    for i in range(n):
-        count[i + 1] = nb_start[i + 1] - nb_start[i]
-    for p in range(npairs):
-        count[nb_j[p] + 1] += 1
-    for i in range(n):
-        count[i + 1] += count[i]
-    slot_ref = np.empty(2 * npairs, np.int32)
-    fill = count[:-1].copy()
-    for i in range(n):
-        for p in range(nb_start[i], nb_start[i + 1]):
-            slot_ref[fill[i]] = p
-            fill[i] += 1
-    for p in range(npairs):
-        j = nb_j[p]
-        slot_ref[fill[j]] = ~p
-        fill[j] += 1
-    return count, slot_ref
 
 
 @njit(cache=True)

@@ -22,7 +22,7 @@ from typing import Callable, Iterable
 import numpy as np
 
 from .contact import NORMAL_HERTZ, NORMAL_HOOKE
-from .forces import material_vector, pair_forces
+from .forces import PAIR_CHUNKS, material_vector, pair_forces
 from .integrate import (STATUS_NAMES, STATUS_OK, STATUS_OVERLAP, gather_and_integrate, rebuild,
                         run_steps)
 from .material import Material, check_time_step
@@ -122,6 +122,8 @@ class Simulation:
         self.wall_speed = float(np.hypot(self.wp[1], self.wp[2]) + abs(self.wp[3]) * reach)
         self.last_info = np.zeros(6, np.int64)
         self.rebuilds = 0
+        # per-particle pair force + torque of each chunk of the pair loop (zero between steps)
+        self._acc = np.zeros((PAIR_CHUNKS, state.n, 6))
         if not state.list_built:
             self._setup()
 
@@ -141,7 +143,7 @@ class Simulation:
                                       s.nb_j, s.pair_flag, s.pair_hist)
         if status != STATUS_OK:
             raise ValueError(f"initial state: {STATUS_NAMES[status]} (particle id {s.ids[bad]})")
-        s.nb_start, s.nb_j, s.pair_i, s.slot_start, s.slot_ref, s.pair_flag, s.pair_hist = lists
+        s.nb_start, s.nb_j, s.pair_i, s.pair_flag, s.pair_hist = lists
         s.list_travel = 0.0
         p = s.nb_j.shape[0]
         s.pair_ft, s.pair_roll = np.zeros((p, 6)), np.zeros((p, 3))
@@ -151,13 +153,12 @@ class Simulation:
         vmax = float(np.sqrt((s.vel**2).sum(1).max())) if s.n else 0.0
         margin = 2.0 * self.dt * (vmax + self.wall_speed) if self.average else 0.0
         pair_forces(s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, inv_mass, inv_inertia, 0.0,
-                    s.pair_i, s.nb_j, s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll,
+                    s.nb_start, s.pair_i, s.nb_j, s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll, self._acc,
                     self.mat, self.normal_model, self.rolling, 0.0, hw, margin, self.length, self.periodic,
                     self.overlap_limit)
         gather_and_integrate(s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, inv_mass, inv_inertia,
                              s.ext_force, s.ext_torque, self._has_ext(), self.gravity, self._has_gravity(),
-                             s.slot_start, s.slot_ref, s.pair_flag, s.pair_ft, s.pair_roll, False,
-                             self.rolling, s.wall_flag, s.wall_hist, s.wall_force, self.wp, self.wflags,
+                             self._acc, self.rolling, s.wall_flag, s.wall_hist, s.wall_force, self.wp, self.wflags,
                              self.mat, self.normal_model, 0.0, 0.0, hw, margin, False, self.lo, self.length,
                              self.periodic, self.overlap_limit)
         s.list_built = True
@@ -196,12 +197,12 @@ class Simulation:
             info, travel, *lists = run_steps(
                 int(nsteps), s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, self._inv_mass,
                 self._inv_inertia, s.ext_force, s.ext_torque, self._has_ext(), self.gravity,
-                self._has_gravity(), s.list_travel, s.nb_start, s.nb_j, s.pair_i, s.slot_start, s.slot_ref,
-                s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll, s.wall_flag, s.wall_hist, s.wall_force,
+                self._has_gravity(), s.list_travel, s.nb_start, s.nb_j, s.pair_i,
+                s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll, self._acc, s.wall_flag, s.wall_hist, s.wall_force,
                 self.wp, self.wflags, self.mat, self.normal_model, self.rolling, self.dt, self.predict,
                 self.average, self.wall_speed, self.skin,
                 self.lo, self.hi, self.cell, self.ncell, self.periodic, self.length, self.overlap_limit)
-        (s.nb_start, s.nb_j, s.pair_i, s.slot_start, s.slot_ref, s.pair_flag, s.pair_hist, s.pair_ft,
+        (s.nb_start, s.nb_j, s.pair_i, s.pair_flag, s.pair_hist, s.pair_ft,
          s.pair_roll) = lists
         s.list_travel = float(travel)
         s.step += int(info[1])

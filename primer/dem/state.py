@@ -43,8 +43,6 @@ class State:
     nb_start: np.ndarray = None    # (N+1,) CSR row pointer of the half Verlet list
     nb_j: np.ndarray = None        # (P,) second member of each pair slot
     pair_i: np.ndarray = None      # (P,) first member of each pair slot (neighbours.pair_first_index)
-    slot_start: np.ndarray = None  # (N+1,) member-slot CSR (neighbours.member_slots)
-    slot_ref: np.ndarray = None    # (2P,) slot p (first member) or ~p (second)
     pair_flag: np.ndarray = None   # (P,) 1 in contact, 2 inside the damping window only, 0 no force
     pair_hist: np.ndarray = None   # (P, 3) tangential history [m]
     pair_ft: np.ndarray = None     # (P, 6) contact force on i [N] and tq = -n x F_t [N]
@@ -73,9 +71,7 @@ class State:
                    ext_force=np.zeros((n, 3)), ext_torque=np.zeros((n, 3)),
                    wall_flag=np.zeros((n, N_WALLS), np.uint8), wall_hist=np.zeros((n, N_WALLS, 3)),
                    wall_force=np.zeros((n, N_WALLS, 3)), nb_start=np.zeros(n + 1, np.int64),
-                   nb_j=np.zeros(0, np.int64), pair_i=np.zeros(0, np.int32),
-                   slot_start=np.zeros(n + 1, np.int64),
-                   slot_ref=np.zeros(0, np.int32), **_empty_pairs())
+                   nb_j=np.zeros(0, np.int64), pair_i=np.zeros(0, np.int32), **_empty_pairs())
 
     @property
     def n(self) -> int:

@@ -73,6 +73,28 @@ final, idle machine (2,000 + 10,000 steps; two threads in     15.6        24.8  
 tried, no gain: the four per-particle constants of a pair in one (N, 4) row (dense pair kernel 116 ->
     114, noise); branch-free Coulomb cap with selects (132 -> 132); history re-projection with
     |h_proj|^2 = |h|^2 - (h.n)^2 (-2 %, not bit-identical: not kept)
+---- session 3; the host is noisy again, so the figures for a change are an in-process A/B: ----------
+     both versions imported side by side, 12 alternating rounds of 100 steps, minimum of each
+v10: normal damping averaged over the step (accuracy: the     unchanged   unchanged   pair kernel
+    restitution error becomes second order, lesson 5)                                 +2 (~+1 %)
+v11: pair forces summed per particle in the pair pass: the      15.8        26.7        194.7
+    rows are cut into 2 fixed blocks of particles, each        -> 15.1     -> 21.0     -> 189.0
+    adding into its own (N, 6) array, which the integrator   (2 thr 9.1   (2 thr 13.7  (2 thr 99.8
+    sums in block order (no member-slot list): gather           -> 8.3)     -> 11.0)    -> 97.1)
+    dense 60 -> 31, phi 0.30 18.3 -> 10.8; the pair kernel
+    pays ~17 for the scattered adds into the second member
+v12: history rotation without the square root when the       unchanged   unchanged   190.7
+    tilt is below 1e-4 rad (1 + x/2, within half an ulp)                              -> 185.6
+                                                                                    (2 thr 98.4
+                                                                                     -> 94.7)
+final, 3 full runs (2,000 + 10,000 steps) on the noisy      14.8-16.0   21.6-29.7   185.8-195.6
+    host (two threads in brackets; speed-ups: φ = 0.10        (8.2-15.1)  (10.8-12.5) (95.5-103.7)
+    1.80 and 1.84, one run 1.00 while the other core was
+    busy; φ = 0.30 1.84-2.39; dense 1.85-1.95)
+tried, no gain: register sums for the first member of a run of slots (a flush per particle: phi 0.30
+    pair kernel 7 -> 16); the accumulators padded to a 64-byte row; clearing them only where nonzero;
+    writing the per-pair force array (kept for outputs) on the last step of a call only (-1 ns);
+    numba error_model="numpy" on the kernels (no change; the Python model also caught a 0/0 in a test)
 ==========================================================  ==========  ==========  ===========
 
 What limits two threads in the dilute cases: a fixed ~10 µs per step (two parallel regions, each
@@ -83,7 +105,11 @@ which a race-free half list does not allow without double-buffering the whole st
 Where the dense case spends its time (one thread, per particle-step, after v9): pair kernel ~130 ns
 (the tangential model ~65 of it, the Coulomb cap with its square root and two divisions ~37, the
 history re-projection ~14), gather + integrate ~64 ns, list rebuilds ~1 %. All results of v5-v9 are
-bit-identical to v4 (checked on 300 steps of the dense and φ = 0.30 cases).
+bit-identical to v4 (checked on 300 steps of the dense and φ = 0.30 cases). After v12: pair kernel
+~135 ns (of it ~17 the adds into the accumulators, ~4 the step-averaged damping, ~5 the history
+rotation), gather + integrate ~31 ns. v11 and v12 change results at round-off (sums in another order,
+1 + x/2 for the square root); they remain bit-identical between one and two threads and between
+any two skins (tests).
 
 Two threads need an idle machine: with the second core busy, every parallel region waits for a
 descheduled thread (in session 1, under load, two threads were 5-7x *slower* with TBB);

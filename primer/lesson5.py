@@ -16,11 +16,12 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 
 from primer._lesson import figure, parse_args, print_table, save, write_results
-from primer.dem import Material, impact
+from primer.dem import Material, TimeStepWarning, impact
 
 R = 100e-6
 
@@ -106,7 +107,10 @@ def main(argv=None):
 
     def error(e, per, onset=0.5, **kw):
         m = beads(e)
-        r = impact(m, R, 0.1, target="sphere", dt=m.hertz_contact_time(R, 0.1) / per, onset_phase=onset, **kw)
+        with warnings.catch_warnings():
+            # t_c/25 is above the recommended 0.2 T_R on purpose: the convergence study starts there
+            warnings.simplefilter("ignore", TimeStepWarning)
+            r = impact(m, R, 0.1, target="sphere", dt=m.hertz_contact_time(R, 0.1) / per, onset_phase=onset, **kw)
         return r.restitution / e - 1
 
     spread = {label: np.array([[error(e, k, o, **kw) for k, o in phases] for e in es]) for label, kw in modes.items()}

@@ -44,8 +44,8 @@ def _as_study(run):
         return result
     name = getattr(run, "__name__", "dem")
     study = Study(f"dem-{name}", f"DEM: {name.replace('_', ' ')}", "Checks of `verification.dem`.")
-    study.checks = [Check(r.name, float(r.value), float(r.tolerance), str(getattr(r, "detail", "") or ""),
-                          verdict=bool(r.passed)) for r in result]
+    study.checks = [Check(r.name, float(r.value), float(r.tolerance), verdict=bool(r.passed),
+                          note=str(getattr(r, "detail", "") or "")) for r in result]
     study.check_label = "measured value and tolerance [-]"
     study.seconds = time.perf_counter() - start
     return study

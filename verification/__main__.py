@@ -129,7 +129,8 @@ def write_report(studies, path: Path, mode: str, elapsed: float, image_prefix: s
         if s.checks:
             lines += ["| check | measured | bound | result |", "|---|---|---|---|"]
             lines += [f"| {_md(c.name)} | {c.difference:.3e} | {c.bound:.3e}{' = ' + _md(c.detail) if c.detail else ''} | "
-                      f"{'pass' if c.passed else '**FAIL** (by a factor ' + format(c.difference / c.bound, '.2f') + ')'} |"
+                      f"{'pass' if c.passed else '**FAIL** (by a factor ' + format(c.difference / c.bound, '.2f') + ')'}"
+                      f"{' — ' + _md(c.note) if c.note else ''} |"
                       for c in s.checks]
             lines.append("")
         for r in s.rows:

@@ -86,6 +86,7 @@ class Check:
     bound: float
     detail: str = ""          # how the bound is made up, for the report
     verdict: bool | None = None   # a verdict made elsewhere (e.g. a DEM CheckRecord), else difference ≤ bound
+    note: str = ""            # what else the reader should know (sample size, observed order, ...)
 
     @property
     def passed(self) -> bool:

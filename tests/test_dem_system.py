@@ -247,3 +247,30 @@ def test_contacts_and_shear_in_a_sheared_slab():
     # the particles resist the top wall moving in +x: the force on the wall points to -x
     fx_top = rec.series("wall_force")[:, 1, 0]
     assert fx_top.mean() < 0
+
+
+@pytest.mark.parametrize("target", ["sphere", "wall"])
+def test_damping_window_reaches_a_pair_before_it_touches(target):
+    """Spheres closing at v a gap g < v dt/2 apart are inside the step's damping window: they feel a
+    repulsive normal force (the damping impulse of the half step after they touch), flag 2, and are not
+    counted as a contact; with the sampled damping ('point') there is no force yet."""
+    mat = Material(3e9, 0.33, 0.3, 0.3, 1000.0)
+    v, dt = 0.1, 2e-9
+    gap = 0.25 * v * dt
+    out = {}
+    for quad in ("window", "point"):
+        if target == "wall":
+            st = State.from_positions([[0.0, 0.0, R + gap]], R, 1000.0, vel=[[0.0, 0.0, -v]])
+            dom = free_space((-40 * R,) * 2 + (0.0,), (40 * R,) * 3, bottom_wall=True)
+        else:
+            st = State.from_positions([[-R - gap, 0.0, 0.0], [R, 0.0, 0.0]], R, 1000.0,
+                                      vel=[[v, 0.0, 0.0], [0.0, 0.0, 0.0]])
+            dom = free_space((-40 * R,) * 3, (40 * R,) * 3)
+        sim = Simulation(mat, st, dom, dt=dt, damping_quadrature=quad)
+        flag = st.wall_flag[0, 0] if target == "wall" else st.pair_flag[0]
+        push = st.force[0, 2] if target == "wall" else -st.force[0, 0]
+        out[quad] = (int(flag), push, sim.outputs()["n_contacts"] + sim.outputs()["n_wall_contacts"],
+                     int(st.contact_counts().sum()))
+    flag, push, ncont, counts = out["window"]
+    assert flag == 2 and push > 0 and ncont == 0 and counts == 0
+    assert out["point"][0] == 0 and out["point"][1] == 0.0

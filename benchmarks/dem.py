@@ -11,6 +11,9 @@ Cases (all r = 100 µm, ρ = 1000 kg/m³, ν = 0.33, e = 0.9, μ = 0.3, skin 0.3
 Each case: ``--warmup`` steps (default 2,000), then ``--steps`` timed steps (default 10,000), for 1 and 2
 threads (``numba.set_num_threads``). The timed loop is ``Simulation.step`` in chunks of 1,000 steps
 (Python overhead per chunk is negligible). ``--json FILE`` writes one record per case and thread count.
+The ``host`` column is the speed-up of a compute-only parallel loop measured just before and just
+after each multi-thread run (the lower of the two): about 2.0 when the machine gives this process
+both cores, lower when another job or the hypervisor takes one. Read a two-thread result against it.
 
 Usage::
 
@@ -87,10 +90,13 @@ v12: history rotation without the square root when the       unchanged   unchang
     tilt is below 1e-4 rad (1 + x/2, within half an ulp)                              -> 185.6
                                                                                     (2 thr 98.4
                                                                                      -> 94.7)
-final, 3 full runs (2,000 + 10,000 steps) on the noisy      14.8-16.0   21.6-29.7   185.8-195.6
-    host (two threads in brackets; speed-ups: φ = 0.10        (8.2-15.1)  (10.8-12.5) (95.5-103.7)
-    1.80 and 1.84, one run 1.00 while the other core was
-    busy; φ = 0.30 1.84-2.39; dense 1.85-1.95)
+final, 7 full runs (2,000 + 10,000 steps) on the noisy      14.8-17.3   20.8-29.7   185.8-195.6
+    host (two threads in brackets). Speed-ups: φ = 0.10       (8.0-15.1)  (10.8-13.8) (95.5-108.9)
+    1.00-2.06 (>= 1.8 in 5 of 7), φ = 0.30 1.56-2.39 (6 of
+    7), dense <= 105 in 6 of 7. The host column (added for
+    runs 6-7) shows why: 1.92-1.99 in every run that met
+    all targets, 1.25 in the one that did not; a probe run
+    alone every few seconds gave 1.15-2.02 on the "idle" VM
 tried, no gain: register sums for the first member of a run of slots (a flush per particle: phi 0.30
     pair kernel 7 -> 16); the accumulators padded to a 64-byte row; clearing them only where nonzero;
     writing the per-pair force array (kept for outputs) on the last step of a call only (-1 ns);
@@ -114,7 +120,8 @@ any two skins (tests).
 Two threads need an idle machine: with the second core busy, every parallel region waits for a
 descheduled thread (in session 1, under load, two threads were 5-7x *slower* with TBB);
 ``OMP_WAIT_POLICY=PASSIVE`` keeps two threads from being slower than one on a busy machine. Repeated
-two-thread runs on the idle machine scatter by ~10 % (φ = 0.30: 1.73-1.89x).
+two-thread runs on the idle machine scatter by ~10 % (φ = 0.30: 1.73-1.89x); the ``host`` column
+tells a slow run from a busy host.
 """
 
 from __future__ import annotations
@@ -174,6 +181,40 @@ def make_case(name: str, seed: int = 1):
     return sim
 
 
+_PROBE = None
+
+
+def host_speedup(threads: int, n: int = 4000, repeats: int = 5) -> float:
+    """How much faster ``threads`` threads run a compute-only parallel loop (sines, no memory traffic)
+    than one, right now: close to ``threads`` on an idle machine, lower when the host gives the
+    process less than its cores. Printed beside each multi-thread result, so that a low speed-up
+    can be told apart from a busy machine."""
+    global _PROBE
+    import numba
+    if _PROBE is None:
+        @numba.njit(parallel=True, cache=True)
+        def probe(out):
+            for i in numba.prange(out.shape[0]):
+                acc = 0.0
+                for k in range(400):
+                    acc += math.sin(i * 1e-3 + k)
+                out[i] = acc
+        _PROBE = probe
+    out = np.empty(n)
+    best = {}
+    for th in (1, threads):
+        numba.set_num_threads(th)
+        _PROBE(out)
+        best[th] = min(_timed(lambda: _PROBE(out)) for _ in range(repeats))
+    return best[1] / best[threads]
+
+
+def _timed(f) -> float:
+    t0 = time.perf_counter()
+    f()
+    return time.perf_counter() - t0
+
+
 def bench_case(name: str, threads: int, steps: int, warmup: int, chunk: int = 1000) -> dict | None:
     import numba
     sim = make_case(name)
@@ -186,6 +227,8 @@ def bench_case(name: str, threads: int, steps: int, warmup: int, chunk: int = 10
         sim.step(n)
         done += n
     contacts = []
+    host = [host_speedup(threads)] if threads > 1 else []
+    numba.set_num_threads(threads)
     t0 = time.perf_counter()
     done = 0
     while done < steps:
@@ -194,12 +237,15 @@ def bench_case(name: str, threads: int, steps: int, warmup: int, chunk: int = 10
         contacts.append((int(info[3]) * 2 + int(info[4])) / sim.state.n)
         done += n
     elapsed = time.perf_counter() - t0
+    if threads > 1:
+        host.append(host_speedup(threads))
+        numba.set_num_threads(threads)
     n = sim.state.n
     return dict(case=name, phi=round(n * 4 / 3 * math.pi * R**3 / sim.domain.volume, 4), n_particles=n,
                 threads=threads, steps=steps, warmup=warmup,
                 contacts_per_particle=float(np.mean(contacts)) if contacts else 0.0,
                 ns_per_particle_step=elapsed / (steps * n) * 1e9, seconds=elapsed,
-                rebuilds=sim.rebuilds)
+                rebuilds=sim.rebuilds, host_speedup=min(host) if host else 1.0)
 
 
 def time_kernels(name: str, threads: int = 1, warmup: int = 200) -> dict | None:
@@ -259,7 +305,8 @@ def main(argv=None):
                           f"gather_and_integrate {rec['gather_and_integrate']:7.1f} ns/p", flush=True)
         return []
     records = []
-    print(f"{'case':14s} {'phi':>6s} {'N':>7s} {'thr':>4s} {'cont/p':>7s} {'ns/p-step':>10s} {'speedup':>8s}")
+    print(f"{'case':14s} {'phi':>6s} {'N':>7s} {'thr':>4s} {'cont/p':>7s} {'ns/p-step':>10s} {'speedup':>8s} "
+          f"{'host':>5s}")
     for case in args.cases:
         base = None
         for th in args.threads:
@@ -271,8 +318,8 @@ def main(argv=None):
             rec["speedup"] = base / rec["ns_per_particle_step"]
             records.append(rec)
             print(f"{case:14s} {rec['phi']:6.3f} {rec['n_particles']:7d} {th:4d} "
-                  f"{rec['contacts_per_particle']:7.2f} {rec['ns_per_particle_step']:10.1f} {rec['speedup']:8.2f}",
-                  flush=True)
+                  f"{rec['contacts_per_particle']:7.2f} {rec['ns_per_particle_step']:10.1f} {rec['speedup']:8.2f} "
+                  f"{rec['host_speedup']:5.2f}", flush=True)
     if args.json:
         args.json.write_text(json.dumps(records, indent=2))
     return records

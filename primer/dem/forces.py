@@ -1,6 +1,6 @@
-"""Per-pair contact forces over the half Verlet list, summed per particle without write races: the pair
-slots are split into :data:`PAIR_CHUNKS` fixed chunks, each adding its forces to its own (N, 6)
-accumulator (see :func:`pair_forces`).
+"""Per-pair contact forces over the half Verlet list, summed per particle without write races: the rows
+of the list (first members) are split into :data:`PAIR_CHUNKS` fixed blocks of particles, each adding
+its forces to its own (N, 6) accumulator (see :func:`pair_forces`).
 
 ``mat`` (float64 array) carries the material scalars read by the kernels, in this order:
 ``[Y* (Pa), G* (Pa), beta, e, V_char (m/s), mu, mu_r]`` — see :func:`material_vector`.
@@ -151,11 +151,11 @@ def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inerti
     normal-damping mean (:func:`~primer.dem.contact.normal_damping_mean`, 0 = point law), and
     ``margin`` [m] bounds |v_n| hw over all pairs: pairs closer than r_i + r_j + margin are tested.
 
-    The rows of the list are split into ``acc.shape[0]`` fixed chunks of particles (:data:`PAIR_CHUNKS`)
-    run in parallel; chunk c adds the force and torque on each particle [N, N m] to ``acc[c]`` (N, 6), so no two threads write
-    the same memory, and :func:`~primer.dem.integrate.gather_and_integrate` sums the chunks in order
-    (the same sums for any thread count) and clears them. The slots of one particle are consecutive,
-    so the sums of i are kept in registers until i changes. Also writes, for slots with a force,
+    The rows of the list are split into ``acc.shape[0]`` fixed chunks of particles
+    (:data:`PAIR_CHUNKS`) run in parallel; chunk c adds the force and torque on each particle
+    [N, N m] to ``acc[c]`` (N, 6), so no two threads write the same memory, and
+    :func:`~primer.dem.integrate.gather_and_integrate` sums the chunks in order (the same sums for any
+    thread count) and clears them. Also writes, for slots with a force,
     ``pair_ft[p] = (F on i [N], tq [N])`` with tq = -n x F_t and the rolling torque on i [N m]
     (outputs: stress, pair forces); updates the history [m]. Flags: 1 = in contact (overlap > 0),
     2 = not touching but inside the damping window (a normal force only), 0 = no force (the slot's
@@ -169,10 +169,10 @@ def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inerti
     for c in prange(nchunk):
         # chunk c: the rows (first members) c N/C <= i < (c+1) N/C, a split that depends on the particles
         # only, not on the list, so each particle's sums are the same for any skin or rebuild history
-        nc, nb = _pair_chunk(c, nb_start[c * n // nchunk], nb_start[(c + 1) * n // nchunk], pos, vel, omg, force, torque,
-                             radius, mass, inv_mass, inv_inertia, hdt, pair_i, nb_j, pair_flag, pair_hist,
-                             pair_ft, pair_roll, acc, ystar, gstar, beta, rest, vchar, mu, mu_r, normal_model,
-                             rolling, dt, hw, margin, length, periodic, overlap_limit)
+        nc, nb = _pair_chunk(c, nb_start[c * n // nchunk], nb_start[(c + 1) * n // nchunk], pos, vel, omg,
+                             force, torque, radius, mass, inv_mass, inv_inertia, hdt, pair_i, nb_j, pair_flag,
+                             pair_hist, pair_ft, pair_roll, acc, ystar, gstar, beta, rest, vchar, mu, mu_r,
+                             normal_model, rolling, dt, hw, margin, length, periodic, overlap_limit)
         ncontact += nc
         nbad += nb
     return ncontact, nbad

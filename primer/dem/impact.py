@@ -52,7 +52,8 @@ class ImpactResult:
     hertz_contact_time: float    # elastic Hertz theory at this speed
     hertz_max_overlap: float
     contact_start: float         # time [s] at which the overlap becomes positive (interpolated)
-    overlap_history: np.ndarray = field(default=None, repr=False)   # overlap [m] at t = k dt, k = 0, 1, ... (< 0 before contact)
+    # overlap [m] at t = k dt, k = 0, 1, ... (negative before and after the contact)
+    overlap_history: np.ndarray = field(default=None, repr=False)
 
 
 def impact(material: Material, radius: float, speed: float, angle_deg: float = 0.0,

@@ -329,8 +329,8 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
                                      overlap_limit)
         vmax2, nwall, nbadw = gather_and_integrate(
             pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, ext_force, ext_torque,
-            has_ext, gravity, has_gravity, acc, rolling, wall_flag, wall_hist, wall_force, wp, wflags, mat, normal_model, dt, hdt,
-            hw, margin, s < nsteps - 1, lo, length, periodic, overlap_limit)
+            has_ext, gravity, has_gravity, acc, rolling, wall_flag, wall_hist, wall_force, wp, wflags, mat,
+            normal_model, dt, hdt, hw, margin, s < nsteps - 1, lo, length, periodic, overlap_limit)
         vmax = math.sqrt(vmax2)
         travel += vmax * dt
         info[1] = s + 1

@@ -2,8 +2,9 @@
 
 The Verlet list is a compressed-sparse-row (CSR) *half* list: the neighbours ``j > i`` of particle i are
 ``nb_j[nb_start[i]:nb_start[i+1]]`` (sorted ascending), every pair with
-``|x_i - x_j| < r_i + r_j + skin`` (minimum image in periodic directions). Each pair slot p is one pair (``pair_first_index(nb_start)[p]``, ``nb_j[p]``); the force kernels
-loop over the slots and never need the reverse (who-is-my-first-member) list.
+``|x_i - x_j| < r_i + r_j + skin`` (minimum image in periodic directions). Each pair slot p is one
+pair (``pair_first_index(nb_start)[p]``, ``nb_j[p]``); the force kernels loop over the slots and add
+each force to both particles, so no reverse (second-member) list is needed.
 
 The list is rebuilt when any particle has moved more than skin/2 since the last build (checked by the
 integrator). Contact history lives in per-pair arrays and is carried from the old list to the new one

@@ -252,19 +252,18 @@ def time_kernels(name: str, threads: int = 1, warmup: int = 200) -> dict | None:
     """Per-kernel cost [ns per particle] of the pair-force and gather+integrate passes."""
     import numba
     from primer.dem.forces import pair_forces
-    from primer.dem.integrate import gather_and_integrate
+    from primer.dem.integrate import damping_window, gather_and_integrate
     sim = make_case(name)
     if sim is None:
         return None
     numba.set_num_threads(threads)
     sim.step(warmup)
     s, hdt = sim.state, 0.5 * sim.dt
-    hw = hdt if sim.average else 0.0
-    margin = 2.0 * sim.dt * (float(np.sqrt((s.vel**2).sum(1).max())) + sim.wall_speed) if sim.average else 0.0
+    hw, margin = damping_window(sim.dt, float(np.sqrt((s.vel**2).sum(1).max())), sim.wall_speed, sim.average)
     calls = {
         "pair_forces": lambda: pair_forces(
             s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, sim._inv_mass, sim._inv_inertia, hdt,
-            s.nb_start, s.pair_i, s.nb_j, s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll, sim._acc, sim.mat,
+            s.nb_start, s.pair_i, s.nb_j, s.pair_flag, s.pair_hist, s.pair_ft, sim._acc, sim.mat,
             sim.normal_model,
             sim.rolling, sim.dt, hw, margin, sim.length, sim.periodic, sim.overlap_limit),
         "gather_and_integrate": lambda: gather_and_integrate(

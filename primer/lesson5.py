@@ -21,6 +21,7 @@ import warnings
 import numpy as np
 
 from primer._lesson import figure, parse_args, print_table, save, write_results
+from primer.convergence import observed_order
 from primer.dem import Material, TimeStepWarning, impact
 
 R = 100e-6
@@ -149,13 +150,13 @@ def main(argv=None):
     window = spread["damping averaged over the step (primer)"]
     point = spread["damping sampled at t (LAMMPS/LIGGGHTS)"]
     wmax = conv["damping averaged over the step (primer)"].max(1)
-    order = float(np.polyfit(np.log(pers[pers >= 50]), np.log(wmax[pers >= 50]), 1)[0])
+    order = observed_order(1.0 / pers[pers >= 50], wmax[pers >= 50])      # h = dt ~ 1/k
     res["restitution"] = dict(
         e=es, phases=phases, window_min=window.min(1), window_max=window.max(1), point_min=point.min(1),
         point_max=point.max(1), half_step=half_step, conv_dt_over=pers, conv_window_max=wmax,
         conv_point_max=conv["damping sampled at t (LAMMPS/LIGGGHTS)"].max(1),
         max_error_tc50=float(np.abs(window).max()), max_error_tc50_point=float(np.abs(point).max()),
-        max_error_half_step_tc50=float(np.abs(half_step).max()), observed_order=-order)
+        max_error_half_step_tc50=float(np.abs(half_step).max()), observed_order=order)
     print_table("Restitution recovered at t_c/50 ... t_c/51.5 (max relative error over e and phase)",
                 ["damping", "max error"],
                 [["averaged over the step (default)", res["restitution"]["max_error_tc50"]],

@@ -20,10 +20,10 @@ LAMMPS ``pair_style granular`` (``hertz/material``, ``linear_history``/``mindlin
 * :func:`hooke_coefficients` — the linear spring–dashpot of Eq 12 (LIGGGHTS ``model hooke``):
   ``k_n = 16/15 sqrt(R*) Y* (15 m* V^2 / (16 sqrt(R*) Y*))^(1/5)`` for a characteristic impact speed V,
   ``gamma_n = sqrt(4 m* k_n / (1 + (pi/ln e)^2))``, ``k_t = k_n``, ``gamma_t = gamma_n``;
-* :func:`normal_force` — F_n = (k_n delta - gamma_n v_n) n (Eq 12/24; v_n = dv.n < 0 approaching);
-* :func:`normal_damping_mean` — the damping term -gamma_n v_n averaged over a time window t +- hw
-  (numerics of the same law: a difference of :func:`hertz_damping_integral`; see
-  :mod:`primer.dem.integrate` for why the DEM step uses it);
+* the normal force F_n = (k_n delta - gamma_n v_n) n (Eq 12/24; v_n = dv.n < 0 approaching), with
+  its damping term through :func:`normal_damping_mean`: -gamma_n v_n averaged over a time window
+  t +- hw (numerics of the same law: a difference of :func:`hertz_damping_integral`; hw = 0 is the
+  point law; see :mod:`primer.dem.integrate` for why the DEM step uses it);
 * :func:`tangential_history` — Eqs 18–23: history spring + dashpot, history rotated into the current
   tangent plane with its magnitude kept (LAMMPS GRANULAR ``tangential_history``), Coulomb cap
   |F_t| <= mu |F_n| with the history rescaled so that -k_t xi - gamma_t v_t equals the capped force;
@@ -44,15 +44,21 @@ SQRT_5_6 = math.sqrt(5.0 / 6.0)
 
 
 @njit(cache=True, inline="always")
+def _hertz_gamma_n(ystar, mstar, beta, sqrt_rd):
+    """gamma_n = -2 sqrt(5/6) beta sqrt(S_n m*), S_n = 2 Y* sqrt(R* delta) [kg/s], from sqrt(R* delta)."""
+    sn = 2.0 * ystar * sqrt_rd
+    return -2.0 * SQRT_5_6 * beta * math.sqrt(sn * mstar)
+
+
+@njit(cache=True, inline="always")
 def hertz_coefficients(ystar, gstar, rstar, mstar, beta, overlap):
     """Hertz–Mindlin coefficients (LIGGGHTS ``model hertz``) at overlap ``overlap`` [m].
 
     Inputs in Pa, Pa, m, kg, -, m. Returns (k_n [N/m], gamma_n [kg/s], k_t [N/m], gamma_t [kg/s])."""
     sqrt_rd = math.sqrt(rstar * overlap)
     kn = 4.0 / 3.0 * ystar * sqrt_rd
-    sn = 2.0 * ystar * sqrt_rd
     st = 8.0 * gstar * sqrt_rd
-    gn = -2.0 * SQRT_5_6 * beta * math.sqrt(sn * mstar)
+    gn = _hertz_gamma_n(ystar, mstar, beta, sqrt_rd)
     # sqrt(S_t m*) = sqrt(S_n m*) sqrt(4 G*/Y*): one square root fewer per contact
     gt = gn * math.sqrt(4.0 * gstar / ystar)
     return kn, gn, st, gt
@@ -75,20 +81,13 @@ def hooke_coefficients(ystar, rstar, mstar, restitution, char_speed):
 
 
 @njit(cache=True, inline="always")
-def normal_force(kn, gn, overlap, vn):
-    """Scalar normal force along n [N]: k_n delta - gamma_n v_n (positive = repulsive)."""
-    return kn * overlap - gn * vn
-
-
-@njit(cache=True, inline="always")
 def hertz_damping_integral(ystar, rstar, mstar, beta, overlap):
     """G(delta) = integral of gamma_n from 0 to delta [kg m/s] for the Hertz damping of
     :func:`hertz_coefficients` (gamma_n grows as delta^(1/4), so G = 4/5 delta gamma_n(delta)); 0 for
     delta <= 0. The damping force is dG/dt, so its impulse over an interval is a difference of G."""
     if overlap <= 0.0:
         return 0.0
-    gn = -2.0 * SQRT_5_6 * beta * math.sqrt(2.0 * ystar * math.sqrt(rstar * overlap) * mstar)
-    return 0.8 * overlap * gn
+    return 0.8 * overlap * _hertz_gamma_n(ystar, mstar, beta, math.sqrt(rstar * overlap))
 
 
 # series of the window mean of the Hertz damping in u = |v_n| h / delta (see normal_damping_mean):

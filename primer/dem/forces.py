@@ -49,7 +49,7 @@ def material_vector(material: Material, char_speed: float = 1.0) -> np.ndarray:
 
 @njit(cache=True)
 def _pair_chunk(c, p0, p1, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, hdt, pair_i, nb_j,
-                pair_flag, pair_hist, pair_ft, pair_roll, acc, ystar, gstar, beta, rest, vchar, mu, mu_r,
+                pair_flag, pair_hist, pair_ft, acc, ystar, gstar, beta, rest, vchar, mu, mu_r,
                 normal_model, rolling, dt, hw, margin, length, periodic, overlap_limit):
     """Pair slots p0 <= p < p1 of :func:`pair_forces`, summed into ``acc[c]``; returns (contacts, bad)."""
     # a flat loop over the chunk's pair slots (not rows of particles): no inner loop of varying
@@ -69,7 +69,7 @@ def _pair_chunk(c, p0, p1, pos, vel, omg, force, torque, radius, mass, inv_mass,
         reach = rsum + margin
         if not d2 < reach * reach:
             if pair_flag[p]:
-                _clear_slot(p, pair_flag, pair_hist, pair_ft, pair_roll)
+                _clear_slot(p, pair_flag, pair_hist, pair_ft)
             continue
         if d2 == 0.0:
             nb += 1
@@ -96,7 +96,7 @@ def _pair_chunk(c, p0, p1, pos, vel, omg, force, torque, radius, mass, inv_mass,
             pair_hist[p, 0], pair_hist[p, 1], pair_hist[p, 2], dt, hw)
         if overlap <= 0.0 and fn == 0.0:
             if pair_flag[p]:
-                _clear_slot(p, pair_flag, pair_hist, pair_ft, pair_roll)
+                _clear_slot(p, pair_flag, pair_hist, pair_ft)
             continue
         pair_hist[p, 0] = hx
         pair_hist[p, 1] = hy
@@ -117,9 +117,6 @@ def _pair_chunk(c, p0, p1, pos, vel, omg, force, torque, radius, mass, inv_mass,
         if overlap > 0.0:
             if rolling:
                 mx, my, mz = rolling_cdt(wxi - wxj, wyi - wyj, wzi - wzj, mu_r, rstar, fn)
-                pair_roll[p, 0] = mx
-                pair_roll[p, 1] = my
-                pair_roll[p, 2] = mz
                 txi += mx
                 tyi += my
                 tzi += mz
@@ -140,7 +137,7 @@ def _pair_chunk(c, p0, p1, pos, vel, omg, force, torque, radius, mass, inv_mass,
 
 @njit(cache=True, parallel=True)
 def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, hdt, nb_start, pair_i,
-                nb_j, pair_flag, pair_hist, pair_ft, pair_roll, acc, mat, normal_model, rolling, dt, hw, margin,
+                nb_j, pair_flag, pair_hist, pair_ft, acc, mat, normal_model, rolling, dt, hw, margin,
                 length, periodic, overlap_limit):
     """Contact forces of every pair slot p of the Verlet list (pair ``pair_i[p]``, ``nb_j[p]``; rows
     ``nb_start``), summed per particle into ``acc``.
@@ -156,8 +153,7 @@ def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inerti
     [N, N m] to ``acc[c]`` (N, 6), so no two threads write the same memory, and
     :func:`~primer.dem.integrate.gather_and_integrate` sums the chunks in order (the same sums for any
     thread count) and clears them. Also writes, for slots with a force,
-    ``pair_ft[p] = (F on i [N], tq [N])`` with tq = -n x F_t and the rolling torque on i [N m]
-    (outputs: stress, pair forces); updates the history [m]. Flags: 1 = in contact (overlap > 0),
+    ``pair_ft[p] = (F on i [N], tq [N])`` with tq = -n x F_t (outputs: stress, pair forces); updates the history [m]. Flags: 1 = in contact (overlap > 0),
     2 = not touching but inside the damping window (a normal force only), 0 = no force (the slot's
     history and forces are zero). Returns (number of contacts, number of contacts with overlap >
     overlap_limit (r_i + r_j) or coincident centres)."""
@@ -171,7 +167,7 @@ def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inerti
         # only, not on the list, so each particle's sums are the same for any skin or rebuild history
         nc, nb = _pair_chunk(c, nb_start[c * n // nchunk], nb_start[(c + 1) * n // nchunk], pos, vel, omg,
                              force, torque, radius, mass, inv_mass, inv_inertia, hdt, pair_i, nb_j, pair_flag,
-                             pair_hist, pair_ft, pair_roll, acc, ystar, gstar, beta, rest, vchar, mu, mu_r,
+                             pair_hist, pair_ft, acc, ystar, gstar, beta, rest, vchar, mu, mu_r,
                              normal_model, rolling, dt, hw, margin, length, periodic, overlap_limit)
         ncontact += nc
         nbad += nb
@@ -189,11 +185,10 @@ def _add6(acc, c, k, fx, fy, fz, tx, ty, tz):
 
 
 @njit(cache=True, inline="always")
-def _clear_slot(p, pair_flag, pair_hist, pair_ft, pair_roll):
+def _clear_slot(p, pair_flag, pair_hist, pair_ft):
     """Slot p holds no force: flag, history and forces set to zero."""
     pair_flag[p] = 0
     for k in range(3):
         pair_hist[p, k] = 0.0
-        pair_roll[p, k] = 0.0
     for k in range(6):
         pair_ft[p, k] = 0.0

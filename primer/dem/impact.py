@@ -121,7 +121,7 @@ def impact(material: Material, radius: float, speed: float, angle_deg: float = 0
     ovs = np.array(ovs)
     first = int(np.argmax(ovs > 0))           # first sample in contact
     t_start = (first - ovs[first] / (ovs[first] - ovs[first - 1])) * dt
-    t_end = (last + ovs[last] / (ovs[last] - ovs[last + 1])) * dt - t_start   # contact duration
+    duration = (last + ovs[last] / (ovs[last] - ovs[last + 1])) * dt - t_start
     kmax = int(np.argmax(ovs))
     if 1 <= kmax < len(ovs) - 1:
         a, b, c = ovs[kmax - 1], ovs[kmax], ovs[kmax + 1]
@@ -146,7 +146,7 @@ def impact(material: Material, radius: float, speed: float, angle_deg: float = 0
     v_n_in = vn
     e = vn_out / v_n_in
     vt_out = float(np.dot(s.vel[0], t_dir))
-    return ImpactResult(restitution=e, contact_time=float(t_end), max_overlap=float(dmax_meas),
+    return ImpactResult(restitution=e, contact_time=float(duration), max_overlap=float(dmax_meas),
                         tangential_velocity=vt_out, spin=spin, normal_velocity_in=v_n_in,
                         normal_velocity_out=vn_out, tangential_velocity_in=vt,
                         energy_ratio=sim.kinetic_energy() / ke0, dt=float(dt),

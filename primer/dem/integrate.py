@@ -76,6 +76,7 @@ def _drift(pos, i, z_start, vx, vy, vz, dt, lo, length, periodic):
 
 @njit(cache=True, inline="always")
 def _store(vel, omg, i, vx, vy, vz, wx, wy, wz):
+    """Row i of two (N, 3) arrays (velocity and spin, or force and torque)."""
     vel[i, 0] = vx
     vel[i, 1] = vy
     vel[i, 2] = vz
@@ -238,12 +239,7 @@ def gather_and_integrate(pos, vel, omg, force, torque, radius, mass, inv_mass, i
             fx += m * gravity[0]
             fy += m * gravity[1]
             fz += m * gravity[2]
-        force[i, 0] = fx
-        force[i, 1] = fy
-        force[i, 2] = fz
-        torque[i, 0] = tx
-        torque[i, 1] = ty
-        torque[i, 2] = tz
+        _store(force, torque, i, fx, fy, fz, tx, ty, tz)
         hm = 0.5 * dt * inv_mass[i]
         hi = 0.5 * dt * inv_inertia[i]
         vx, vy, vz, wx, wy, wz = _kick(vel[i, 0], vel[i, 1], vel[i, 2], omg[i, 0], omg[i, 1], omg[i, 2],
@@ -286,10 +282,21 @@ def rebuild(pos, vel, radius, skin, lo, hi, cell, ncell, periodic, length, nb_st
     return status, bad, new_start, new_j, pair_first_index(new_start), new_flag, new_hist
 
 
+@njit(cache=True, inline="always")
+def damping_window(dt, vmax, wall_speed, average):
+    """(hw [s], margin [m]) of the step-averaged normal damping: the window's half-width dt/2 and the
+    distance up to which it reaches pairs and walls, 2 dt (``vmax`` + ``wall_speed``) — twice the bound
+    on |v_n| dt/2 from the largest particle speed [m/s] and wall speed [m/s]. (0, 0) without
+    ``average`` (the point law)."""
+    if not average:
+        return 0.0, 0.0
+    return 0.5 * dt, 2.0 * dt * (vmax + wall_speed)
+
+
 @njit(cache=True)
 def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia,
               ext_force, ext_torque, has_ext, gravity, has_gravity, travel, nb_start, nb_j, pair_i,
-              pair_flag, pair_hist, pair_ft, pair_roll, acc, wall_flag, wall_hist, wall_force, wp,
+              pair_flag, pair_hist, pair_ft, acc, wall_flag, wall_hist, wall_force, wp,
               wflags, mat, normal_model, rolling, dt, predict, average, wall_speed, skin, lo, hi, cell,
               ncell, periodic, length, overlap_limit):
     """Advance ``nsteps`` velocity-Verlet steps. Returns (info int64[6], travel, lists...).
@@ -299,16 +306,14 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
     max |v| dt); the list is rebuilt when it exceeds (skin - margin)/2 (a non-finite velocity makes
     it inf, and the rebuild's position check reports the particle). With ``average`` the normal
     damping is the mean over t +- dt/2 (:func:`~primer.dem.contact.normal_damping_mean`); its window
-    reaches pairs up to ``margin`` = 2 dt (max |v| + ``wall_speed``) [m] apart (twice the bound on
-    |v_n| dt/2), which the list must hold."""
+    reaches pairs up to ``margin`` [m] apart (:func:`damping_window`), which the list must hold."""
     info = np.zeros(6, np.int64)
     vmax = math.sqrt(initial_integrate(pos, vel, omg, force, torque, inv_mass, inv_inertia, dt, lo,
                                        length, periodic))
     travel += vmax * dt
     hdt = 0.5 * dt if predict else 0.0
-    hw = 0.5 * dt if average else 0.0
     for s in range(nsteps):
-        margin = 2.0 * dt * (vmax + wall_speed) if average else 0.0
+        hw, margin = damping_window(dt, vmax, wall_speed, average)
         if not travel <= 0.5 * (skin - margin):
             status, bad, nb_start, nb_j, pair_i, pair_flag, pair_hist = rebuild(
                 pos, vel, radius, skin, lo, hi, cell, ncell, periodic, length, nb_start, nb_j, pair_flag,
@@ -316,7 +321,6 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
             travel = 0.0
             npairs = nb_j.shape[0]
             pair_ft = np.zeros((npairs, 6))
-            pair_roll = np.zeros((npairs, 3))
             info[5] += 1
             if status != STATUS_OK:
                 info[0] = status
@@ -324,7 +328,7 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
                 info[2] = bad
                 break
         ncontact, nbad = pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia,
-                                     hdt, nb_start, pair_i, nb_j, pair_flag, pair_hist, pair_ft, pair_roll, acc,
+                                     hdt, nb_start, pair_i, nb_j, pair_flag, pair_hist, pair_ft, acc,
                                      mat, normal_model, rolling, dt, hw, margin, length, periodic,
                                      overlap_limit)
         vmax2, nwall, nbadw = gather_and_integrate(
@@ -339,4 +343,4 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
         if nbad + nbadw > 0:
             info[0] = STATUS_OVERLAP
             break
-    return info, travel, nb_start, nb_j, pair_i, pair_flag, pair_hist, pair_ft, pair_roll
+    return info, travel, nb_start, nb_j, pair_i, pair_flag, pair_hist, pair_ft

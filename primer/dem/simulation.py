@@ -23,8 +23,8 @@ import numpy as np
 
 from .contact import NORMAL_HERTZ, NORMAL_HOOKE
 from .forces import PAIR_CHUNKS, material_vector, pair_forces
-from .integrate import (STATUS_NAMES, STATUS_OK, STATUS_OVERLAP, gather_and_integrate, rebuild,
-                        run_steps)
+from .integrate import (STATUS_NAMES, STATUS_OK, STATUS_OVERLAP, damping_window, gather_and_integrate,
+                        rebuild, run_steps)
 from .material import Material, check_time_step
 from .neighbours import cell_grid, spatial_order
 from .state import State, write_vtk
@@ -116,7 +116,7 @@ class Simulation:
         self.wp = domain.wall_params()
         self.wflags = domain.wall_flags()
         # largest wall speed [m/s]: the top plate's translation plus its rotation at the farthest point
-        reach = float(np.hypot(np.abs(self.lo[:2]).max(), np.abs(self.hi[:2]).max()))
+        reach = float(np.hypot(*np.maximum(np.abs(self.lo[:2]), np.abs(self.hi[:2]))))
         if domain.rim_radius > 0:
             reach = min(reach, float(domain.rim_radius))
         self.wall_speed = float(np.hypot(self.wp[1], self.wp[2]) + abs(self.wp[3]) * reach)
@@ -146,14 +146,13 @@ class Simulation:
         s.nb_start, s.nb_j, s.pair_i, s.pair_flag, s.pair_hist = lists
         s.list_travel = 0.0
         p = s.nb_j.shape[0]
-        s.pair_ft, s.pair_roll = np.zeros((p, 6)), np.zeros((p, 3))
+        s.pair_ft = np.zeros((p, 6))
         inv_mass, inv_inertia = 1.0 / s.mass, 1.0 / s.inertia
         # forces at t from v(t) (no prediction, no history increment); the damping window as in a step
-        hw = 0.5 * self.dt if self.average else 0.0
         vmax = float(np.sqrt((s.vel**2).sum(1).max())) if s.n else 0.0
-        margin = 2.0 * self.dt * (vmax + self.wall_speed) if self.average else 0.0
+        hw, margin = damping_window(self.dt, vmax, self.wall_speed, self.average)
         pair_forces(s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, inv_mass, inv_inertia, 0.0,
-                    s.nb_start, s.pair_i, s.nb_j, s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll, self._acc,
+                    s.nb_start, s.pair_i, s.nb_j, s.pair_flag, s.pair_hist, s.pair_ft, self._acc,
                     self.mat, self.normal_model, self.rolling, 0.0, hw, margin, self.length, self.periodic,
                     self.overlap_limit)
         gather_and_integrate(s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, inv_mass, inv_inertia,
@@ -198,12 +197,11 @@ class Simulation:
                 int(nsteps), s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, self._inv_mass,
                 self._inv_inertia, s.ext_force, s.ext_torque, self._has_ext(), self.gravity,
                 self._has_gravity(), s.list_travel, s.nb_start, s.nb_j, s.pair_i,
-                s.pair_flag, s.pair_hist, s.pair_ft, s.pair_roll, self._acc, s.wall_flag, s.wall_hist, s.wall_force,
+                s.pair_flag, s.pair_hist, s.pair_ft, self._acc, s.wall_flag, s.wall_hist, s.wall_force,
                 self.wp, self.wflags, self.mat, self.normal_model, self.rolling, self.dt, self.predict,
                 self.average, self.wall_speed, self.skin,
                 self.lo, self.hi, self.cell, self.ncell, self.periodic, self.length, self.overlap_limit)
-        (s.nb_start, s.nb_j, s.pair_i, s.pair_flag, s.pair_hist, s.pair_ft,
-         s.pair_roll) = lists
+        s.nb_start, s.nb_j, s.pair_i, s.pair_flag, s.pair_hist, s.pair_ft = lists
         s.list_travel = float(travel)
         s.step += int(info[1])
         s.time = s.step * self.dt

@@ -20,7 +20,7 @@ __all__ = ["State", "write_vtk"]
 
 def _empty_pairs(npairs: int = 0):
     return dict(pair_flag=np.zeros(npairs, np.uint8), pair_hist=np.zeros((npairs, 3)),
-                pair_ft=np.zeros((npairs, 6)), pair_roll=np.zeros((npairs, 3)))
+                pair_ft=np.zeros((npairs, 6)))
 
 
 @dataclass
@@ -46,7 +46,6 @@ class State:
     pair_flag: np.ndarray = None   # (P,) 1 in contact, 2 inside the damping window only, 0 no force
     pair_hist: np.ndarray = None   # (P, 3) tangential history [m]
     pair_ft: np.ndarray = None     # (P, 6) contact force on i [N] and tq = -n x F_t [N]
-    pair_roll: np.ndarray = None   # (P, 3) rolling torque on i [N m]
     time: float = 0.0              # [s]
     list_travel: float = 0.0       # bound on any particle's displacement since the list build [m]
     step: int = 0

@@ -37,6 +37,7 @@ import math
 
 import numpy as np
 
+from primer.convergence import pairwise_orders
 from primer.dem import Material, impact
 
 from .contact_laws import CheckRecord
@@ -100,17 +101,12 @@ def check_restitution(restitutions=(0.1, 0.3, 0.5, 0.7, 0.9, 0.99), speeds=(1e-3
     f in ``end_phases``) and of its start (``onset_phases`` of a step)."""
     out = []
     for e in restitutions:
-        mat = _mat(e)
         for target in targets:
             for v in speeds:
                 sweep = target == targets[0] and v == speeds[0]
                 grid = [(per + f, o) for f in end_phases for o in onset_phases] if sweep else [(per, 0.5)]
-                errs = []
-                for k, onset in grid:
-                    dt = mat.hertz_contact_time(R, v, target) / k
-                    res = impact(mat, radius=R, speed=v, target=target, dt=dt, onset_phase=onset)
-                    errs.append(res.restitution / e - 1)
-                err = max(abs(x) for x in errs)
+                err = max(abs(restitution_error(e, k, onset_phase=onset, target=target, speed=v))
+                          for k, onset in grid)
                 where = f"worst of {len(grid)} phases" if sweep else "onset 1/2 step"
                 out.append(CheckRecord(f"restitution[e={e}, {target}, v={v:g}, dt=Tc/{per}, {where}]",
                                        err <= 5e-3, err, 5e-3))
@@ -133,9 +129,9 @@ def check_restitution_order(restitutions=(0.1, 0.5), pers=(50, 100, 200)) -> lis
     about 1 to 1.25 with a phase-dependent scatter, so this fails if the average is switched off)."""
     out = []
     for e in restitutions:
-        errs = [abs(restitution_error(e, k)) for k in pers]
-        for (k1, e1), (k2, e2) in zip(zip(pers, errs), zip(pers[1:], errs[1:])):
-            p = math.log(e1 / e2) / math.log(k2 / k1)
+        errs = [restitution_error(e, k) for k in pers]
+        orders = pairwise_orders(1.0 / np.asarray(pers, float), errs)     # h = dt ~ 1/k
+        for k1, k2, p in zip(pers, pers[1:], orders):
             out.append(CheckRecord(f"restitution_order[e={e}, Tc/{k1} -> Tc/{k2}]", abs(p - 2) <= 0.3,
                                    abs(p - 2), 0.3, detail=f"observed order p = {p:.2f}"))
     return out

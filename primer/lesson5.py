@@ -22,7 +22,7 @@ import numpy as np
 
 from primer._lesson import figure, parse_args, print_table, save, write_results
 from primer.convergence import observed_order
-from primer.dem import Material, TimeStepWarning, impact
+from primer.dem import Material, TimeStepWarning, impact, restitution_error
 
 R = 100e-6
 
@@ -107,12 +107,10 @@ def main(argv=None):
              "damping averaged over the step (primer)": dict(damping_quadrature="window")}
 
     def error(e, per, onset=0.5, **kw):
-        m = beads(e)
         with warnings.catch_warnings():
             # t_c/25 is above the recommended 0.2 T_R on purpose: the convergence study starts there
             warnings.simplefilter("ignore", TimeStepWarning)
-            r = impact(m, R, 0.1, target="sphere", dt=m.hertz_contact_time(R, 0.1) / per, onset_phase=onset, **kw)
-        return r.restitution / e - 1
+            return restitution_error(beads(e), R, 0.1, per, onset_phase=onset, **kw)
 
     spread = {label: np.array([[error(e, k, o, **kw) for k, o in phases] for e in es]) for label, kw in modes.items()}
     half_step = np.array([error(e, 50, damping_quadrature="point", velocity_estimate="half_step") for e in es])

@@ -89,3 +89,13 @@ def test_full_impact_verification():
     _assert(check_elastic_hertz(speeds=(1e-3, 1e-2, 1e-1, 1.0)))
     _assert(check_restitution(speeds=(1e-3, 1e-2, 1e-1, 1.0)))
     _assert(check_oblique_coulomb())
+
+
+def test_library_restitution_error_is_the_impact_at_that_step():
+    from primer.dem import restitution_error as error_of
+    mat = Material(3e9, 0.33, 0.5, 0.3, 1000.0)
+    dt = mat.hertz_contact_time(100e-6, 0.1, "wall") / 60.0
+    res = impact(mat, 100e-6, 0.1, target="wall", dt=dt, onset_phase=0.25)
+    assert error_of(mat, 100e-6, 0.1, 60.0, target="wall", onset_phase=0.25) == res.restitution / 0.5 - 1
+    with pytest.raises(ValueError, match=r"steps_per_contact=-1.*\(0, inf\)"):
+        error_of(mat, 100e-6, 0.1, -1)

@@ -22,7 +22,7 @@ from .._threads import prefer_openmp as _prefer_openmp
 
 _prefer_openmp()
 
-from .impact import ImpactResult, impact
+from .impact import ImpactResult, impact, restitution_error
 from .material import (Material, TimeStepWarning, check_time_step, damping_ratio, hertz_contact_time,
                        hertz_max_overlap, rayleigh_time)
 from .packing import GROWTH_REACH, RSA_REACH, Packing, pack_gap, pack_slab
@@ -31,7 +31,7 @@ from .state import State, write_vtk
 from .walls import Domain, free_space, periodic_slab, rheometer_gap
 
 __all__ = [
-    "Material", "impact", "ImpactResult", "TimeStepWarning", "check_time_step", "damping_ratio",
+    "Material", "impact", "ImpactResult", "restitution_error", "TimeStepWarning", "check_time_step", "damping_ratio",
     "hertz_contact_time", "hertz_max_overlap", "rayleigh_time", "Packing", "pack_gap", "pack_slab",
     "RSA_REACH", "GROWTH_REACH", "Simulation", "SimulationError", "Recorder", "State", "write_vtk",
     "Domain", "free_space", "periodic_slab", "rheometer_gap",

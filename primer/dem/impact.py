@@ -31,7 +31,7 @@ from .simulation import Simulation
 from .state import State
 from .walls import free_space
 
-__all__ = ["ImpactResult", "impact"]
+__all__ = ["ImpactResult", "impact", "restitution_error"]
 
 
 @dataclass(frozen=True)
@@ -153,3 +153,15 @@ def impact(material: Material, radius: float, speed: float, angle_deg: float = 0
                         steps_in_contact=in_contact, hertz_contact_time=tc, hertz_max_overlap=dmax,
                         contact_start=float(t_start),
                         overlap_history=ovs)
+
+
+def restitution_error(material: Material, radius: float, speed: float, steps_per_contact: float,
+                      target: str = "sphere", **impact_options) -> float:
+    """Relative restitution error e_DEM / e - 1 [-] of one head-on impact at dt = T_c / ``steps_per_contact``
+    (T_c = Hertz contact time at ``speed`` [m/s], ``radius`` [m]); ``impact_options`` (``onset_phase``,
+    ``damping_quadrature``, ``velocity_estimate``, ...) go to :func:`impact`."""
+    if not (math.isfinite(steps_per_contact) and steps_per_contact > 0):
+        raise ValueError(f"steps_per_contact={steps_per_contact!r} is outside the allowed range (0, inf)")
+    dt = material.hertz_contact_time(radius, speed, target) / steps_per_contact
+    res = impact(material, radius=radius, speed=speed, target=target, dt=dt, **impact_options)
+    return res.restitution / material.restitution - 1

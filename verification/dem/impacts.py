@@ -39,6 +39,7 @@ import numpy as np
 
 from primer.convergence import pairwise_orders
 from primer.dem import Material, impact
+from primer.dem import restitution_error as dem_restitution_error
 
 from .contact_laws import CheckRecord
 
@@ -115,12 +116,10 @@ def check_restitution(restitutions=(0.1, 0.3, 0.5, 0.7, 0.9, 0.99), speeds=(1e-3
 
 def restitution_error(e: float, per: float, damping_quadrature: str = "window", onset_phase: float = 0.5,
                       target: str = "sphere", speed: float = 0.1) -> float:
-    """Relative restitution error of one head-on impact at dt = T_c/``per``."""
-    mat = _mat(e)
-    dt = mat.hertz_contact_time(R, speed, target) / per
-    res = impact(mat, radius=R, speed=speed, target=target, dt=dt, damping_quadrature=damping_quadrature,
-                 onset_phase=onset_phase)
-    return res.restitution / e - 1
+    """Relative restitution error of one head-on impact of the checks' beads (restitution ``e``) at
+    dt = T_c/``per``: :func:`primer.dem.restitution_error`."""
+    return dem_restitution_error(_mat(e), R, speed, per, target=target, damping_quadrature=damping_quadrature,
+                                 onset_phase=onset_phase)
 
 
 def check_restitution_order(restitutions=(0.1, 0.5), pers=(50, 100, 200)) -> list[CheckRecord]:

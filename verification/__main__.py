@@ -86,8 +86,14 @@ def plot_study(study, out: Path):
         ax.set_yticks(y, names, fontsize=8 if len(names) <= 12 else 6.5)
         ax.set_ylim(len(names) - 0.5, -0.5)
         positive = values[values > 0]
+        left = 0.0
         if positive.size and positive.max() / positive.min() > 30:
             ax.set_xscale("log")
+            left = positive.min() / 10
+            ax.set_xlim(left=left)
+        for k in np.flatnonzero(values[:, 0] == 0):          # a zero-length bar is invisible: say it
+            ax.annotate("0 (exact)", (left, y[k] - 0.2), xytext=(3, 0), textcoords="offset points",
+                        va="center", fontsize=7, color="C0")
         ax.set_xlabel(study.check_label or "measured and bound [-]")
     ax.set_title(study.title, fontsize=10)
     ax.grid(True, which="both", alpha=0.3)

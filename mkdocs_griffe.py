@@ -55,6 +55,12 @@ def _resolve(obj, loader, name: str) -> str | None:
         candidates += [name] + [f"{s}.{name}" for s in scopes]
     for path in candidates:
         if _exists(loader, path):
+            target = loader.modules_collection[path]
+            if target.is_alias:                         # a re-export: link to where it is documented
+                try:
+                    return target.final_target.path
+                except (griffe.AliasResolutionError, griffe.CyclicAliasError):
+                    return path
             return path
     return None
 

@@ -8,63 +8,13 @@ particles of the last case.
 """
 from __future__ import annotations
 
-import csv
-import time
-
 import numpy as np
 
 from . import analytic
 from ._lesson import figure, parse_args, print_table, save, write_results
-from .coupling.rheometer import CoupledRheometer, SuspensionCase
-from .trackers import ProgressBar, SteadyState
+from .coupling.rheometer import SuspensionCase, case_file, run_to_steady_state
 
 PAPER_INCREASE_AT_100 = {0.10: 0.05, 0.30: 0.35}
-
-
-def run_case(case: SuspensionCase, out=None, snapshot_times=(), min_time=0.02):
-    """Run one case to steady state (or t_end); returns a dict of means, errors and snapshots."""
-    sim = CoupledRheometer(case)
-    steady = SteadyState(lambda t, s: s.records[-1].total_torque, window=max(10, int(0.01 / case.cfd_dt)), rtol=2e-3)
-    snaps, wanted = {}, sorted(snapshot_times)
-    bar = ProgressBar(case.t_end, f"φ = {case.phi:.2f}, γ̇ = {case.shear_rate:g}")
-    t0 = time.perf_counter()
-    try:
-        while sim.time < case.t_end - 1e-12:
-            sim.step()
-            steady(sim.time, sim)
-            bar(sim.time)
-            while wanted and sim.time >= wanted[0] - 1e-12:
-                snaps[wanted.pop(0)] = sim.state.pos.copy() if sim.n else np.zeros((0, 3))
-            if steady.steady and sim.time >= min_time and not wanted:
-                break
-    except KeyboardInterrupt:
-        if out is not None:     # nothing lost on Ctrl-C: CoupledRheometer.restart(path) continues this case
-            path = sim.save(out / f"checkpoint_phi{case.phi:.2f}_rate{case.shear_rate:g}.npz")
-            print(f"\ninterrupted: checkpoint written to {path}")
-        raise
-    finally:
-        bar.finalize()
-    h = sim.torque_history()
-    w = steady.window
-    res = {"phi": case.phi, "shear_rate": case.shear_rate, "n_particles": sim.n, "t_end": sim.time,
-           "steady": steady.steady, "steady_at": steady.at_time, "wall_seconds": time.perf_counter() - t0}
-    for key in ("fluid_torque", "contact_torque", "total_torque"):
-        tail = h[key][-w:]
-        res[key] = float(tail.mean())
-        res[key + "_error"] = float(tail.std() / np.sqrt(len(tail)))
-    recs = sim.records
-    res["max_overlap"] = float(max(r.max_overlap for r in recs))
-    res["max_momentum_imbalance"] = float(max(r.momentum_imbalance for r in recs))
-    res["min_void_fraction"] = float(min(r.min_void_fraction for r in recs))
-    res["seconds_fluid"] = float(sum(r.fluid_seconds for r in recs))
-    res["seconds_dem"] = float(sum(r.dem_seconds for r in recs))
-    res["seconds_coupling"] = float(sum(r.coupling_seconds for r in recs))
-    if out is not None:
-        with open(out / f"torque_phi{case.phi:.2f}_rate{case.shear_rate:g}.csv", "w", newline="") as f:
-            wr = csv.writer(f)
-            wr.writerow(["time_s", "fluid_torque_Nm", "contact_torque_Nm", "total_torque_Nm"])
-            wr.writerows(zip(h["time"], h["fluid_torque"], h["contact_torque"], h["total_torque"]))
-    return res, snaps, sim
 
 
 def run(argv=None) -> dict:
@@ -79,7 +29,11 @@ def run(argv=None) -> dict:
         for g in rates:
             case = SuspensionCase(phi=phi, shear_rate=g, t_end=t_end, seed=args.seed)
             times = tuple(np.linspace(t_end / 4, t_end, 4)) if (phi == 0.10 and g == rates[-1]) else ()
-            res, s, last = run_case(case, args.out, times)
+            try:
+                res, s, last = run_to_steady_state(case, args.out, times)
+            except KeyboardInterrupt:      # nothing lost: CoupledRheometer.restart(path) continues this case
+                print(f"\ninterrupted: checkpoint written to {case_file(case, args.out, 'checkpoint', '.npz')}")
+                raise
             snaps.update(s)
             rows.append(res)
     stiffness = None
@@ -88,7 +42,7 @@ def run(argv=None) -> dict:
         ref = next(r for r in rows if r["phi"] == phis[-1] and r["shear_rate"] == rates[-1])
         base_case = SuspensionCase(phi=phis[-1], shear_rate=rates[-1], t_end=t_end, seed=args.seed)
         n_sub = round(base_case.coupling_interval * 10**0.5)
-        stiff, _, _ = run_case(SuspensionCase(phi=phis[-1], shear_rate=rates[-1], t_end=t_end, seed=args.seed,
+        stiff, _, _ = run_to_steady_state(SuspensionCase(phi=phis[-1], shear_rate=rates[-1], t_end=t_end, seed=args.seed,
                                               youngs_modulus=10 * base_case.youngs_modulus,
                                               dem_dt=base_case.cfd_dt / n_sub))
         err = (ref["total_torque_error"] ** 2 + stiff["total_torque_error"] ** 2) ** 0.5

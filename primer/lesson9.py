@@ -8,8 +8,8 @@ import numpy as np
 
 from . import analytic
 from ._lesson import figure, parse_args, print_table, save, write_results
-from .coupling.rheometer import SuspensionCase
-from .lesson8 import PAPER_INCREASE_AT_100, run_case
+from .coupling.rheometer import SuspensionCase, run_to_steady_state
+from .lesson8 import PAPER_INCREASE_AT_100
 
 
 def run(argv=None) -> dict:
@@ -17,12 +17,12 @@ def run(argv=None) -> dict:
     rate = 100.0
     t_end = 0.02 if args.quick else 0.1
     phis = (0.10, 0.30) if args.quick else (0.05, 0.10, 0.20, 0.30)
-    base, _, _ = run_case(SuspensionCase(phi=0.0, shear_rate=rate, t_end=t_end, seed=args.seed))
+    base, _, _ = run_to_steady_state(SuspensionCase(phi=0.0, shear_rate=rate, t_end=t_end, seed=args.seed))
     T0 = base["total_torque"]
     rows = []
     for phi in phis:
         for lub in (False, True):
-            res, _, _ = run_case(SuspensionCase(phi=phi, shear_rate=rate, t_end=t_end, lubrication=lub, seed=args.seed))
+            res, _, _ = run_to_steady_state(SuspensionCase(phi=phi, shear_rate=rate, t_end=t_end, lubrication=lub, seed=args.seed))
             rows.append({"phi": phi, "lubrication": lub, "relative_viscosity": res["total_torque"] / T0,
                          "fluid_part": res["fluid_torque"] / T0, "contact_part": res["contact_torque"] / T0,
                          "error": res["total_torque_error"] / T0, "max_overlap": res["max_overlap"],

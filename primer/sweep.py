@@ -16,7 +16,7 @@ The grid is a TOML file:
     min_time = 0.02                # [s] no steady-state stop before this time (lesson 8's default)
     history = false                # also store the torque history of every case
 
-The sweep runs the Cartesian product of every list, one :func:`primer.lesson8.run_case` per case,
+The sweep runs the Cartesian product of every list, one :func:`primer.coupling.rheometer.run_to_steady_state` per case,
 and writes one JSON file per case, ``case-<hash>.json``, where the hash is the SHA-256 of the case's
 fields (every :class:`~primer.coupling.rheometer.SuspensionCase` field, defaults included, as
 canonical JSON): the same physical case always gets the same file name. A case whose file exists is
@@ -193,12 +193,11 @@ def write_atomic(path: Path, payload: dict) -> Path:
 def run_one(case_fields: dict, min_time: float = 0.02, history: bool = False) -> dict:
     """Run one case (in a worker); returns the JSON payload of its result file."""
     from ._lesson import _jsonable
-    from .coupling.rheometer import SuspensionCase
-    from .lesson8 import run_case
+    from .coupling import rheometer
 
-    case = SuspensionCase(**case_fields)
+    case = rheometer.SuspensionCase(**case_fields)
     t0 = time.perf_counter()
-    res, _, sim = run_case(case, None, (), min_time=min_time)
+    res, _, sim = rheometer.run_to_steady_state(case, None, (), min_time=min_time)
     payload = {"hash": case_hash(case), "case": case.as_dict(), "result": _jsonable(res),
                "host": socket.gethostname(), "pid": os.getpid(), "seconds": time.perf_counter() - t0,
                "finished": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}

@@ -62,6 +62,39 @@ def test_checkpoint_restart_is_bit_identical(tmp_path):
     assert [r.total_torque for r in again.records] == [r.total_torque for r in ref.records]
 
 
+def test_interrupted_run_to_steady_state_leaves_a_checkpoint_that_continues(tmp_path, monkeypatch):
+    """Ctrl-C during run_to_steady_state: the KeyboardInterrupt reaches the caller after the checkpoint
+    named by case_file is written; restarting from it ends where the uninterrupted run ends."""
+    from primer.coupling import rheometer
+    case = SuspensionCase(**(SHORT | dict(t_end=0.0024)))
+    ref = CoupledRheometer(case)
+    ref.run(until=lambda s: len(s.records) == 3)
+    ref.save(tmp_path / "ref.npz")         # a save drops the fluid's LU factors: both runs do it once
+    ref.run()
+    real_step, calls = CoupledRheometer.step, []
+
+    def step(self):
+        calls.append(1)
+        if len(calls) == 4:
+            raise KeyboardInterrupt
+        return real_step(self)
+    monkeypatch.setattr(CoupledRheometer, "step", step)
+    with pytest.raises(KeyboardInterrupt):
+        rheometer.run_to_steady_state(case, tmp_path)
+    monkeypatch.setattr(CoupledRheometer, "step", real_step)
+    again = CoupledRheometer.restart(rheometer.case_file(case, tmp_path, "checkpoint", ".npz"))
+    assert len(again.records) == 3
+    again.run()
+    np.testing.assert_array_equal(again.state.pos, ref.state.pos)
+    assert [r.total_torque for r in again.records] == [r.total_torque for r in ref.records]
+
+
+def test_run_until_stops_after_the_step_that_satisfies_it():
+    run = CoupledRheometer(SuspensionCase(**(SHORT | dict(t_end=0.0024))))
+    run.run(until=lambda s: len(s.records) == 2)
+    assert len(run.records) == 2
+
+
 def test_case_from_toml(tmp_path):
     p = tmp_path / "case.toml"
     p.write_text('phi = 0.3\nshear_rate = 50.0\ndrag = "stokes"\n')

@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 LAWS = ("di_felice", "stokes", "schiller_naumann")
+"""The names :func:`drag_law` accepts."""
 TINY = 1e-300
 
 

@@ -14,12 +14,11 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass
 
 import numpy as np
 from scipy.sparse import csr_matrix
 
-from .. import fem
 from ..fem.navier_stokes import ns_discretisation
 from ..fem.newton import newton
 from ..geometry import ParallelPlate
@@ -29,6 +28,7 @@ from .fluid import VolumeAveragedFluid
 from .kernel import build_kernel, cylindrical
 from .lubrication import lubrication_forces
 from .._threads import numba_threads
+from ..trackers import ProgressBar, SteadyState
 
 FORCE_UPDATES = ("held", "every_step")
 
@@ -125,6 +125,8 @@ class SuspensionCase:
 
 @dataclass
 class CouplingRecord:
+    """What one coupling step of :class:`CoupledRheometer` records (SI units; times in s of wall clock)."""
+
     time: float
     fluid_torque: float           # Eq 7 on the top plate [N m]
     contact_torque: float         # particle–top-plate contacts, torque the motor supplies [N m]
@@ -327,10 +329,12 @@ class CoupledRheometer:
         self.records.append(rec)
         return rec
 
-    def run(self, t_end=None, trackers=(), checkpoint=None, checkpoint_every=0):
-        """Advance to ``t_end``. With ``checkpoint`` (a path), a checkpoint is written every
-        ``checkpoint_every`` coupling steps and when the run is interrupted (Ctrl-C), before the
-        KeyboardInterrupt is passed on; :meth:`restart` continues bit-identically."""
+    def run(self, t_end=None, trackers=(), checkpoint=None, checkpoint_every=0, until=None):
+        """Advance to ``t_end`` [s], calling each tracker ``tracker(time, self)`` after every coupling
+        step; ``until(self)`` returning true after a step (and its trackers) ends the run there. With
+        ``checkpoint`` (a path), a checkpoint is written every ``checkpoint_every`` coupling steps and
+        when the run is interrupted (Ctrl-C), before the KeyboardInterrupt is passed on; :meth:`restart`
+        continues bit-identically."""
         t_end = self.case.t_end if t_end is None else t_end
         n = int(round((t_end - self.time) / self.case.cfd_dt))
         try:
@@ -340,6 +344,8 @@ class CoupledRheometer:
                     tr(self.time, self)
                 if checkpoint is not None and checkpoint_every and (k + 1) % checkpoint_every == 0:
                     self.save(checkpoint)
+                if until is not None and until(self):
+                    break
         except KeyboardInterrupt:
             if checkpoint is not None:
                 self.save(checkpoint)
@@ -396,3 +402,69 @@ class CoupledRheometer:
     def torque_history(self) -> dict:
         keys = ("time", "fluid_torque", "contact_torque", "total_torque")
         return {k: np.array([getattr(r, k) for r in self.records]) for k in keys}
+
+
+class _Snapshots:
+    """Tracker: particle positions (N, 3) [m] at the first step at or after each of ``times`` [s]."""
+
+    def __init__(self, times):
+        self.wanted = sorted(times)
+        self.taken = {}
+
+    def __call__(self, t, sim):
+        while self.wanted and t >= self.wanted[0] - 1e-12:
+            self.taken[self.wanted.pop(0)] = sim.state.pos.copy() if sim.n else np.zeros((0, 3))
+
+
+def case_file(case: SuspensionCase, out, kind: str, suffix: str):
+    """``out/{kind}_phi{φ}_rate{γ̇}{suffix}``: where :func:`run_to_steady_state` writes a case's files."""
+    from pathlib import Path
+    return Path(out) / f"{kind}_phi{case.phi:.2f}_rate{case.shear_rate:g}{suffix}"
+
+
+def run_to_steady_state(case: SuspensionCase, out=None, snapshot_times=(), min_time: float = 0.02):
+    """Run one case until its total torque is steady, or to ``case.t_end``; returns
+    ``(summary, snapshots, sim)``.
+
+    Steady: :class:`~primer.trackers.SteadyState` on the total torque over a window of
+    max(10, 0.01 s / cfd_dt) coupling steps, relative tolerance 2e-3, and at least ``min_time`` [s]
+    simulated and every snapshot taken. ``summary`` holds the mean torques [N m] over that window
+    with their standard errors, the largest overlap / diameter, momentum imbalance, smallest void
+    fraction and the wall-clock split [s]; ``snapshots`` maps each of ``snapshot_times`` [s] to the
+    particle positions then. With ``out`` (a folder) the torque history is written to
+    ``torque_phi{φ}_rate{γ̇}.csv`` there, and an interrupted run (Ctrl-C) leaves
+    ``checkpoint_phi{φ}_rate{γ̇}.npz`` for :meth:`CoupledRheometer.restart` (:func:`case_file`)."""
+    import csv
+
+    sim = CoupledRheometer(case)
+    steady = SteadyState(lambda t, s: s.records[-1].total_torque, window=max(10, int(0.01 / case.cfd_dt)), rtol=2e-3)
+    snaps = _Snapshots(snapshot_times)
+    bar = ProgressBar(case.t_end, f"φ = {case.phi:.2f}, γ̇ = {case.shear_rate:g}")
+    checkpoint = None if out is None else case_file(case, out, "checkpoint", ".npz")
+    t0 = time.perf_counter()
+    try:
+        sim.run(trackers=(steady, bar, snaps), checkpoint=checkpoint,
+                until=lambda s: steady.steady and s.time >= min_time and not snaps.wanted)
+    finally:
+        bar.finalize()
+    h = sim.torque_history()
+    w = steady.window
+    res = {"phi": case.phi, "shear_rate": case.shear_rate, "n_particles": sim.n, "t_end": sim.time,
+           "steady": steady.steady, "steady_at": steady.at_time, "wall_seconds": time.perf_counter() - t0}
+    for key in ("fluid_torque", "contact_torque", "total_torque"):
+        tail = h[key][-w:]
+        res[key] = float(tail.mean())
+        res[key + "_error"] = float(tail.std() / np.sqrt(len(tail)))
+    recs = sim.records
+    res["max_overlap"] = float(max(r.max_overlap for r in recs))
+    res["max_momentum_imbalance"] = float(max(r.momentum_imbalance for r in recs))
+    res["min_void_fraction"] = float(min(r.min_void_fraction for r in recs))
+    res["seconds_fluid"] = float(sum(r.fluid_seconds for r in recs))
+    res["seconds_dem"] = float(sum(r.dem_seconds for r in recs))
+    res["seconds_coupling"] = float(sum(r.coupling_seconds for r in recs))
+    if out is not None:
+        with open(case_file(case, out, "torque", ".csv"), "w", newline="") as f:
+            wr = csv.writer(f)
+            wr.writerow(["time_s", "fluid_torque_Nm", "contact_torque_Nm", "total_torque_Nm"])
+            wr.writerows(zip(h["time"], h["fluid_torque"], h["contact_torque"], h["total_torque"]))
+    return res, snaps.taken, sim

@@ -17,9 +17,9 @@ from .contact import contact_force, rolling_cdt
 from .material import Material
 from .neighbours import _min_image
 
-# the pair loop runs in this many chunks, each with its own force accumulator: the sums (and so the
-# results) do not depend on the thread count; a pass uses at most this many threads
 PAIR_CHUNKS = 2
+"""The pair loop runs in this many chunks, each with its own force accumulator: the sums (and so the
+results) do not depend on the thread count; a pass uses at most this many threads."""
 
 MAT_YSTAR, MAT_GSTAR, MAT_BETA, MAT_E, MAT_VCHAR, MAT_MU, MAT_MUR = range(7)
 

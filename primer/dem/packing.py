@@ -25,7 +25,9 @@ from .neighbours import build_verlet_list, cell_grid
 __all__ = ["Packing", "pack_slab", "pack_gap", "RSA_REACH", "GROWTH_REACH"]
 
 RSA_REACH = 0.35
+"""Highest target solid fraction φ [-] accepted for ``method="rsa"`` (a higher one is a ``ValueError``)."""
 GROWTH_REACH = 0.60
+"""Highest target solid fraction φ [-] accepted for ``method="growth"``."""
 
 
 @dataclass

@@ -22,6 +22,9 @@ from . import reference as ref
 
 @dataclass(frozen=True)
 class Exercise:
+    """One exercise: the function ``name`` a student writes for lesson ``lesson``, its ``reference``,
+    the generator of test ``cases``, the tolerances ``rtol``/``atol`` and the ``hint`` shown on a miss."""
+
     lesson: int
     name: str                                  # the function the student writes
     title: str                                 # one line for the page and the report

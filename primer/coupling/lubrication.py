@@ -12,6 +12,8 @@ unchanged). It is stiff — its relaxation time m/β can be shorter than a coupl
 driver re-evaluates it every DEM step. Pairs are taken from the DEM's Verlet list, which holds every
 pair within r_i + r_j + skin at its last build; a pair closing from farther than the skin since the
 build would be missed, which needs h_max ≪ skin (defaults: h_max = 0.05 a, skin = 0.3 a).
+Separations are plain differences x_i - x_j: right for the rheometer gap, which has no periodic
+boundary; a periodic domain would need the minimum image (as the DEM's own pair kernel takes).
 """
 from __future__ import annotations
 

@@ -70,7 +70,11 @@ def main(argv=None):
     speeds = np.logspace(-3, 0, 4 if quick else 7)
     tc, dm, tch, dmh, en = [], [], [], [], []
     for s in speeds:
-        r = impact(beads(1.0), R, s, target="wall")
+        with warnings.catch_warnings():
+            # at 1 mm/s, t_c/100 is 0.21 T_R: the Rayleigh limit guards waves through many contacts;
+            # one contact resolved in 100 steps is what this check measures (see the lesson page)
+            warnings.simplefilter("ignore", TimeStepWarning)
+            r = impact(beads(1.0), R, s, target="wall")
         tc.append(r.contact_time)
         dm.append(r.max_overlap)
         tch.append(r.hertz_contact_time)

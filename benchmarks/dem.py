@@ -14,6 +14,8 @@ threads (``numba.set_num_threads``). The timed loop is ``Simulation.step`` in ch
 The ``host`` column is the speed-up of a compute-only parallel loop measured just before and just
 after each multi-thread run (the lower of the two): about 2.0 when the machine gives this process
 both cores, lower when another job or the hypervisor takes one. Read a two-thread result against it.
+The last column gives the fastest, median and slowest chunk of 1,000 steps of the timed run: a wide
+spread is the host, not the code (the figure that counts is still the whole run, ``ns/p-step``).
 
 Usage::
 
@@ -97,6 +99,14 @@ final, 7 full runs (2,000 + 10,000 steps) on the noisy      14.8-17.3   20.8-29.
     runs 6-7) shows why: 1.92-1.99 in every run that met
     all targets, 1.25 in the one that did not; a probe run
     alone every few seconds gave 1.15-2.02 on the "idle" VM
+---- session 4, a fresh machine, code as v12 (the chunk column added): eight full runs ---------------
+eight full runs (2,000 + 10,000 steps), one thread         15.0-21.6   20.1-22.7   181.0-186.1
+    (two threads in brackets); φ = 0.10 one thread <= 18     (8.1-11.2)  (10.5-12.1) (92.9-101.5)
+    in 6 of 8 (15.0-15.6; the two misses, 18.3 and 21.6,
+    came before the chunk column); speed-ups φ = 0.10
+    1.53-2.09 (>= 1.8 in 6 of 8, the misses with host 1.51
+    and 1.47), φ = 0.30 1.83-1.95 (8 of 8), dense 1.83-1.97
+    with two threads <= 105 in 8 of 8
 tried, no gain: register sums for the first member of a run of slots (a flush per particle: phi 0.30
     pair kernel 7 -> 16); the accumulators padded to a 64-byte row; clearing them only where nonzero;
     writing the per-pair force array (kept for outputs) on the last step of a call only (-1 ns);
@@ -230,10 +240,12 @@ def bench_case(name: str, threads: int, steps: int, warmup: int, chunk: int = 10
     host = [host_speedup(threads)] if threads > 1 else []
     numba.set_num_threads(threads)
     t0 = time.perf_counter()
-    done = 0
+    done, chunk_ns = 0, []
     while done < steps:
         n = min(chunk, steps - done)
+        tc = time.perf_counter()
         info = sim.step(n)
+        chunk_ns.append((time.perf_counter() - tc) / (n * sim.state.n) * 1e9)
         contacts.append((int(info[3]) * 2 + int(info[4])) / sim.state.n)
         done += n
     elapsed = time.perf_counter() - t0
@@ -245,6 +257,7 @@ def bench_case(name: str, threads: int, steps: int, warmup: int, chunk: int = 10
                 threads=threads, steps=steps, warmup=warmup,
                 contacts_per_particle=float(np.mean(contacts)) if contacts else 0.0,
                 ns_per_particle_step=elapsed / (steps * n) * 1e9, seconds=elapsed,
+                ns_per_particle_step_chunks=[min(chunk_ns), float(np.median(chunk_ns)), max(chunk_ns)],
                 rebuilds=sim.rebuilds, host_speedup=min(host) if host else 1.0)
 
 
@@ -305,7 +318,7 @@ def main(argv=None):
         return []
     records = []
     print(f"{'case':14s} {'phi':>6s} {'N':>7s} {'thr':>4s} {'cont/p':>7s} {'ns/p-step':>10s} {'speedup':>8s} "
-          f"{'host':>5s}")
+          f"{'host':>5s}  {'chunks min/median/max':>21s}")
     for case in args.cases:
         base = None
         for th in args.threads:
@@ -318,7 +331,8 @@ def main(argv=None):
             records.append(rec)
             print(f"{case:14s} {rec['phi']:6.3f} {rec['n_particles']:7d} {th:4d} "
                   f"{rec['contacts_per_particle']:7.2f} {rec['ns_per_particle_step']:10.1f} {rec['speedup']:8.2f} "
-                  f"{rec['host_speedup']:5.2f}", flush=True)
+                  f"{rec['host_speedup']:5.2f}  {'/'.join(f'{v:.1f}' for v in rec['ns_per_particle_step_chunks']):>21s}",
+                  flush=True)
     if args.json:
         args.json.write_text(json.dumps(records, indent=2))
     return records

@@ -22,6 +22,12 @@ Usage::
     python benchmarks/dem.py                          # full benchmark (several minutes)
     python benchmarks/dem.py --steps 1000 --warmup 200 --cases slab_phi010
     python benchmarks/dem.py --json dem.json
+    python benchmarks/dem.py --startup                # launch to first step, fresh processes (<= 2 s warm)
+
+``--startup`` (issue target: a second start begins stepping within 2 s): with a fresh numba cache,
+cold 30-35 s (compiling), warm 0.71-0.81 s (import 0.25, packing and list 0.30, first step 0.02).
+It found that under ``NUMBA_CACHE_DIR`` the second process threw the first one's cache away (the
+stale-cache guard had no stamp there yet) and compiled again: 37 s; fixed in ``_cacheguard``.
 
 What each optimisation bought — measured, one thread, ns per particle-step. The machine is shared with
 another developer's jobs (load average 1.5–4.6 during these runs), so single numbers scatter by up to
@@ -299,6 +305,45 @@ def time_kernels(name: str, threads: int = 1, warmup: int = 200) -> dict | None:
     return out
 
 
+_STARTUP_CHILD = """
+import time
+t0 = time.perf_counter()
+import sys
+sys.path.insert(0, {here!r})
+import dem
+import primer.dem
+t1 = time.perf_counter()
+sim = dem.make_case("slab_phi010")
+t2 = time.perf_counter()
+sim.step(1)
+t3 = time.perf_counter()
+print(t1 - t0, t2 - t1, t3 - t2)
+"""
+
+
+def startup(runs: int = 2) -> list[dict]:
+    """Seconds from launching a fresh Python to the end of the first step of the φ = 0.10 slab, in
+    ``runs`` processes one after the other with a new, empty numba cache (``NUMBA_CACHE_DIR``): the
+    first compiles and fills it (cold), the later ones load it (warm: the issue's target, <= 2 s).
+    Total, and import / set-up (packing 8,440 spheres, list build) / first step as the child measured
+    them."""
+    import os
+    import subprocess
+    import tempfile
+    code = _STARTUP_CHILD.format(here=str(Path(__file__).resolve().parent))
+    out = []
+    cache = tempfile.mkdtemp(prefix="primer-numba-cache-")
+    env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+    for k in range(runs):
+        t0 = time.perf_counter()
+        res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)
+        total = time.perf_counter() - t0
+        imp, setup, first = map(float, res.stdout.split()[-3:])
+        out.append(dict(run=k + 1, cache="cold" if k == 0 else "warm", seconds_to_first_step=total, import_seconds=imp, setup_seconds=setup,
+                        first_step_seconds=first))
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--steps", type=int, default=10_000)
@@ -307,7 +352,18 @@ def main(argv=None):
     ap.add_argument("--cases", nargs="+", default=list(CASES))
     ap.add_argument("--json", type=Path, default=None)
     ap.add_argument("--kernels", action="store_true", help="time the two kernels separately instead")
+    ap.add_argument("--startup", action="store_true",
+                    help="time a fresh process from launch to its first DEM step instead (target <= 2 s warm)")
     args = ap.parse_args(argv)
+    if args.startup:
+        recs = startup(3)
+        print(f"{'run':>3s} {'cache':>5s} {'to first step [s]':>18s} {'import':>7s} {'set-up':>7s} {'1st step':>9s}")
+        for r in recs:
+            print(f"{r['run']:3d} {r['cache']:>5s} {r['seconds_to_first_step']:18.2f} {r['import_seconds']:7.2f} "
+                  f"{r['setup_seconds']:7.2f} {r['first_step_seconds']:9.3f}")
+        if args.json:
+            args.json.write_text(json.dumps(recs, indent=2))
+        return recs
     if args.kernels:
         for case in args.cases:
             for th in args.threads:

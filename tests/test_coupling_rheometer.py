@@ -95,6 +95,20 @@ def test_run_until_stops_after_the_step_that_satisfies_it():
     assert len(run.records) == 2
 
 
+def test_dem_thread_count_does_not_change_the_run():
+    """dem_threads = 2 steps the same DEM as 1 (fixed-block force sums): the same records to the bit."""
+    import numba
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("numba has one thread here")
+    runs = []
+    for threads in (1, 2):
+        run = CoupledRheometer(SuspensionCase(**(SHORT | dict(t_end=0.0012, dem_threads=threads))))
+        run.run()
+        runs.append(run)
+    np.testing.assert_array_equal(runs[0].state.pos, runs[1].state.pos)
+    assert [r.total_torque for r in runs[0].records] == [r.total_torque for r in runs[1].records]
+
+
 def test_case_from_toml(tmp_path):
     p = tmp_path / "case.toml"
     p.write_text('phi = 0.3\nshear_rate = 50.0\ndrag = "stokes"\n')

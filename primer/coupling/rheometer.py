@@ -16,6 +16,7 @@ import math
 import time
 from dataclasses import asdict, dataclass
 
+import numba
 import numpy as np
 from scipy.sparse import csr_matrix
 
@@ -63,8 +64,9 @@ class SuspensionCase:
     force_update: str = "held"
     mesh: str = "M1"
     seed: int = 0
-    dem_threads: int = 1              # DEM threads; 1: the fluid step is serial anyway, and on a busy 2-core
-                                      # machine a parallel DEM region waits for the other core (measured 2-4× slower)
+    dem_threads: int = 1              # DEM threads (at most numba's thread count; results do not depend on
+                                      # it); 1: the fluid step is serial anyway, and on a busy 2-core machine
+                                      # a parallel DEM region waits for the other core (measured 2-4× slower)
     lubrication: bool = False         # add the squeeze lubrication force of .lubrication (lesson 9)
     lubrication_min_gap: float = 0.01  # h_min / a [-]
     lubrication_cutoff: float = 0.05   # h_max / a [-]
@@ -170,7 +172,7 @@ class CoupledRheometer:
         self.n = state.n
         self.sim = None if not self.n else dem.Simulation(
             self.material, state, dem.rheometer_gap(c.plate_radius, c.gap, self.omega), c.dem_dt,
-            gravity=(0.0, 0.0, -c.gravity), **({} if c.dem_threads > 1 else {"min_parallel_n": 10**12}))
+            gravity=(0.0, 0.0, -c.gravity))
         if fresh and self.n:
             # particles in cell order: neighbours close in memory (coupled DEM at φ = 0.30: 0.288 -> 0.228 s
             # per coupling step on one thread, 0.253 -> 0.130 s on two)
@@ -317,7 +319,7 @@ class CoupledRheometer:
         # hold the DEM's thread count over the substeps (changing it per one-step call costs a new
         # thread team each time)
         if self.n:
-            with numba_threads(1 if c.dem_threads == 1 else None):
+            with numba_threads(min(int(c.dem_threads), numba.config.NUMBA_NUM_THREADS)):
                 self._dem_substeps(beta, u_new, f_drag_local, th)
         t4 = time.perf_counter()
         self.time += c.cfd_dt

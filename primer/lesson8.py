@@ -42,9 +42,9 @@ def run(argv=None) -> dict:
         ref = next(r for r in rows if r["phi"] == phis[-1] and r["shear_rate"] == rates[-1])
         base_case = SuspensionCase(phi=phis[-1], shear_rate=rates[-1], t_end=t_end, seed=args.seed)
         n_sub = round(base_case.coupling_interval * 10**0.5)
-        stiff, _, _ = run_to_steady_state(SuspensionCase(phi=phis[-1], shear_rate=rates[-1], t_end=t_end, seed=args.seed,
-                                              youngs_modulus=10 * base_case.youngs_modulus,
-                                              dem_dt=base_case.cfd_dt / n_sub))
+        stiff, _, _ = run_to_steady_state(SuspensionCase(phi=phis[-1], shear_rate=rates[-1], t_end=t_end,
+                                                         seed=args.seed, youngs_modulus=10 * base_case.youngs_modulus,
+                                                         dem_dt=base_case.cfd_dt / n_sub))
         err = (ref["total_torque_error"] ** 2 + stiff["total_torque_error"] ** 2) ** 0.5
         stiffness = {"youngs_modulus": [base_case.youngs_modulus, 10 * base_case.youngs_modulus],
                      "total_torque": [ref["total_torque"], stiff["total_torque"]],

@@ -16,10 +16,10 @@ The grid is a TOML file:
     min_time = 0.02                # [s] no steady-state stop before this time (lesson 8's default)
     history = false                # also store the torque history of every case
 
-The sweep runs the Cartesian product of every list, one :func:`primer.coupling.rheometer.run_to_steady_state` per case,
-and writes one JSON file per case, ``case-<hash>.json``, where the hash is the SHA-256 of the case's
-fields (every :class:`~primer.coupling.rheometer.SuspensionCase` field, defaults included, as
-canonical JSON): the same physical case always gets the same file name. A case whose file exists is
+The sweep runs the Cartesian product of every list, one
+:func:`primer.coupling.rheometer.run_to_steady_state` per case, and writes one JSON file per case,
+``case-<hash>.json``, where the hash is the SHA-256 of the case's fields (every
+:class:`~primer.coupling.rheometer.SuspensionCase` field, defaults included, as canonical JSON): the same physical case always gets the same file name. A case whose file exists is
 skipped, so rerunning an interrupted sweep only runs what is missing. The workers return their results
 to this process, which writes each file atomically (a temporary file renamed into place), so a crash
 loses only the cases still running and never leaves a half-written result; a case that raises is

@@ -96,22 +96,22 @@ def test_local_processes_then_resume(tmp_path):
 
 def test_failed_case_loses_only_itself(tmp_path, monkeypatch):
     """A case that raises is reported and leaves no file; the others are written; a rerun retries it."""
-    import primer.coupling.rheometer as l8
+    import primer.coupling.rheometer as rheometer
 
-    real = l8.run_to_steady_state
+    real = rheometer.run_to_steady_state
     def flaky(case, *a, **k):
         if case.shear_rate == 100.0:
             raise RuntimeError("node lost")
         return real(case, *a, **k)
 
     grid = _grid(tmp_path, GRID.replace("phi = [0.0, 0.1]", "phi = [0.0]").replace("workers = 1", "workers = 0"))
-    monkeypatch.setattr(l8, "run_to_steady_state", flaky)
+    monkeypatch.setattr(rheometer, "run_to_steady_state", flaky)
     rows = sw.run_sweep(sw.load_grid(grid), log=lambda *a: None)
     assert [r["status"] for r in rows] == ["done", "failed"]
     assert "node lost" in rows[1]["error"]
     assert len(_results(tmp_path / "results")) == 1
     assert primer_main(["sweep", str(grid)]) == 1            # the CLI reports the failure
-    monkeypatch.setattr(l8, "run_to_steady_state", real)
+    monkeypatch.setattr(rheometer, "run_to_steady_state", real)
     rows = sw.run_sweep(sw.load_grid(grid), log=lambda *a: None)
     assert [r["status"] for r in rows] == ["skipped", "done"]
 

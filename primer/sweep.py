@@ -19,11 +19,12 @@ The grid is a TOML file:
 The sweep runs the Cartesian product of every list, one
 :func:`primer.coupling.rheometer.run_to_steady_state` per case, and writes one JSON file per case,
 ``case-<hash>.json``, where the hash is the SHA-256 of the case's fields (every
-:class:`~primer.coupling.rheometer.SuspensionCase` field, defaults included, as canonical JSON): the same physical case always gets the same file name. A case whose file exists is
-skipped, so rerunning an interrupted sweep only runs what is missing. The workers return their results
-to this process, which writes each file atomically (a temporary file renamed into place), so a crash
-loses only the cases still running and never leaves a half-written result; a case that raises is
-reported (``summary.json``) and retried on the next run. Dask workers therefore need no shared disk.
+:class:`~primer.coupling.rheometer.SuspensionCase` field, defaults included, as canonical JSON): the
+same physical case always gets the same file name. A case whose file exists is skipped, so rerunning an
+interrupted sweep only runs what is missing. The workers return their results to this process, which
+writes each file atomically (a temporary file renamed into place), so a crash loses only the cases still
+running and never leaves a half-written result; a case that raises is reported (``summary.json``) and
+retried on the next run. Dask workers therefore need no shared disk.
 
 Executors: ``concurrent.futures.ProcessPoolExecutor`` (``--workers N``) by default; with
 ``--scheduler ADDRESS`` a ``dask.distributed.Client(ADDRESS)`` is the executor (``client.submit`` and

@@ -332,15 +332,15 @@ def startup(runs: int = 2) -> list[dict]:
     import tempfile
     code = _STARTUP_CHILD.format(here=str(Path(__file__).resolve().parent))
     out = []
-    cache = tempfile.mkdtemp(prefix="primer-numba-cache-")
-    env = dict(os.environ, NUMBA_CACHE_DIR=cache)
-    for k in range(runs):
-        t0 = time.perf_counter()
-        res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)
-        total = time.perf_counter() - t0
-        imp, setup, first = map(float, res.stdout.split()[-3:])
-        out.append(dict(run=k + 1, cache="cold" if k == 0 else "warm", seconds_to_first_step=total, import_seconds=imp, setup_seconds=setup,
-                        first_step_seconds=first))
+    with tempfile.TemporaryDirectory(prefix="primer-numba-cache-") as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        for k in range(runs):
+            t0 = time.perf_counter()
+            res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)
+            total = time.perf_counter() - t0
+            imp, setup, first = map(float, res.stdout.split()[-3:])
+            out.append(dict(run=k + 1, cache="cold" if k == 0 else "warm", seconds_to_first_step=total,
+                            import_seconds=imp, setup_seconds=setup, first_step_seconds=first))
     return out
 
 

@@ -12,9 +12,12 @@ no net gravity.
 """
 from __future__ import annotations
 
+import csv
+import json
 import math
 import time
 from dataclasses import asdict, dataclass
+from pathlib import Path
 
 import numba
 import numpy as np
@@ -359,8 +362,6 @@ class CoupledRheometer:
 
         The fluid Jacobian's LU factors cannot be stored, so they are dropped here in the running
         simulation too: a restart then follows exactly the same path (bit-identical continuation)."""
-        import json
-        from pathlib import Path
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         dem_path = path.with_suffix(".dem.npz")
@@ -375,8 +376,6 @@ class CoupledRheometer:
     @classmethod
     def restart(cls, path) -> "CoupledRheometer":
         """Continue from a checkpoint written by :meth:`save`."""
-        import json
-        from pathlib import Path
         from .. import dem
         path = Path(path)
         with np.load(path, allow_pickle=False) as z:
@@ -420,7 +419,6 @@ class _Snapshots:
 
 def case_file(case: SuspensionCase, out, kind: str, suffix: str):
     """``out/{kind}_phi{φ}_rate{γ̇}{suffix}``: where :func:`run_to_steady_state` writes a case's files."""
-    from pathlib import Path
     return Path(out) / f"{kind}_phi{case.phi:.2f}_rate{case.shear_rate:g}{suffix}"
 
 
@@ -436,8 +434,6 @@ def run_to_steady_state(case: SuspensionCase, out=None, snapshot_times=(), min_t
     particle positions then. With ``out`` (a folder) the torque history is written to
     ``torque_phi{φ}_rate{γ̇}.csv`` there, and an interrupted run (Ctrl-C) leaves
     ``checkpoint_phi{φ}_rate{γ̇}.npz`` for :meth:`CoupledRheometer.restart` (:func:`case_file`)."""
-    import csv
-
     sim = CoupledRheometer(case)
     steady = SteadyState(lambda t, s: s.records[-1].total_torque, window=max(10, int(0.01 / case.cfd_dt)), rtol=2e-3)
     snaps = _Snapshots(snapshot_times)

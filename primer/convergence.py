@@ -121,3 +121,38 @@ def pairwise_orders(h, error):
     h = np.asarray(h, float)
     e = np.abs(np.asarray(error, float))
     return np.log(e[:-1] / e[1:]) / np.log(h[:-1] / h[1:])
+
+
+# --- time-series statistics (steady states of noisy runs) -----------------------------------------
+
+@dataclass(frozen=True)
+class SeriesMean:
+    """Mean of a correlated series and its standard error by batch means (Flyvbjerg & Petersen 1989)."""
+
+    mean: float
+    standard_error: float
+    n_samples: int
+    n_batches: int
+    statistical_inefficiency: float   # s = n SE² / var: the number of samples per independent one
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def batch_means(series, n_batches: int = 10) -> SeriesMean:
+    """Mean of ``series`` and its standard error from ``n_batches`` contiguous batch means:
+    SE = std(batch means, ddof=1) / √n_b, valid when a batch is much longer than the correlation time
+    (unlike std/√n, which treats correlated samples as independent and understates the error). The
+    samples that do not fill a whole batch are dropped from the front (the oldest)."""
+    x = np.asarray(series, float)
+    n_batches = int(n_batches)
+    if n_batches < 2:
+        raise ValueError(f"n_batches = {n_batches} is not allowed: it must be ≥ 2")
+    m = x.size // n_batches
+    if m < 1:
+        raise ValueError(f"a series of {x.size} samples cannot fill n_batches = {n_batches} batches")
+    b = x[x.size - m * n_batches:].reshape(n_batches, m).mean(axis=1)
+    se = float(b.std(ddof=1) / np.sqrt(n_batches))
+    var = float(x.var())
+    s = x.size * se**2 / var if var > 0 else 1.0
+    return SeriesMean(float(b.mean()), se, int(x.size), n_batches, float(s))

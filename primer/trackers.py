@@ -1,101 +1,193 @@
-"""Observers called by long-running drivers (the py-pde tracker idea): progress, history, output.
+"""Observers of long runs, with one protocol for every driver (py-pde's trackers): a tracker is told
+``initialize(t, state)`` before the first step, ``handle(t, state)`` after every step and
+``finalize(t, state)`` at the end — also when the run is interrupted. Solvers call trackers and never
+print. A plain callable ``f(t, state)`` is accepted wherever a tracker is (:func:`as_tracker`).
 
-A tracker is any callable ``tracker(t, state)``; it may also have ``finalize()``. Solvers call
-trackers and never print. Combine several with :class:`Trackers`.
+``state`` is whatever the driver advances: the coupled rheometer, a DEM simulation, a swirl iterate.
 """
 from __future__ import annotations
 
+import math
 import sys
-from dataclasses import dataclass, field
 
+import numpy as np
 from tqdm.auto import tqdm
 
+from .convergence import SeriesMean, batch_means
 
-class Trackers:
-    """Call several trackers in turn; ``finalize`` them all at the end."""
 
-    def __init__(self, *trackers):
-        self.trackers = [t for t in trackers if t is not None]
+class Tracker:
+    """Base class: override :meth:`handle` (and :meth:`initialize` / :meth:`finalize` if needed)."""
 
-    def __call__(self, t, state):
+    def initialize(self, t, state) -> None:
+        pass
+
+    def handle(self, t, state) -> None:
+        raise NotImplementedError
+
+    def finalize(self, t, state) -> None:
+        pass
+
+
+class CallbackTracker(Tracker):
+    """A plain function ``fn(t, state)`` called at every step."""
+
+    def __init__(self, fn):
+        self.fn = fn
+
+    def handle(self, t, state):
+        self.fn(t, state)
+
+
+def as_tracker(tracker) -> Tracker:
+    """``tracker`` itself if it is a :class:`Tracker`, else a :class:`CallbackTracker` around the callable."""
+    if isinstance(tracker, Tracker):
+        return tracker
+    if callable(tracker):
+        return CallbackTracker(tracker)
+    raise TypeError(f"tracker = {tracker!r} is not allowed: give a Tracker or a callable f(t, state)")
+
+
+class TrackerCollection(Tracker):
+    """Several trackers told in turn (``None`` entries are skipped)."""
+
+    def __init__(self, trackers=()):
+        self.trackers = [as_tracker(t) for t in trackers if t is not None]
+
+    def initialize(self, t, state):
         for tr in self.trackers:
-            tr(t, state)
+            tr.initialize(t, state)
 
-    def finalize(self):
+    def handle(self, t, state):
         for tr in self.trackers:
-            if hasattr(tr, "finalize"):
-                tr.finalize()
+            tr.handle(t, state)
+
+    def finalize(self, t, state):
+        for tr in self.trackers:
+            tr.finalize(t, state)
 
 
-class ProgressBar:
-    """A tqdm progress bar over simulated time [s], with ETA; silent when ``disable`` or not a TTY."""
+class ProgressBar(Tracker):
+    """A tqdm progress bar over simulated time [s], with ETA; silent when ``disable`` or not a TTY.
+    ``postfix(t, state)`` (optional) returns a short status text shown beside the bar."""
 
-    def __init__(self, t_end: float, description: str = "", disable: bool | None = None, unit: str = "s"):
-        self.t_end = float(t_end)
+    def __init__(self, t_end: float, description: str = "", disable: bool | None = None, unit: str = "s",
+                 postfix=None):
+        self.t_end, self.description, self.unit, self.postfix = float(t_end), description, unit, postfix
+        self.disable = (not sys.stderr.isatty()) if disable is None else disable
+        self.bar = None
         self.last = 0.0
-        self.bar = tqdm(total=self.t_end, desc=description, unit=unit, leave=False,
-                        disable=(not sys.stderr.isatty()) if disable is None else disable,
-                        bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} {unit} [{elapsed}<{remaining}]")
 
-    def __call__(self, t, state=None):
+    def initialize(self, t, state=None):
+        self.last = float(t)
+        self.bar = tqdm(total=self.t_end, initial=float(t), desc=self.description, unit=self.unit, leave=False,
+                        disable=self.disable,
+                        bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} {unit} [{elapsed}<{remaining}]{postfix}")
+
+    def handle(self, t, state=None):
+        if self.bar is None:
+            self.initialize(0.0, state)
         self.bar.update(max(0.0, float(t) - self.last))
         self.last = float(t)
+        if self.postfix is not None and not self.disable:
+            self.bar.set_postfix_str(self.postfix(t, state), refresh=False)
 
-    def finalize(self):
-        self.bar.close()
-
-
-@dataclass
-class Every:
-    """Call ``fn(t, state)`` every ``interval`` calls (e.g. every 100 steps)."""
-
-    interval: int
-    fn: object
-    _count: int = field(default=0, init=False)
-
-    def __call__(self, t, state):
-        self._count += 1
-        if self._count % self.interval == 0:
-            self.fn(t, state)
+    def finalize(self, t=None, state=None):
+        if self.bar is not None:
+            self.bar.close()
 
 
-@dataclass
-class History:
-    """Record ``quantity(t, state)`` (a float or a dict of floats) at every call."""
+class Every(Tracker):
+    """Tell ``tracker`` only every ``interval`` steps (initialize and finalize always)."""
 
-    quantity: object
-    times: list = field(default_factory=list)
-    values: list = field(default_factory=list)
+    def __init__(self, interval: int, tracker):
+        if int(interval) < 1:
+            raise ValueError(f"interval = {interval!r} is not allowed: it must be an integer ≥ 1")
+        self.interval, self.tracker, self.count = int(interval), as_tracker(tracker), 0
 
-    def __call__(self, t, state):
+    def initialize(self, t, state):
+        self.tracker.initialize(t, state)
+
+    def handle(self, t, state):
+        self.count += 1
+        if self.count % self.interval == 0:
+            self.tracker.handle(t, state)
+
+    def finalize(self, t, state):
+        self.tracker.finalize(t, state)
+
+
+class History(Tracker):
+    """Record ``quantity(t, state)`` (a float or a dict of floats) at every step."""
+
+    def __init__(self, quantity):
+        self.quantity = quantity
+        self.times: list = []
+        self.values: list = []
+
+    def handle(self, t, state):
         self.times.append(float(t))
         self.values.append(self.quantity(t, state))
 
 
-class SteadyState:
-    """Detect a statistically steady signal: the means of the last two windows of ``window`` samples
-    agree within ``rtol`` of their magnitude plus two standard errors. ``value(t, state)`` is sampled
-    at every call; ``steady`` becomes True once the test passes (and stays True)."""
+class SteadyState(Tracker):
+    """Steady state of a noisy signal ``value(t, state)``, with physics in the rule.
 
-    def __init__(self, value, window: int = 50, rtol: float = 5e-3):
-        self.value, self.window, self.rtol = value, int(window), float(rtol)
+    The verdict is tested only once ``t ≥ min_time`` — the caller states it from the physics (fluid
+    diffusion times H²ρ/η, strain units γ̇ t, relaxation times). The first half of the run is then
+    discarded as transient; the second half (the *window*) is steady when
+
+    * the means of its two halves agree within two combined standard errors (no drift), and
+    * the standard error of its mean is at most ``rtol`` × |mean| (the result is as precise as asked),
+
+    with every standard error from batch means (:func:`primer.convergence.batch_means`), not std/√n of
+    correlated samples. The test runs every ``check_every`` samples; ``steady`` stays True once set.
+    :meth:`result` gives the window's mean, standard error and statistical inefficiency."""
+
+    def __init__(self, value, min_time: float, rtol: float = 5e-3, n_batches: int = 10, check_every: int = 25):
+        for name, v in (("min_time", min_time), ("rtol", rtol)):
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                raise ValueError(f"{name} = {v!r} is not allowed: it must be a finite number ≥ 0")
+        if int(n_batches) < 4 or int(n_batches) % 2:
+            raise ValueError(f"n_batches = {n_batches!r} is not allowed: it must be an even integer ≥ 4")
+        self.value, self.min_time, self.rtol = value, float(min_time), float(rtol)
+        self.n_batches, self.check_every = int(n_batches), max(1, int(check_every))
+        self.times: list = []
         self.samples: list = []
         self.steady = False
         self.at_time = None
+        self.drift = None         # (mean of the newer half - mean of the older half) / combined SE
 
-    def __call__(self, t, state):
+    def initialize(self, t, state):
+        pass
+
+    def handle(self, t, state):
+        self.times.append(float(t))
         self.samples.append(float(self.value(t, state)))
-        w = self.window
-        if self.steady or len(self.samples) < 2 * w:
+        if self.steady or t < self.min_time or len(self.samples) % self.check_every:
             return
-        import numpy as np
-        a, b = np.array(self.samples[-2 * w:-w]), np.array(self.samples[-w:])
-        se = np.sqrt(a.var() / w + b.var() / w)
-        if abs(b.mean() - a.mean()) <= self.rtol * abs(b.mean()) + 2 * se:
+        if self.test():
             self.steady, self.at_time = True, float(t)
 
-    def mean_and_error(self):
-        """Mean of the last window and its standard error (samples treated as independent)."""
-        import numpy as np
-        b = np.array(self.samples[-self.window:])
-        return float(b.mean()), float(b.std() / np.sqrt(max(len(b), 1)))
+    def window(self) -> np.ndarray:
+        """The samples of the second half of the run (by time)."""
+        t = np.asarray(self.times)
+        return np.asarray(self.samples)[t > 0.5 * t[-1]] if t.size else np.zeros(0)
+
+    def test(self) -> bool:
+        """The plateau and precision test on the current window (see the class docstring)."""
+        w = self.window()
+        half = self.n_batches // 2
+        if w.size < 2 * self.n_batches:
+            return False
+        older, newer = w[: w.size // 2], w[w.size // 2:]
+        a, b = batch_means(older, half), batch_means(newer, half)
+        combined = math.hypot(a.standard_error, b.standard_error)
+        self.drift = (b.mean - a.mean) / combined if combined > 0 else (0.0 if b.mean == a.mean else math.inf)
+        whole = batch_means(w, self.n_batches)
+        return abs(self.drift) <= 2.0 and whole.standard_error <= self.rtol * abs(whole.mean)
+
+    def result(self) -> SeriesMean:
+        """Mean of the window and its batch-means standard error."""
+        w = self.window()
+        return batch_means(w, min(self.n_batches, max(2, w.size)))

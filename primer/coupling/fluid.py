@@ -96,13 +96,12 @@ class VolumeAveragedFluid:
             self.vertex_dofs.append(np.array([key[tuple(np.round(c, 14))] for c in mesh.p.T]))
 
     def _fields(self, x):
-        d = self.d
-        ub, pb = d.basis.split_bases()
-        iu, ip = d.basis.split_indices()
-        u = ub.interpolate(x[iu])
-        D = strain_rate(u, d.basis.global_coordinates()[0])
+        F = self.d.features
+        u, p = F.interpolate(x)
+        u_old = F.interpolate(self.u_old)[0]
+        D = strain_rate(u, F.r)
         rate = np.sqrt(2.0 * ddot(D, D))
-        return {"u_h": u, "p_h": pb.interpolate(x[ip]), "u_old": ub.interpolate(self.u_old[iu]),
+        return {"u_h": u, "p_h": p, "u_old": u_old,
                 "eta": self.law.viscosity(rate),
                 "deta": self.law.viscosity_derivative(rate) / np.maximum(rate, TINY_RATE),
                 "eps": self.p1.interpolate(self.eps), "deps_dt": self.p1.interpolate(self.deps_dt),

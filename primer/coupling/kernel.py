@@ -46,6 +46,20 @@ def cylindrical(positions):
     return np.hypot(x, y), np.arctan2(y, x), z
 
 
+def to_local(vectors, theta):
+    """Cartesian vectors (N, 3) -> their (e_r, e_θ, e_z) components at the angles θ (N,) [rad]."""
+    cs, sn = np.cos(theta), np.sin(theta)
+    v = np.asarray(vectors, float)
+    return np.column_stack([cs * v[:, 0] + sn * v[:, 1], -sn * v[:, 0] + cs * v[:, 1], v[:, 2]])
+
+
+def to_cartesian(local, theta):
+    """(e_r, e_θ, e_z) components (N, 3) at the angles θ (N,) [rad] -> Cartesian vectors (N, 3)."""
+    cs, sn = np.cos(theta), np.sin(theta)
+    v = np.asarray(local, float)
+    return np.column_stack([cs * v[:, 0] - sn * v[:, 1], sn * v[:, 0] + cs * v[:, 1], v[:, 2]])
+
+
 @dataclass
 class CouplingKernel:
     """Weights s_ij of every particle over the vertices of a (r, z) mesh; see the module docstring."""
@@ -54,6 +68,7 @@ class CouplingKernel:
     vertex_volume: np.ndarray  # V_j [m³]
     method: str
     width: float
+    triangles: np.ndarray | None = None   # (n_particles,) the mesh triangle holding each (r, z)
 
     def solid_fraction(self, particle_volume):
         """α_j = Σ_i V_p,i s_ij / V_j [-] at the vertices."""
@@ -73,22 +88,49 @@ class CouplingKernel:
         """Vertex loads Σ_i s_ij F_i (the adjoint of :meth:`interpolate`): totals are preserved."""
         return self.weights.T @ particle_values
 
+    def gradient_at_particles(self, mesh, vertex_values):
+        """(∂f/∂r, ∂f/∂z) (n_particles, 2) of the P1 field with ``vertex_values`` on ``mesh``, in the
+        triangle holding each particle (the P1 gradient is constant per triangle)."""
+        return p1_gradient(mesh, vertex_values)[self.triangles]
+
 
 _MESH_DATA: dict = {}
 
 
 def _mesh_data(mesh):
-    """Per-mesh data reused every coupling step: (triangle finder, vertex volumes). Keyed by the mesh
-    object, which the entry keeps alive (so its id cannot be reused)."""
+    """Per-mesh data reused every coupling step: (triangle finder, vertex volumes, inverse transposed
+    triangle Jacobians (n_tri, 2, 2)). Keyed by the mesh object, which the entry keeps alive (so its id
+    cannot be reused)."""
     entry = _MESH_DATA.get(id(mesh))
     if entry is None or entry[0] is not mesh:
         from matplotlib.tri import Triangulation
         finder = Triangulation(mesh.p[0], mesh.p[1], mesh.t.T).get_trifinder()   # C++; ~30× skfem's finder
         volumes = np.asarray(_ring_mass.assemble(Basis(mesh, ElementTriP1())).sum(axis=1)).ravel()
+        P = mesh.p[:, mesh.t]                                              # (2, 3, n_tri)
+        J = np.stack([P[:, 1] - P[:, 0], P[:, 2] - P[:, 0]], axis=-1)      # (2, n_tri, 2): columns = edges
+        inv_jt = np.linalg.inv(np.transpose(J, (1, 2, 0)))                 # (n_tri, 2, 2) = J^-T
         if len(_MESH_DATA) > 16:
             _MESH_DATA.clear()
-        entry = _MESH_DATA[id(mesh)] = (mesh, finder, volumes)
-    return entry[1], entry[2]
+        entry = _MESH_DATA[id(mesh)] = (mesh, finder, volumes, inv_jt)
+    return entry[1], entry[2], entry[3]
+
+
+def p1_gradient(mesh, vertex_values):
+    """The gradient (∂f/∂r, ∂f/∂z) (n_tri, 2) of the P1 field with ``vertex_values`` in each triangle:
+    ∇f = J⁻ᵀ (f₁ - f₀, f₂ - f₀) with J the triangle's edge matrix."""
+    f = np.asarray(vertex_values, float)[mesh.t]                           # (3, n_tri)
+    df = np.stack([f[1] - f[0], f[2] - f[0]], axis=-1)                     # (n_tri, 2)
+    return np.einsum("tij,tj->ti", _mesh_data(mesh)[2], df)
+
+
+def locate(mesh, r, z):
+    """The triangle of ``mesh`` holding each point (r, z) [m], the points clipped to the mesh's box
+    (a particle centre can sit a little outside [0, R] x [0, H] while it overlaps a wall)."""
+    pts = np.clip(r, 0, mesh.p[0].max()), np.clip(z, 0, mesh.p[1].max())
+    tri = _trifinder(mesh)(*pts)
+    if np.any(tri < 0):
+        raise ValueError("a particle centre lies outside the fluid mesh (r ∈ [0, R], z ∈ [0, H])")
+    return tri
 
 
 def _trifinder(mesh):
@@ -116,41 +158,40 @@ def build_kernel(mesh, r, z, *, method="kernel", width=None, diameter=None, cuto
     nv = mesh.p.shape[1]
     if n == 0:
         return CouplingKernel(csr_matrix((0, nv)), vol, method, 0.0)
+    tri = locate(mesh, r, z)
     if method == "centre":
         # barycentric coordinates in the triangle holding each centre = P1 hat values, rows sum to 1
         pts = np.vstack([np.clip(r, 0, mesh.p[0].max()), np.clip(z, 0, mesh.p[1].max())])
-        tri = _trifinder(mesh)(*pts)
-        if np.any(tri < 0):
-            raise ValueError("a particle centre lies outside the fluid mesh (r ∈ [0, R], z ∈ [0, H])")
         corners = mesh.t[:, tri]                                  # (3, n)
         P = mesh.p[:, corners]                                    # (2, 3, n)
         T = np.stack([P[:, 1] - P[:, 0], P[:, 2] - P[:, 0]], axis=-1)   # (2, n, 2)
         lam = np.linalg.solve(np.moveaxis(T, 0, 1), (pts - P[:, 0]).T[..., None])[..., 0]   # (n, 2)
         bary = np.column_stack([1.0 - lam.sum(axis=1), lam])
         W = csr_matrix((bary.ravel(), (np.repeat(np.arange(n), 3), corners.T.ravel())), shape=(n, nv))
-        return CouplingKernel(W, vol, method, 0.0)
+        return CouplingKernel(W, vol, method, 0.0, tri)
     b = float(width if width is not None else diameter)
     if not np.isfinite(b) or b <= 0:
         raise ValueError(f"width = {width!r} m is not allowed: give a kernel width > 0 (or a particle diameter)")
     pr, pz = mesh.p
-    order = np.argsort(pz, kind="stable")
+    # vertices sorted by r: the kernel's reach (3 b) spans the whole gap, so only a window in r prunes
+    order = np.argsort(pr, kind="stable")
     indptr, cols, vals = _gaussian_weights(r, z, pr[order], pz[order], order.astype(np.int64), vol[order], b,
                                            cutoff * b)
     W = csr_matrix((vals, cols, indptr), shape=(n, nv))
-    return CouplingKernel(W, vol, method, b)
+    return CouplingKernel(W, vol, method, b, tri)
 
 
 @njit(cache=True)
 def _gaussian_weights(r, z, vr, vz, vid, vvol, b, reach):
-    """CSR rows of the normalised θ-averaged Gaussian weights; vertices sorted by z (vr, vz, vid, vvol)."""
+    """CSR rows of the normalised θ-averaged Gaussian weights; vertices sorted by r (vr, vz, vid, vvol)."""
     n = r.size
     counts = np.zeros(n + 1, np.int64)
-    lo_idx = np.searchsorted(vz, z - reach)
-    hi_idx = np.searchsorted(vz, z + reach)
+    lo_idx = np.searchsorted(vr, r - reach)
+    hi_idx = np.searchsorted(vr, r + reach, side="right")
     for i in range(n):
         c = 0
         for k in range(lo_idx[i], hi_idx[i]):
-            if abs(vr[k] - r[i]) <= reach:
+            if abs(vz[k] - z[i]) <= reach:
                 c += 1
         counts[i + 1] = max(c, 1)
     indptr = np.cumsum(counts)
@@ -162,7 +203,7 @@ def _gaussian_weights(r, z, vr, vz, vid, vvol, b, reach):
         m = 0
         total = 0.0
         for k in range(lo_idx[i], hi_idx[i]):
-            if abs(vr[k] - r[i]) <= reach:
+            if abs(vz[k] - z[i]) <= reach:
                 d2 = (vr[k] - r[i]) ** 2 + (vz[k] - z[i]) ** 2
                 x = vr[k] * r[i] / (b * b)
                 g = np.exp(-d2 * inv2b2) * _i0e(x) * vvol[k]

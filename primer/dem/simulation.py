@@ -313,8 +313,19 @@ class Simulation:
                 out[w] = np.cross(self.contact_points(w), -s.wall_force[:, w]).sum(0)
         return out
 
-    def outputs(self) -> dict:
-        """Instantaneous diagnostics of the current step (SI units)."""
+    def wall_torque_z(self, wall: int) -> float:
+        """Torque about the z axis on ``wall`` (0 bottom, 1 top, 2 rim) from its particle contacts [N m]:
+        Σ (c × (-F))_z over the particles touching it (cheaper than :meth:`wall_torques`)."""
+        s = self.state
+        m = s.wall_flag[:, wall] != 0
+        if not m.any():
+            return 0.0
+        c = self.contact_points(wall)[m] if wall == WALL_RIM else s.pos[m]
+        f = s.wall_force[m, wall]
+        return float(-(c[:, 0] * f[:, 1] - c[:, 1] * f[:, 0]).sum())
+
+    def max_overlap_ratio(self) -> float:
+        """Largest overlap of the current step [-]: pairs over r_i + r_j, walls over the diameter."""
         s = self.state
         first, second, ov, d, on = self.pair_overlaps()
         ratio = max(0.0, float((ov / (s.radius[first] + s.radius[second])).max())) if ov.size else 0.0
@@ -329,10 +340,15 @@ class Simulation:
                     else:
                         wov = s.radius[m] - (self.domain.rim_radius - np.hypot(s.pos[m, 0], s.pos[m, 1]))
                     ratio = max(ratio, float((wov / (2 * s.radius[m])).max()))
+        return ratio
+
+    def outputs(self) -> dict:
+        """Instantaneous diagnostics of the current step (SI units)."""
+        s = self.state
         return dict(time=s.time, step=s.step, wall_force=self.wall_forces(), wall_torque=self.wall_torques(),
                     stress=self.stress(), kinetic_energy=self.kinetic_energy(),
                     n_contacts=int((s.pair_flag == 1).sum()), n_wall_contacts=int((s.wall_flag == 1).sum()),
-                    max_overlap_ratio=float(ratio))
+                    max_overlap_ratio=self.max_overlap_ratio())
 
     def _worst_overlap_particle(self) -> int:
         first, second, ov, d, on = self.pair_overlaps()

@@ -31,6 +31,7 @@ class TaylorHoodFeatures:
         self.weight = basis.dx * self.r                        # dV / 2π
         self.phi = DiscreteField(value=np.stack([np.asarray(f) for f in u_fields], axis=1),   # (3, N, e, q)
                                  grad=np.stack([f.grad for f in u_fields], axis=2))          # (3, 2, N, e, q)
+        self._phi_value, self._phi_grad = np.asarray(self.phi), self.phi.grad
         D = strain_rate(self.phi, self.r)                      # (3, 3, N, e, q)
         self.D = self._element_major(D.reshape(9, *D.shape[2:]))            # (e, N, 9, q)
         self.V = self._element_major(np.asarray(self.phi))                   # (e, N, 3, q)
@@ -70,11 +71,17 @@ class TaylorHoodFeatures:
         return a @ trial.reshape(e, trial.shape[1], -1).transpose(0, 2, 1)
 
     # -- the operators -------------------------------------------------------------------------
+    def interpolate(self, x):
+        """(u, p) of the DOF vector ``x`` at the quadrature points: u a DiscreteField (value (3, e, q),
+        grad (3, 2, e, q)), p (e, q); the same sums as skfem's ``Basis.interpolate`` from the stored
+        basis-function features (one contraction per quantity instead of a loop over local functions)."""
+        X = x[self.dofs]                                                   # (N, e)
+        u = DiscreteField(value=np.einsum("ne,cneq->ceq", X, self._phi_value),
+                          grad=np.einsum("ne,ckneq->ckeq", X, self._phi_grad))
+        return u, np.einsum("ne,enq->eq", X, self.psi[:, :, 0, :])
+
     def state(self, law, x):
-        iu, ip = self.basis.split_indices()
-        ub, pb = self.basis.split_bases()
-        u = ub.interpolate(x[iu])
-        p = pb.interpolate(x[ip])
+        u, p = self.interpolate(x)
         D = strain_rate(u, self.r)
         rate = np.sqrt(2.0 * ddot(D, D))
         eta = law.viscosity(rate)

@@ -19,6 +19,7 @@ from ..rheology import Newtonian
 from . import forms
 from .mesh import rheometer_mesh
 from .newton import newton
+from ..trackers import TrackerCollection
 
 RIMS = ("free", "wall", "slip")
 ELEMENTS = {1: ElementTriP1, 2: ElementTriP2}
@@ -251,7 +252,8 @@ def solve_swirl_transient(plate, law=None, shear_rate=None, *, omega=None, densi
     at t = 0) or the smooth ramp g(t) = 1 - exp(-(t/ramp_time)²), which starts from rest with zero
     slope (the data the order-in-time studies need). Schemes: "BE" (backward Euler, order 1), "CN" (Crank–Nicolson, order 2, undamped),
     "BDF2" (order 2, damped; its first step is CN). density ρ [kg/m³], t_end, dt [s].
-    ``tracker(t, x)`` is called after every step (progress or output; see primer.trackers).
+    ``tracker``: a :class:`primer.trackers.Tracker` (or a callable ``f(t, x)``), told every step's
+    iterate x (initialize / handle / finalize).
     Manufactured-solution data: body_force f(r, z, t) [N/m³], rim_traction h(r, z, t) [Pa],
     dirichlet g(r, z, t) [m/s] (replaces the plate speed on every Dirichlet DOF), initial v₀(r, z).
     Sources are sampled at the scheme's own times (θ-weighted for CN, at t_{n+1} for BE and BDF2).
@@ -313,22 +315,26 @@ def solve_swirl_transient(plate, law=None, shear_rate=None, *, omega=None, densi
     snapshots = {}
     wanted = sorted(snapshot_times)
     x_prev = x
-    for k in range(1, n_steps + 1):
-        t = k * dt
-        if k <= damped_steps:
-            # Rannacher start: each of the first steps as two backward-Euler half steps, which damp
-            # the incompatible (impulsive) data that CN would carry on as an undamped oscillation
-            x_half = step(x, x, t - 0.5 * dt, "BE", 0.5 * dt)
-            x_new = step(x_half, x_half, t, "BE", 0.5 * dt)
-        else:
-            kind = "CN" if (scheme == "BDF2" and k == 1) else scheme   # BDF2 needs two past states
-            x_new = step(x, x_prev, t, kind, dt)
-        x_prev, x = x, x_new
-        times.append(t)
-        torques.append(d.plate_torque(law, x, "top"))
-        torques_bottom.append(d.plate_torque(law, x, "bottom"))
-        while wanted and wanted[0] <= t + 1e-12 * t_end:
-            snapshots[wanted.pop(0)] = x.copy()
-        if tracker is not None:
-            tracker(t, x)
+    trackers = TrackerCollection([tracker])
+    trackers.initialize(0.0, x)
+    try:
+        for k in range(1, n_steps + 1):
+            t = k * dt
+            if k <= damped_steps:
+                # Rannacher start: each of the first steps as two backward-Euler half steps, which damp
+                # the incompatible (impulsive) data that CN would carry on as an undamped oscillation
+                x_half = step(x, x, t - 0.5 * dt, "BE", 0.5 * dt)
+                x_new = step(x_half, x_half, t, "BE", 0.5 * dt)
+            else:
+                kind = "CN" if (scheme == "BDF2" and k == 1) else scheme   # BDF2 needs two past states
+                x_new = step(x, x_prev, t, kind, dt)
+            x_prev, x = x, x_new
+            times.append(t)
+            torques.append(d.plate_torque(law, x, "top"))
+            torques_bottom.append(d.plate_torque(law, x, "bottom"))
+            while wanted and wanted[0] <= t + 1e-12 * t_end:
+                snapshots[wanted.pop(0)] = x.copy()
+            trackers.handle(t, x)
+    finally:
+        trackers.finalize(times[-1], x)
     return TransientResult(np.array(times), np.array(torques), np.array(torques_bottom), scheme, dt, d, x, snapshots)

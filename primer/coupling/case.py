@@ -1,0 +1,152 @@
+"""What defines a coupled rheometer run: :class:`SuspensionCase`, validated when it is built, and its
+TOML reader. A 30-minute sweep must not die at case 7 on a typo, so every field is checked here, with
+the parameter, the value and the allowed range named."""
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import asdict, dataclass, fields
+
+from ..fem.mesh import PAPER_MESHES
+from . import drag as drag_laws
+
+FORCE_UPDATES = ("held", "every_step")
+VOID_FRACTIONS = ("kernel", "centre")
+
+
+def _number(name, value, lo=-math.inf, hi=math.inf, *, lo_open=False, hi_open=False, integer=False):
+    """Check that ``value`` is a real number (an integer if asked) in the interval; raise a ValueError
+    that names the parameter, the value and the allowed range."""
+    left, right = "(" if lo_open else "[", ")" if hi_open else "]"
+    allowed = f"{left}{lo:g}, {hi:g}{right}"
+    kind = "an integer" if integer else "a number"
+    ok_type = isinstance(value, numbers.Integral if integer else numbers.Real) and not isinstance(value, bool)
+    if not ok_type or not math.isfinite(value) and not (math.isinf(value) and math.isinf(hi) and value > 0):
+        raise ValueError(f"{name} = {value!r} is not allowed: it must be {kind} in {allowed}")
+    below = value <= lo if lo_open else value < lo
+    above = value >= hi if hi_open else value > hi
+    if below or above:
+        raise ValueError(f"{name} = {value!r} is not allowed: it must lie in {allowed}")
+
+
+def _choice(name, value, allowed):
+    if value not in allowed:
+        raise ValueError(f"{name} = {value!r} is not allowed: use one of {tuple(allowed)}")
+
+
+@dataclass(frozen=True)
+class SuspensionCase:
+    """Everything that defines a coupled rheometer run (SI units). Defaults: the paper's §4 case,
+    except the *scaled* stiffness and time steps (see :meth:`paper`), which keep overlaps < 1 % of
+    the diameter and make a run take minutes instead of days."""
+
+    phi: float = 0.10                 # particle volume fraction [-]
+    shear_rate: float = 100.0         # rim shear rate γ̇_R [1/s]
+    plate_radius: float = 15e-3       # R [m]
+    gap: float = 0.5e-3               # H [m]
+    particle_radius: float = 100e-6   # r_p [m]
+    particle_density: float = 1000.0  # ρ_p [kg/m³]
+    viscosity: float = 1e-3           # η [Pa s]; for a power-law fluid the consistency k [Pa sⁿ]
+    flow_index: float = 1.0           # n [-]: 1 = Newtonian, otherwise the power law η = k γ̇ⁿ⁻¹ (regularised)
+    fluid_density: float = 1000.0     # ρ [kg/m³]
+    youngs_modulus: float = 1e5       # E [Pa]; the paper: 3e9
+    poisson_ratio: float = 0.33
+    restitution: float = 0.9
+    friction: float = 0.3
+    dem_dt: float = 2e-6              # [s]; the paper: 1e-7
+    cfd_dt: float = 4e-4              # [s]; the paper: 1e-5 (interval 100)
+    t_end: float = 0.5                # [s]
+    gravity: float = 9.81             # [m/s²], along -z
+    drag: str = "di_felice"
+    void_fraction: str = "kernel"     # "kernel" | "centre"
+    kernel_width: float = 0.0         # b [m]; 0 = the particle diameter
+    void_fraction_min: float = 0.3
+    force_update: str = "held"
+    mesh: str = "M1"
+    seed: int = 0
+    dem_threads: int = 1              # DEM threads (at most numba's thread count; results do not depend on it)
+    sector: int = 1                   # k: particles in a wedge of angle 2π/k, periodic in θ (1: the full disk)
+    lubrication: bool = False         # add the squeeze lubrication force of .lubrication (lesson 9)
+    lubrication_min_gap: float = 0.01  # h_min / a [-]
+    lubrication_cutoff: float = 0.05   # h_max / a [-]
+
+    def __post_init__(self):
+        _number("phi", self.phi, 0.0, 0.6, hi_open=True)
+        _number("shear_rate", self.shear_rate, 0.0, math.inf, lo_open=True, hi_open=True)
+        for name in ("plate_radius", "gap", "particle_radius", "particle_density", "viscosity", "fluid_density",
+                     "youngs_modulus", "dem_dt", "cfd_dt", "t_end"):
+            _number(name, getattr(self, name), 0.0, math.inf, lo_open=True, hi_open=True)
+        if not 2 * self.particle_radius < self.gap:
+            raise ValueError(f"particle_radius = {self.particle_radius!r} m is not allowed: the particle must be "
+                             f"smaller than the gap, 0 < 2 r_p < {self.gap!r} m")
+        if not self.gap < self.plate_radius:
+            raise ValueError(f"gap = {self.gap!r} m is not allowed: it must be smaller than plate_radius = "
+                             f"{self.plate_radius!r} m")
+        _number("flow_index", self.flow_index, 0.0, 2.0, lo_open=True)
+        _number("poisson_ratio", self.poisson_ratio, -1.0, 0.5, lo_open=True, hi_open=True)
+        _number("restitution", self.restitution, 0.0, 1.0, lo_open=True)
+        _number("friction", self.friction, 0.0, math.inf, hi_open=True)
+        _number("gravity", self.gravity, 0.0, math.inf, hi_open=True)
+        _number("kernel_width", self.kernel_width, 0.0, self.gap)
+        _number("void_fraction_min", self.void_fraction_min, 0.0, 1.0, lo_open=True, hi_open=True)
+        _number("seed", self.seed, 0, 2**63 - 1, integer=True)
+        _number("dem_threads", self.dem_threads, 1, 1024, integer=True)
+        _number("sector", self.sector, 1, 64, integer=True)
+        if self.sector == 2:
+            raise ValueError("sector = 2 is not allowed: use 1 (the full disk) or k in [3, 64] (a wedge of 2π/k)")
+        if not isinstance(self.lubrication, bool):
+            raise ValueError(f"lubrication = {self.lubrication!r} is not allowed: use true or false")
+        _number("lubrication_cutoff", self.lubrication_cutoff, 0.0, 1.0, lo_open=True)
+        _number("lubrication_min_gap", self.lubrication_min_gap, 0.0, self.lubrication_cutoff, lo_open=True,
+                hi_open=True)
+        for name, value, allowed in (("drag", self.drag, drag_laws.LAWS), ("void_fraction", self.void_fraction,
+                                     VOID_FRACTIONS), ("force_update", self.force_update, FORCE_UPDATES),
+                                     ("mesh", self.mesh, PAPER_MESHES)):
+            if not isinstance(value, str):
+                raise ValueError(f"{name} = {value!r} is not allowed: use one of {tuple(allowed)}")
+            _choice(name, value, allowed)
+        n = self.cfd_dt / self.dem_dt
+        if n < 1 - 1e-9:
+            raise ValueError(f"coupling interval cfd_dt/dem_dt = {n:.4g} is not allowed: it must be ≥ 1")
+        if abs(n - round(n)) > 1e-6 * n:
+            raise ValueError(f"cfd_dt = {self.cfd_dt!r} s is not a whole multiple of dem_dt = {self.dem_dt!r} s")
+
+    @property
+    def coupling_interval(self) -> int:
+        """DEM steps per coupling (CFD) step."""
+        return int(round(self.cfd_dt / self.dem_dt))
+
+    @property
+    def diffusion_time(self) -> float:
+        """H² ρ / η [s]: the time momentum needs to diffuse across the gap (for a power-law fluid, η at γ̇_R)."""
+        eta = self.viscosity * self.shear_rate ** (self.flow_index - 1.0)
+        return self.gap**2 * self.fluid_density / eta
+
+    @classmethod
+    def paper(cls, **kw) -> "SuspensionCase":
+        """The paper's exact parameters (E = 3 GPa, DEM dt 1e-7 s, CFD dt 1e-5 s)."""
+        return cls(**({"youngs_modulus": 3e9, "dem_dt": 1e-7, "cfd_dt": 1e-5} | kw))
+
+    def replace(self, **kw) -> "SuspensionCase":
+        """A copy with some fields changed (validated again)."""
+        return type(self)(**(self.as_dict() | kw))
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_toml(cls, path) -> "SuspensionCase":
+        """Read a case from a TOML file: top-level keys are field names, ``paper = true`` starts from
+        :meth:`paper`. Unknown keys are an error that names them; values are checked as in the
+        constructor (a TOML integer is accepted where a float is expected)."""
+        from .._toml import load_toml
+        data = load_toml(path)
+        names = {f.name: f for f in fields(cls)}
+        unknown = set(data) - set(names) - {"paper"}
+        if unknown:
+            raise ValueError(f"unknown case keys {sorted(unknown)} in {path}; allowed: {sorted(names)}")
+        paper = data.pop("paper", False)
+        for key, value in data.items():
+            if names[key].type == "float" and isinstance(value, int) and not isinstance(value, bool):
+                data[key] = float(value)
+        return cls.paper(**data) if paper else cls(**data)

@@ -527,7 +527,7 @@ def liggghts_input(case, packing: str = "insert") -> str:
     omega = plate.angular_velocity(case.shear_rate)
     period = 2 * math.pi / omega if omega != 0 else 0.0
     margin = 2 * d
-    steps = int(round(case.t_end / case.dem_dt))
+    steps = int(round(case.t_end / case.dem_time_step))
     r_ins, z_lo, z_hi, phi_region = insertion_region(case, skin)
     n_target = int(round(case.phi * math.pi * R**2 * H / (4.0 / 3.0 * math.pi * rp**3)))
     lines = [
@@ -566,7 +566,7 @@ def liggghts_input(case, packing: str = "insert") -> str:
         "pair_style      gran model hertz tangential history",
         "pair_coeff      * *",
         "",
-        f"timestep        {_f(case.dem_dt)}",
+        f"timestep        {_f(case.dem_time_step)}",
         f"fix             gravi all gravity {_f(case.gravity)} vector 0.0 0.0 -1.0",
         "",
         "# walls: fixed bottom plate z = 0, rim cylinder r = R, rotating top plate z = H (an STL disc)",

@@ -15,6 +15,8 @@ from ._lesson import figure, parse_args, print_table, save, write_results
 from .coupling.rheometer import SuspensionCase, case_file, run_to_steady_state
 
 PAPER_INCREASE_AT_100 = {0.10: 0.05, 0.30: 0.35}
+DEFAULT_SECTOR = 1
+"""k of the rotationally periodic sector the lesson runs by default (see SuspensionCase.sector)."""
 
 
 def run(argv=None) -> dict:

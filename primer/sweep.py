@@ -13,7 +13,8 @@ The grid is a TOML file:
     out = "sweep-out"              # results folder (relative to the TOML file's folder)
     workers = 2                    # local processes (0: run in this process)
     scheduler = "tcp://host:8786"  # optional: run on this Dask cluster instead
-    min_time = 0.02                # [s] no steady-state stop before this time (lesson 8's default)
+    diffusion_times = 1.0          # no steady-state verdict before this many H²ρ/η ...
+    strain_units = 20.0            # ... and this many rim strain units γ̇_R t (run_to_steady_state's defaults)
     history = false                # also store the torque history of every case
 
 The sweep runs the Cartesian product of every list, one
@@ -48,7 +49,8 @@ from pathlib import Path
 
 RESULT_PREFIX = "case-"
 GRID_AXES_REQUIRED = ("phi", "shear_rate")
-RUN_KEYS = {"out": str, "workers": int, "scheduler": str, "min_time": float, "history": bool}
+RUN_KEYS = {"out": str, "workers": int, "scheduler": str, "diffusion_times": float, "strain_units": float,
+            "history": bool}
 
 
 class GridError(ValueError):
@@ -86,7 +88,8 @@ class Sweep:
     out: Path
     workers: int = 1
     scheduler: str | None = None
-    min_time: float = 0.02
+    diffusion_times: float = 1.0
+    strain_units: float = 20.0
     history: bool = False
     axes: dict = dataclasses.field(default_factory=dict)
 
@@ -143,10 +146,13 @@ def parse_grid(data: dict, base: Path = Path("."), *, quick: bool = False, seed:
     workers = _coerce("workers", run.get("workers", 1), int)
     if workers < 0:
         raise GridError(f"workers = {workers!r} is not allowed: it must be ≥ 0 (0 runs in this process)")
-    min_time = _coerce("min_time", run.get("min_time", 0.02), float)
-    if not (math.isfinite(min_time) and min_time >= 0):
-        raise GridError(f"min_time = {min_time!r} s is not allowed: it must be finite and ≥ 0")
-    return Sweep(cases, out, workers, run.get("scheduler"), min_time, bool(run.get("history", False)), axes)
+    rule = {}
+    for key, default in (("diffusion_times", Sweep.diffusion_times), ("strain_units", Sweep.strain_units)):
+        rule[key] = _coerce(key, run.get(key, default), float)
+        if not (math.isfinite(rule[key]) and rule[key] >= 0):
+            raise GridError(f"{key} = {rule[key]!r} is not allowed: it must be finite and ≥ 0")
+    return Sweep(cases, out, workers, run.get("scheduler"), rule["diffusion_times"], rule["strain_units"],
+                 bool(run.get("history", False)), axes)
 
 
 def load_grid(path, **kw) -> Sweep:
@@ -191,14 +197,15 @@ def write_atomic(path: Path, payload: dict) -> Path:
     return path
 
 
-def run_one(case_fields: dict, min_time: float = 0.02, history: bool = False) -> dict:
+def run_one(case_fields: dict, diffusion_times: float = 1.0, strain_units: float = 20.0, history: bool = False) -> dict:
     """Run one case (in a worker); returns the JSON payload of its result file."""
     from ._lesson import _jsonable
     from .coupling import rheometer
 
     case = rheometer.SuspensionCase(**case_fields)
     t0 = time.perf_counter()
-    res, _, sim = rheometer.run_to_steady_state(case, None, (), min_time=min_time)
+    res, _, sim = rheometer.run_to_steady_state(case, None, (), diffusion_times=diffusion_times,
+                                                strain_units=strain_units)
     payload = {"hash": case_hash(case), "case": case.as_dict(), "result": _jsonable(res),
                "host": socket.gethostname(), "pid": os.getpid(), "seconds": time.perf_counter() - t0,
                "finished": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
@@ -294,7 +301,7 @@ def run_sweep(sweep: Sweep, *, client=None, log=print) -> list[dict]:
         with ctx:
             futures = {}
             for case in todo:
-                futures[submit(run_one, case.as_dict(), sweep.min_time, sweep.history)] = case
+                futures[submit(run_one, case.as_dict(), sweep.diffusion_times, sweep.strain_units, sweep.history)] = case
             for i, fut in enumerate(as_completed(list(futures)), 1):
                 case = futures[fut]
                 row = rows[case_hash(case)]

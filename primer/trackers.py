@@ -134,10 +134,12 @@ class SteadyState(Tracker):
     """Steady state of a noisy signal ``value(t, state)``, with physics in the rule.
 
     The verdict is tested only once ``t ≥ min_time`` — the caller states it from the physics (fluid
-    diffusion times H²ρ/η, strain units γ̇ t, relaxation times). The first half of the run is then
-    discarded as transient; the second half (the *window*) is steady when
+    diffusion times H²ρ/η, strain units γ̇ t, relaxation times). At time t the *window* is the second
+    half of the run, (t/2, t]; it is steady when
 
-    * the means of its two halves agree within two combined standard errors (no drift), and
+    * its mean agrees within one combined standard error with the mean of the quarter before it,
+      (t/4, t/2] — the check "run it twice as long", applied to the run so far: a signal that still
+      drifts moves between the two, whatever the noise does at any one instant — and
     * the standard error of its mean is at most ``rtol`` × |mean| (the result is as precise as asked),
 
     with every standard error from batch means (:func:`primer.convergence.batch_means`), not std/√n of
@@ -148,18 +150,15 @@ class SteadyState(Tracker):
         for name, v in (("min_time", min_time), ("rtol", rtol)):
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name} = {v!r} is not allowed: it must be a finite number ≥ 0")
-        if int(n_batches) < 4 or int(n_batches) % 2:
-            raise ValueError(f"n_batches = {n_batches!r} is not allowed: it must be an even integer ≥ 4")
+        if int(n_batches) < 4:
+            raise ValueError(f"n_batches = {n_batches!r} is not allowed: it must be an integer ≥ 4")
         self.value, self.min_time, self.rtol = value, float(min_time), float(rtol)
         self.n_batches, self.check_every = int(n_batches), max(1, int(check_every))
         self.times: list = []
         self.samples: list = []
         self.steady = False
         self.at_time = None
-        self.drift = None         # (mean of the newer half - mean of the older half) / combined SE
-
-    def initialize(self, t, state):
-        pass
+        self.drift = None         # (mean of the window - mean of the quarter before) / combined SE
 
     def handle(self, t, state):
         self.times.append(float(t))
@@ -169,23 +168,23 @@ class SteadyState(Tracker):
         if self.test():
             self.steady, self.at_time = True, float(t)
 
+    def _part(self, lo: float, hi: float) -> np.ndarray:
+        t = np.asarray(self.times)
+        return np.asarray(self.samples)[(t > lo * t[-1]) & (t <= hi * t[-1])] if t.size else np.zeros(0)
+
     def window(self) -> np.ndarray:
         """The samples of the second half of the run (by time)."""
-        t = np.asarray(self.times)
-        return np.asarray(self.samples)[t > 0.5 * t[-1]] if t.size else np.zeros(0)
+        return self._part(0.5, 1.0)
 
     def test(self) -> bool:
-        """The plateau and precision test on the current window (see the class docstring)."""
-        w = self.window()
-        half = self.n_batches // 2
-        if w.size < 2 * self.n_batches:
+        """The drift and precision test on the current window (see the class docstring)."""
+        w, before = self.window(), self._part(0.25, 0.5)
+        if before.size < self.n_batches:
             return False
-        older, newer = w[: w.size // 2], w[w.size // 2:]
-        a, b = batch_means(older, half), batch_means(newer, half)
+        a, b = batch_means(before, self.n_batches // 2), batch_means(w, self.n_batches)
         combined = math.hypot(a.standard_error, b.standard_error)
         self.drift = (b.mean - a.mean) / combined if combined > 0 else (0.0 if b.mean == a.mean else math.inf)
-        whole = batch_means(w, self.n_batches)
-        return abs(self.drift) <= 2.0 and whole.standard_error <= self.rtol * abs(whole.mean)
+        return abs(self.drift) <= 1.0 and b.standard_error <= self.rtol * abs(b.mean)
 
     def result(self) -> SeriesMean:
         """Mean of the window and its batch-means standard error."""

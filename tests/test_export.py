@@ -307,8 +307,9 @@ def test_liggghts_uses_only_known_commands(exported):
     seeds.append(int(ins[ins.index("seed") + 1]))
     assert all(s > 10000 and all(s % k for k in range(2, int(s**0.5) + 1)) for s in seeds)   # LIGGGHTS: primes
     runs = [int(w[1]) for w in _commands(script) if w[0] == "run"]
-    assert runs[-1] == round(0.01 / case.dem_dt)
-    assert float(next(w for w in _commands(script) if w[0] == "timestep")[1]) == case.dem_dt
+    assert runs[-1] == round(0.01 / case.dem_time_step)
+    # written with 15 significant digits
+    assert float(next(w for w in _commands(script) if w[0] == "timestep")[1]) == pytest.approx(case.dem_time_step, rel=1e-14)
 
 
 def test_top_plate_stl(exported):

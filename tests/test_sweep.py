@@ -20,7 +20,8 @@ mesh = "M1"
 [run]
 out = "results"
 workers = 1
-min_time = 0.0
+diffusion_times = 0.0
+strain_units = 0.0
 """
 
 

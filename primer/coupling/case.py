@@ -53,7 +53,8 @@ class SuspensionCase:
     poisson_ratio: float = 0.33
     restitution: float = 0.9
     friction: float = 0.3
-    dem_dt: float = 2e-6              # [s]; the paper: 1e-7
+    dem_dt: float = 0.0               # [s]; 0: chosen from the contact time (:attr:`dem_time_step`); paper: 1e-7
+    steps_per_contact: float = 50.0   # DEM steps per Hertz contact time when dem_dt = 0
     cfd_dt: float = 4e-4              # [s]; the paper: 1e-5 (interval 100)
     t_end: float = 0.5                # [s]
     gravity: float = 9.81             # [m/s²], along -z
@@ -74,8 +75,10 @@ class SuspensionCase:
         _number("phi", self.phi, 0.0, 0.6, hi_open=True)
         _number("shear_rate", self.shear_rate, 0.0, math.inf, lo_open=True, hi_open=True)
         for name in ("plate_radius", "gap", "particle_radius", "particle_density", "viscosity", "fluid_density",
-                     "youngs_modulus", "dem_dt", "cfd_dt", "t_end"):
+                     "youngs_modulus", "cfd_dt", "t_end"):
             _number(name, getattr(self, name), 0.0, math.inf, lo_open=True, hi_open=True)
+        _number("dem_dt", self.dem_dt, 0.0, math.inf, hi_open=True)
+        _number("steps_per_contact", self.steps_per_contact, 10.0, 1e5)
         if not 2 * self.particle_radius < self.gap:
             raise ValueError(f"particle_radius = {self.particle_radius!r} m is not allowed: the particle must be "
                              f"smaller than the gap, 0 < 2 r_p < {self.gap!r} m")
@@ -105,16 +108,51 @@ class SuspensionCase:
             if not isinstance(value, str):
                 raise ValueError(f"{name} = {value!r} is not allowed: use one of {tuple(allowed)}")
             _choice(name, value, allowed)
-        n = self.cfd_dt / self.dem_dt
-        if n < 1 - 1e-9:
-            raise ValueError(f"coupling interval cfd_dt/dem_dt = {n:.4g} is not allowed: it must be ≥ 1")
-        if abs(n - round(n)) > 1e-6 * n:
-            raise ValueError(f"cfd_dt = {self.cfd_dt!r} s is not a whole multiple of dem_dt = {self.dem_dt!r} s")
+        tau = self.particle_relaxation_time
+        if self.phi > 0 and self.force_update == "held" and self.cfd_dt > 0.5 * tau:
+            raise ValueError(f"cfd_dt = {self.cfd_dt!r} s is not allowed with force_update = 'held': the drag held "
+                             f"over a coupling step is explicit, stable only for cfd_dt ≤ 0.5 τ_p = {0.5 * tau:.3g} s "
+                             f"(τ_p = ρ_p d²/18η, shortened further where ε < 1)")
+        if self.dem_dt > 0:
+            n = self.cfd_dt / self.dem_dt
+            if n < 1 - 1e-9:
+                raise ValueError(f"coupling interval cfd_dt/dem_dt = {n:.4g} is not allowed: it must be ≥ 1")
+            if abs(n - round(n)) > 1e-6 * n:
+                raise ValueError(f"cfd_dt = {self.cfd_dt!r} s is not a whole multiple of dem_dt = {self.dem_dt!r} s")
+
+    @property
+    def particle_relaxation_time(self) -> float:
+        """τ_p = ρ_p d² / (18 η) [s], the Stokes relaxation time of a particle's velocity to the fluid's
+        (for a power-law fluid, η at γ̇_R); the drag of dense regions shortens it a few times."""
+        eta = self.viscosity * self.shear_rate ** (self.flow_index - 1.0)
+        return self.particle_density * (2 * self.particle_radius) ** 2 / (18.0 * eta)
+
+    @property
+    def contact_speed(self) -> float:
+        """v_ref [m/s], the relative speed the DEM step is chosen for: the larger of twice the shear
+        velocity across one diameter at the rim, 2 γ̇_R d, and twice the Stokes settling speed."""
+        a = self.particle_radius
+        settling = 2.0 / 9.0 * abs(self.particle_density - self.fluid_density) * self.gravity * a**2 / self.viscosity
+        return max(2.0 * self.shear_rate * 2 * a, 2.0 * settling)
+
+    @property
+    def dem_time_step(self) -> float:
+        """The DEM step [s]: ``dem_dt`` if given, else the largest whole divisor of ``cfd_dt`` below
+        min(T_c(v_ref) / steps_per_contact, 0.2 T_R), with T_c the Hertz contact time of two particles
+        meeting at :attr:`contact_speed` and T_R the Rayleigh time."""
+        if self.dem_dt > 0:
+            return float(self.dem_dt)
+        from ..dem import Material
+        m = Material(youngs_modulus=self.youngs_modulus, poisson_ratio=self.poisson_ratio,
+                     restitution=self.restitution, friction=self.friction, density=self.particle_density)
+        a = self.particle_radius
+        target = min(m.hertz_contact_time(a, self.contact_speed) / self.steps_per_contact, 0.2 * m.rayleigh_time(a))
+        return self.cfd_dt / math.ceil(self.cfd_dt / target * (1 - 1e-12))
 
     @property
     def coupling_interval(self) -> int:
         """DEM steps per coupling (CFD) step."""
-        return int(round(self.cfd_dt / self.dem_dt))
+        return int(round(self.cfd_dt / self.dem_time_step))
 
     @property
     def diffusion_time(self) -> float:

@@ -93,7 +93,7 @@ class CoupledRheometer:
         self.n = state.n
         domain = (dem.rheometer_gap(c.plate_radius, c.gap, self.omega) if k == 1 else
                   dem.rheometer_sector(c.plate_radius, c.gap, self.omega, k))
-        self.sim = None if not self.n else dem.Simulation(self.material, state, domain, c.dem_dt,
+        self.sim = None if not self.n else dem.Simulation(self.material, state, domain, c.dem_time_step,
                                                           gravity=(0.0, 0.0, -c.gravity))
         if fresh and self.n:
             # particles in cell order: neighbours close in memory
@@ -320,8 +320,8 @@ def run_to_steady_state(case: SuspensionCase, out=None, snapshot_times=(), *, di
 
     The steady state is tested only after :func:`steady_min_time` (``diffusion_times`` × H²ρ/η and
     ``strain_units`` / γ̇_R) and when every snapshot is taken; the window is then the second half of
-    the run, its means agree within two standard errors and the standard error is ≤ ``rtol`` × the
-    mean. ``summary`` holds the window's mean torques [N m] with their batch-means standard errors,
+    the run, its mean agrees with the quarter before it within one standard error and its standard
+    error is ≤ ``rtol`` × the mean. ``summary`` holds the window's mean torques [N m] with their batch-means standard errors,
     ``steady`` (False: the values are *not* steady results), the time run [s] in strain units and
     diffusion times, the largest overlap / diameter, momentum imbalance, smallest void fraction and
     the wall-clock split [s]; ``snapshots`` maps each of ``snapshot_times`` [s] to the particle positions.

@@ -1,0 +1,89 @@
+"""The steady-state rule and its statistics: batch means against a process with a known correlation,
+the verdict on signals whose answer is known, and the claim "steady" tested on a coupled run."""
+import math
+
+import numpy as np
+import pytest
+
+from primer.convergence import batch_means
+from primer.trackers import SteadyState
+
+
+def ar1(n, rho, seed=0, sigma=1.0):
+    """x_k = rho x_{k-1} + sigma sqrt(1 - rho²) e_k: unit variance, correlation time (1 + rho)/(1 - rho)."""
+    rng = np.random.default_rng(seed)
+    e = rng.standard_normal(n) * sigma * math.sqrt(1 - rho**2)
+    x = np.empty(n)
+    x[0] = rng.standard_normal() * sigma
+    for k in range(1, n):
+        x[k] = rho * x[k - 1] + e[k]
+    return x
+
+
+def test_batch_means_error_of_a_correlated_series():
+    """For AR(1) with rho = 0.9 the true standard error of the mean is σ √((1+ρ)/(1-ρ)/n) = 4.36 σ/√n:
+    over 200 independent series the batch-means SE must match the scatter of the means within 15 %
+    (the scatter of 200 sample standard deviations is ±5 %, the batch estimate's bias ≤ 5 % at 20
+    batches of 1,000), while the naive std/√n is 4.4× too small."""
+    rho, n = 0.9, 20_000
+    means, errors, naive, ineff = [], [], [], []
+    for seed in range(200):
+        x = ar1(n, rho, seed)
+        sm = batch_means(x, 20)
+        means.append(sm.mean), errors.append(sm.standard_error), ineff.append(sm.statistical_inefficiency)
+        naive.append(x.std() / math.sqrt(n))
+    truth = math.sqrt((1 + rho) / (1 - rho) / n)
+    assert np.std(means) == pytest.approx(truth, rel=0.15)
+    assert np.mean(errors) == pytest.approx(truth, rel=0.15)
+    assert np.mean(naive) < truth / 3
+    assert np.mean(ineff) == pytest.approx((1 + rho) / (1 - rho), rel=0.2)
+
+
+def test_batch_means_refuses_bad_batching():
+    with pytest.raises(ValueError, match="n_batches"):
+        batch_means(np.ones(10), 1)
+    with pytest.raises(ValueError, match="cannot fill"):
+        batch_means(np.ones(3), 4)
+
+
+def _run(t, x, **kw):
+    """A SteadyState fed the signal x(t) (its value callable reads the state it is handed)."""
+    tracker = SteadyState(lambda t, value: value, **kw)
+    for ti, xi in zip(t, x):
+        tracker.handle(ti, xi)
+    return tracker
+
+
+def test_steady_state_verdicts():
+    t = np.linspace(1e-3, 10.0, 10_000)
+    noise = 1e-3 * ar1(t.size, 0.8, 3)
+    # a stationary signal: steady once past min_time, not before
+    st = _run(t, 1.0 + noise, min_time=4.0, rtol=1e-3)
+    assert st.steady and 4.0 <= st.at_time < 4.5
+    # the same noise on a drift of 0.5 % per unit time (at the first test, t = 1, the window and the
+    # quarter before it differ by ~8 combined standard errors, and more later): never steady
+    st = _run(t, 1.0 + 5e-3 * t + noise, min_time=1.0, rtol=1e-2)
+    assert not st.steady
+    # steady but not precise enough for the asked rtol
+    st = _run(t, 1.0 + 30 * noise, min_time=1.0, rtol=1e-5)
+    assert not st.steady
+    with pytest.raises(ValueError, match="n_batches"):
+        SteadyState(lambda t, s: 0.0, min_time=1.0, n_batches=3)
+    with pytest.raises(ValueError, match="min_time"):
+        SteadyState(lambda t, s: 0.0, min_time=-1.0)
+
+
+def test_a_steady_verdict_holds_when_the_run_is_continued():
+    """The claim tested: a coupled case declared steady by run_to_steady_state, continued to twice its
+    time, moves by at most two combined standard errors. A small plate (R = 3 mm, ~340 particles), a
+    light fluid (ρ = 100 kg/m³: diffusion time 25 ms; no gravity, the particles keep ρ_p = 1000) and
+    γ̇_R = 200/s (20 strain units in 0.1 s) keep it short; the rule is the lessons' own."""
+    from primer.coupling.rheometer import SuspensionCase, run_to_steady_state, steady_min_time
+    case = SuspensionCase(phi=0.10, shear_rate=200.0, plate_radius=3e-3, fluid_density=100.0, gravity=0.0,
+                          t_end=1.0)
+    res, _, sim = run_to_steady_state(case, verify=True, rtol=5e-3)
+    assert res["steady"] and res["steady_at"] >= steady_min_time(case)
+    assert res["strain_units"] >= 20.0 - 1e-9
+    v = res["verdict"]
+    assert v["continued_to"] == pytest.approx(2 * v["declared_at"], abs=2 * case.cfd_dt)
+    assert v["moved_by_standard_errors"] <= 2.0

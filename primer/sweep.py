@@ -43,8 +43,9 @@ import os
 import socket
 import sys
 import time
-import tomllib
 from pathlib import Path
+
+from ._toml import tomllib
 
 RESULT_PREFIX = "case-"
 GRID_AXES_REQUIRED = ("phi", "shear_rate")

@@ -118,7 +118,7 @@ class SuspensionCase:
     def from_toml(cls, path) -> "SuspensionCase":
         """Read a case from a TOML file: top-level keys are field names, ``paper = true`` starts from
         :meth:`paper`. Unknown keys are an error that names them."""
-        import tomllib
+        from .._toml import tomllib
         with open(path, "rb") as f:
             data = tomllib.load(f)
         unknown = set(data) - set(cls.__dataclass_fields__) - {"paper"}

@@ -93,7 +93,7 @@ def reproduce(out: Path, full: bool, lessons=None, seed: int = 0) -> int:
 
 
 #: subcommands whose arguments are parsed by their own module's ``main(argv)``
-TOOLS = {"check": ("primer.exercises.check", "grade your solutions of a lesson's exercises"),
+TOOLS = {"check": ("primer.exercises.grader", "grade your solutions of a lesson's exercises"),
          "sweep": ("primer.sweep", "run a grid of coupled cases from a TOML file (local processes or Dask)"),
          "export": ("primer.export", "write the rheometer case as an OpenFOAM case and a LIGGGHTS input")}
 

@@ -12,7 +12,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 
 from primer.__main__ import main as primer_main
 from primer.exercises import EXERCISES, lesson_numbers
-from primer.exercises.check import grade, scan_source
+from primer.exercises.grader import grade, scan_source
 
 ROOT = Path(__file__).resolve().parents[1]
 STUBS = ROOT / "lessons" / "exercises"
@@ -185,3 +185,60 @@ def test_truncated_spin_up_series_fails(tmp_path):
     src = (SOLUTIONS / "lesson4.py").read_text().replace("return int(np.sqrt(37.0 / (np.pi**2 * tau))) + 3", "return 8")
     report = grade(4, _write(tmp_path, "lesson4.py", src))
     assert [o.status for o in report.outcomes] == ["fail", "fail"]
+
+
+# --- a class: every file in its own process, with a time limit ----------------------------------------
+
+def test_class_grader_grades_a_folder_with_broken_files(tmp_path, capsys):
+    """A correct file, the stub, an endless loop, a hard crash and a syntax error: each gets a grade in
+    the CSV and the grader itself finishes (exit 1: not every file passed)."""
+    import csv
+    folder = tmp_path / "class"
+    folder.mkdir()
+    (folder / "ada.py").write_text((SOLUTIONS / "lesson3.py").read_text())
+    (folder / "bob.py").write_text((STUBS / "lesson3.py").read_text())
+    (folder / "cy.py").write_text("def power_law_viscosity(rate, k, n, rate_floor):\n    while True:\n        pass\n")
+    (folder / "dee.py").write_text("import os\nos._exit(3)\n")
+    (folder / "eve.py").write_text("def power_law_viscosity(:\n")
+    grades = tmp_path / "grades.csv"
+    code = primer_main(["check", "lesson3", "--file", str(folder), "--csv", str(grades), "--timeout", "8",
+                        "--jobs", "2"])
+    assert code == 1
+    rows = {Path(r["file"]).name: r for r in csv.DictReader(grades.open())}
+    assert {k: r["status"] for k, r in rows.items()} == {
+        "ada.py": "passed", "bob.py": "failed", "cy.py": "timeout", "dee.py": "crashed", "eve.py": "load error"}
+    assert rows["ada.py"]["score"] == "2" and rows["ada.py"]["out_of"] == "2"
+    assert rows["bob.py"]["power_law_viscosity"] == "todo"
+    assert float(rows["cy.py"]["seconds"]) >= 8
+    assert "exit code 3" in rows["dee.py"]["detail"] and "syntax error" in rows["eve.py"]["detail"]
+    assert "1 of 5 passed" in capsys.readouterr().out
+
+
+def test_class_grader_refuses_bad_settings(tmp_path):
+    from primer.exercises.grader import grade_class
+    with pytest.raises(ValueError, match="timeout = 0"):
+        grade_class("lesson3", [SOLUTIONS / "lesson3.py"], timeout=0)
+    with pytest.raises(ValueError, match="hold no .py file"):
+        grade_class("lesson3", [tmp_path])
+
+
+def test_check_from_a_notebook_cell(capsys):
+    """primer.exercises.check grades function objects by name; only the ones given."""
+    import numpy as np
+    from primer import exercises
+
+    def power_law_viscosity(rate, k, n, rate_floor):
+        return k * (np.asarray(rate, float) ** 2 + rate_floor**2) ** ((n - 1) / 2)
+
+    def wrong(rate, k, n, rate_floor):
+        return k * (np.abs(np.asarray(rate, float)) + 1.0) ** (n - 1)
+
+    report = exercises.check("lesson3", power_law_viscosity)
+    assert report.passed and [o.exercise.name for o in report.outcomes] == ["power_law_viscosity"]
+    assert "well done" in capsys.readouterr().out
+    bad = exercises.check("lesson3", power_law_viscosity=wrong)
+    assert not bad.passed and bad.outcomes[0].status in ("fail", "error")
+    with pytest.raises(ValueError, match="not exercises of lesson3"):
+        exercises.check("lesson3", wrong)
+    from primer.rheology import PowerLaw
+    assert exercises.check("lesson3", power_law_viscosity=PowerLaw.viscosity).outcomes[0].status == "refused"

@@ -1,6 +1,6 @@
 """Grade your exercise files with pytest: ``pytest lessons/exercises -k lesson3``.
 
-Each test runs the grader of :mod:`primer.exercises.check` on ``lessons/exercises/lessonN.py`` (the file
+Each test runs the grader of :mod:`primer.exercises.grader` on ``lessons/exercises/lessonN.py`` (the file
 next to this one) and fails with the grader's report (expected, got, hint) until every exercise passes.
 """
 from pathlib import Path
@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from primer.exercises import lesson_numbers
-from primer.exercises.check import grade
+from primer.exercises.grader import grade
 
 HERE = Path(__file__).parent
 

@@ -1,6 +1,6 @@
 """``python -m primer.exercises lessonN [--file PATH]``: the same as ``primer check``."""
 import sys
 
-from .check import main
+from .grader import main
 
 sys.exit(main())

@@ -3,7 +3,7 @@
 Each function here has the signature of the exercise the student implements (see
 ``lessons/exercises/lessonN.py``) and calls the library code that the lessons use, so the grader
 compares the student's work with exactly what primer computes. Students' files may not import this
-module (or any part of :mod:`primer`): :mod:`primer.exercises.check` refuses them.
+module (or any part of :mod:`primer`): :mod:`primer.exercises.grader` refuses them.
 
 All quantities in SI units.
 """

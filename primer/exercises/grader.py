@@ -22,11 +22,18 @@ import ast
 import builtins
 import contextlib
 import copy
+import csv
 import functools
 import json
+import os
+import signal
+import subprocess
 import sys
+import tempfile
+import time
 import traceback
 import types
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -214,6 +221,7 @@ def _compare(got, expected, rtol, atol, scales=None) -> str | None:
 
 
 def grade_exercise(ex: Exercise, module, seed: int = 0) -> Outcome:
+    """Grade the function ``ex.name`` of the student's ``module`` (it must be defined in that file)."""
     fn = getattr(module, ex.name, None)
     if fn is None:
         return Outcome(ex, "missing", f"no function called {ex.name!r} in your file")
@@ -223,6 +231,11 @@ def grade_exercise(ex: Exercise, module, seed: int = 0) -> Outcome:
     if code is None or Path(code.co_filename).resolve() != Path(module.__file__).resolve():
         return Outcome(ex, "refused", f"{ex.name!r} is not defined in your file (it is an alias of a function "
                                       "from elsewhere): write it yourself")
+    return grade_function(ex, fn, seed)
+
+
+def grade_function(ex: Exercise, fn, seed: int = 0) -> Outcome:
+    """Call ``fn`` on the exercise's inputs (each call :func:`sealed`) and compare with the reference."""
     fn = sealed_call(fn)
     rng = np.random.default_rng([seed, ex.lesson, sum(map(ord, ex.name))])
     n = 0
@@ -262,7 +275,7 @@ def _inputs(kwargs) -> str:
     return ", ".join(f"{k}={_fmt(v)}" for k, v in kwargs.items())
 
 
-@dataclass
+@dataclass(repr=False)
 class Report:
     lesson: int
     path: Path
@@ -279,6 +292,10 @@ class Report:
                 "refused": self.refused,
                 "exercises": [{"name": o.exercise.name, "status": o.status, "message": o.message, "cases": o.cases}
                               for o in self.outcomes]}
+
+    def __repr__(self) -> str:
+        n_ok = sum(o.status == "ok" for o in self.outcomes)
+        return f"<Report lesson{self.lesson} {self.path}: {n_ok}/{len(self.outcomes)} passed>"
 
     def text(self) -> str:
         lines = [f"lesson {self.lesson} exercises — {self.path}"]
@@ -331,17 +348,177 @@ def grade(lesson, path=None, seed: int = 0) -> Report:
     return Report(n, path, [grade_exercise(ex, loaded.module, seed) for ex in EXERCISES[n]])
 
 
+def check_functions(lesson, functions=(), named=None, seed: int = 0) -> Report:
+    """Grade functions given as objects (a notebook cell's): see :func:`primer.exercises.check`."""
+    n = _lesson_number(lesson)
+    by_name = {ex.name: ex for ex in EXERCISES[n]}
+    given = {getattr(f, "__name__", repr(f)): f for f in functions} | dict(named or {})
+    if not given:
+        raise ValueError(f"functions = () is not allowed: give at least one of lesson{n}'s functions "
+                         f"({', '.join(by_name)})")
+    unknown = [k for k in given if k not in by_name]
+    if unknown:
+        raise ValueError(f"function name(s) {unknown} are not exercises of lesson{n}: allowed {list(by_name)}")
+    outcomes = []
+    for name, fn in given.items():
+        ex = by_name[name]
+        if not callable(fn):
+            outcomes.append(Outcome(ex, "missing", f"{name!r} is not a function"))
+        elif _forbidden(getattr(fn, "__module__", "") or ""):
+            outcomes.append(Outcome(ex, "refused", f"{name!r} comes from {fn.__module__}: write it yourself"))
+        else:
+            outcomes.append(grade_function(ex, fn, seed))
+    return Report(n, Path("<notebook>"), outcomes)
+
+
+# --- a class of files: each in its own process, with a time limit ---------------------------------
+
+@dataclass
+class FileGrade:
+    """The grade of one file of a class: ``status`` is "passed", "failed", "refused", "load error",
+    "timeout" (over the time limit: an endless loop) or "crashed" (the process died without a report)."""
+
+    path: Path
+    status: str
+    seconds: float
+    report: dict | None = None
+    detail: str = ""
+
+    @property
+    def score(self) -> int:
+        return sum(e["status"] == "ok" for e in (self.report or {}).get("exercises", []))
+
+
+def class_files(paths) -> list[Path]:
+    """The files to grade: each path itself, or a folder's ``*.py`` files (sorted; no ``__init__.py``,
+    ``conftest.py``)."""
+    files = []
+    for p in map(Path, paths):
+        if p.is_dir():
+            files += sorted(f for f in p.glob("*.py") if f.name not in ("__init__.py", "conftest.py"))
+        else:
+            files.append(p)
+    return files
+
+
+def _tail(path: Path, limit: int = 1200) -> str:
+    data = path.read_bytes()[-limit:] if path.exists() else b""
+    return data.decode("utf-8", errors="replace").strip()
+
+
+def grade_in_process(lesson: int, path: Path, timeout: float, seed: int = 0) -> FileGrade:
+    """Grade one file in a fresh ``python -m primer.exercises`` process, killed (with all it started)
+    after ``timeout`` seconds. A crash or a timeout is this file's grade, never the grader's failure."""
+    path = Path(path)
+    env = dict(os.environ)
+    root = str(Path(__file__).resolve().parents[2])          # the same primer as this process
+    env["PYTHONPATH"] = root + os.pathsep + env.get("PYTHONPATH", "") if env.get("PYTHONPATH") else root
+    env.setdefault("MPLBACKEND", "Agg")
+    with tempfile.TemporaryDirectory(prefix="primer-grade-") as tmp:
+        tmp = Path(tmp)
+        err = tmp / "stderr.txt"
+        cmd = [sys.executable, "-m", "primer.exercises", f"lesson{lesson}", "--file", str(path), "--seed", str(seed),
+               "--out", str(tmp)]
+        t0 = time.perf_counter()
+        with open(err, "wb") as err_f:
+            proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=err_f,
+                                    env=env, start_new_session=True)
+            try:
+                code = proc.wait(timeout=timeout)
+            except subprocess.TimeoutExpired:
+                with contextlib.suppress(ProcessLookupError):
+                    os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
+                return FileGrade(path, "timeout", time.perf_counter() - t0,
+                                 detail=f"stopped after the time limit of {timeout:g} s (an endless loop?)")
+        seconds = time.perf_counter() - t0
+        report_file = tmp / f"check_lesson{lesson}.json"
+        if not report_file.exists():
+            why = f"signal {-code}" if code < 0 else f"exit code {code}"
+            tail = _tail(err).splitlines()
+            return FileGrade(path, "crashed", seconds, detail=f"the process ended ({why}) without a report"
+                             + (f": {tail[-1]}" if tail else ""))
+        report = json.loads(report_file.read_text())
+    if report["refused"]:
+        return FileGrade(path, "refused", seconds, report, "imports primer: " + "; ".join(report["refused"]))
+    if report["load_error"]:
+        return FileGrade(path, "load error", seconds, report, report["load_error"])
+    first = next((e for e in report["exercises"] if e["status"] != "ok"), None)
+    return FileGrade(path, "passed" if report["passed"] else "failed", seconds, report,
+                     f"{first['name']}: {first['status']}: {first['message'].splitlines()[0] if first['message'] else ''}"
+                     if first else "")
+
+
+def grade_class(lesson, paths, timeout: float = 60.0, seed: int = 0, jobs: int = 1) -> list[FileGrade]:
+    """Grade every file of ``paths`` (files or folders) for ``lesson``, each in its own process."""
+    n = _lesson_number(lesson)
+    if not timeout > 0:
+        raise ValueError(f"timeout = {timeout!r} is not allowed: the time limit per file must be > 0 s")
+    if not (isinstance(jobs, int) and jobs >= 1):
+        raise ValueError(f"jobs = {jobs!r} is not allowed: give a whole number of processes >= 1")
+    files = class_files(paths)
+    if not files:
+        raise ValueError(f"paths = {[str(p) for p in paths]!r} hold no .py file to grade")
+    with ThreadPoolExecutor(max_workers=jobs) as pool:
+        return list(pool.map(lambda f: grade_in_process(n, f, timeout, seed), files))
+
+
+def write_grades_csv(grades, lesson, path) -> Path:
+    """One row per file: file, status, score, out of, seconds, each exercise's status, detail."""
+    n = _lesson_number(lesson)
+    names = [ex.name for ex in EXERCISES[n]]
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="", encoding="utf-8") as f:
+        w = csv.writer(f)
+        w.writerow(["file", "status", "score", "out_of", "seconds", *names, "detail"])
+        for g in grades:
+            per = {e["name"]: e["status"] for e in (g.report or {}).get("exercises", [])}
+            w.writerow([str(g.path), g.status, g.score, len(names), f"{g.seconds:.1f}",
+                        *[per.get(k, "" if per else g.status) for k in names], g.detail])
+    return path
+
+
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="primer check", description="Grade your solutions of a lesson's exercises.")
+    p = argparse.ArgumentParser(
+        prog="primer check", description="Grade your solutions of a lesson's exercises; with several files, a "
+        "folder or --csv, grade a class: each file in its own process, with a time limit.")
     p.add_argument("lesson", help="lesson1 … lesson8 (or just the number)")
-    p.add_argument("--file", type=Path, default=None,
-                   help="your exercise file (default: lessons/exercises/lessonN.py)")
+    p.add_argument("--file", type=Path, nargs="+", default=None, metavar="PATH",
+                   help="your exercise file (default: lessons/exercises/lessonN.py); several files or folders "
+                        "grade a class")
     p.add_argument("--seed", type=int, default=0, help="seed of the random test inputs (default: %(default)s)")
     p.add_argument("--out", type=Path, default=None,
                    help="also write the report to OUT/check_lessonN.json (default: print only)")
+    p.add_argument("--csv", type=Path, default=None, help="class mode: write one row per file to this CSV file")
+    p.add_argument("--timeout", type=float, default=60.0,
+                   help="class mode: time limit per file in seconds (default: %(default)s)")
+    p.add_argument("--jobs", type=int, default=1, help="class mode: files graded at once (default: %(default)s)")
     args = p.parse_args(argv)
+    files = args.file or []
+    if len(files) > 1 or args.csv is not None or any(f.is_dir() for f in files):
+        try:
+            grades = grade_class(args.lesson, files or [default_file(_lesson_number(args.lesson))],
+                                 args.timeout, args.seed, args.jobs)
+        except ValueError as e:
+            p.error(str(e))
+        n = _lesson_number(args.lesson)
+        total = len(EXERCISES[n])
+        print(f"lesson {n}: {len(grades)} files, time limit {args.timeout:g} s each")
+        width = max(len(str(g.path)) for g in grades)
+        for g in grades:
+            print(f"  {str(g.path):{width}s}  {g.score}/{total}  {g.status:10s} {g.seconds:5.1f} s  {g.detail}")
+        print(f"  {sum(g.status == 'passed' for g in grades)} of {len(grades)} passed every exercise")
+        if args.csv is not None:
+            print(f"  grades: {write_grades_csv(grades, n, args.csv)}")
+        if args.out is not None:
+            args.out.mkdir(parents=True, exist_ok=True)
+            (args.out / f"class_lesson{n}.json").write_text(json.dumps(
+                [{"file": str(g.path), "status": g.status, "score": g.score, "seconds": g.seconds, "detail": g.detail,
+                  "report": g.report} for g in grades], indent=2, ensure_ascii=False))
+        return 0 if all(g.status == "passed" for g in grades) else 1
     try:
-        report = grade(args.lesson, args.file, args.seed)
+        report = grade(args.lesson, files[0] if files else None, args.seed)
     except ValueError as e:
         p.error(str(e))
     print(report.text())

@@ -45,17 +45,8 @@ markdown_extensions:
 extra_javascript:
   - js/mathjax-config.js
   - js/mathjax/tex-chtml.js
-nav:
-  - Home: index.md
-  - "1 · Exact torque": lesson1.md
-  - "2 · Newtonian FEM": lesson2.md
-  - "3 · Shear thinning": lesson3.md
-  - "4 · Time and inertia": lesson4.md
-  - "5 · Contact mechanics": lesson5.md
-  - "6 · Many particles": lesson6.md
-  - "7 · Fluid–particle forces": lesson7.md
-  - "8 · The suspension rheometer": lesson8.md
-  - "9 · Beyond the paper": lesson9.md
+nav:                     # the lessons, their notebooks and teacher's notes are inserted by mkdocs_hooks.py
+  - Home: index.md         # from primer.registry (one list of lessons)
   - Exercises: exercises.md
   - "Paper → code": paper-map.md
   - "API reference":

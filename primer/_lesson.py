@@ -38,10 +38,37 @@ def _jsonable(x):
 
 
 def write_results(out: Path, results: dict) -> Path:
-    """Write ``results.json`` (NaN/inf become null) and return its path."""
-    path = Path(out) / "results.json"
-    path.write_text(json.dumps(_jsonable(results), indent=2, ensure_ascii=False) + "\n")
+    """Write ``results.json`` (NaN/inf become null) and return its path; ``results["figure_data"]`` (a
+    flat dict of arrays that only the figures need) goes to ``figure_data.npz`` beside it."""
+    out = Path(out)
+    path = out / "results.json"
+    figure_data = results.get("figure_data")
+    numbers = {k: v for k, v in results.items() if k != "figure_data"}
+    path.write_text(json.dumps(_jsonable(numbers), indent=2, ensure_ascii=False) + "\n")
+    if figure_data is not None:
+        np.savez_compressed(out / "figure_data.npz", **{k: np.asarray(v) for k, v in figure_data.items()})
     return path
+
+
+def run_shaped(module, out: Path, quick: bool = True, seed: int = 0) -> dict:
+    """Run a lesson in the lesson shape (see :mod:`primer.registry`): compute with its quick or full
+    parameters, write ``results.json``, draw the figures from the results, print its tables."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    results = module.compute(module.PARAMETERS["quick" if quick else "full"], seed=seed)
+    write_results(out, results)
+    module.plot(results, out)
+    if hasattr(module, "report"):
+        module.report(results)
+    return results
+
+
+def lesson_main(module, argv=None) -> dict:
+    """``python -m primer.lessonN [--out DIR] [--quick] [--seed S]`` for a lesson in the lesson shape."""
+    name = module.__spec__.name if module.__name__ == "__main__" else module.__name__
+    number = int(name.rsplit("lesson", 1)[-1])
+    args = parse_args(number, (module.__doc__ or "").splitlines()[0], argv)
+    return run_shaped(module, args.out, quick=args.quick, seed=args.seed)
 
 
 def print_table(title: str, header: list, rows: list) -> None:

@@ -10,10 +10,11 @@ PAPER_FIGURE = {"fig3_profiles.png": "Fig 3", "fig4_velocity.png": "Fig 4", "fig
                 "fig6_power_law.png": "Fig 6", "fig7_torque.png": "Fig 7", "fig8_particles.png": "Fig 8"}
 
 
-def write_html_report(out: Path, rows: list, lessons: dict, seconds: float, mode: str) -> Path:
+def write_html_report(out: Path, rows: list, lessons: dict, seconds: float, mode: str,
+                      columns=("figure", "quantity", "paper", "primer", "status")) -> Path:
     """Write ``out/index.html``: the summary table, then each lesson's figures (PNG, linked relatively).
 
-    rows: [figure, quantity, paper, primer, status]; lessons: {number: title}.
+    rows: lists of ``columns`` (the last is the status); lessons: {number: title}.
     """
     out = Path(out)
     esc = html.escape
@@ -26,11 +27,12 @@ def write_html_report(out: Path, rows: list, lessons: dict, seconds: float, mode
         "img{max-width:100%;border:1px solid #d0d7de}figcaption{font-size:0.9em;color:#57606a}</style></head><body>",
         f"<h1>primer — reproduction of Fernandes, Ferrás &amp; Afonso (2023)</h1>",
         f"<p>{esc(mode)} run, {seconds:.0f} s. Each lesson's numbers are in its <code>results.json</code>.</p>",
-        "<h2>Paper against primer</h2><table><tr><th>figure</th><th>quantity</th><th>paper</th><th>primer</th><th>status</th></tr>",
+        "<h2>Paper against primer</h2><table><tr>" + "".join(f"<th>{esc(c)}</th>" for c in columns) + "</tr>",
     ]
-    for fig, qty, paper, mine, status in rows:
-        parts.append(f"<tr><td>{esc(str(fig))}</td><td>{esc(str(qty))}</td><td>{esc(str(paper))}</td>"
-                     f"<td>{esc(str(mine))}</td><td style='color:{colour.get(status, '#1f2328')}'><b>{esc(str(status))}</b></td></tr>")
+    for row in rows:
+        *cells, status = row
+        parts.append("<tr>" + "".join(f"<td>{esc(str(c))}</td>" for c in cells)
+                     + f"<td style='color:{colour.get(status, '#1f2328')}'><b>{esc(str(status))}</b></td></tr>")
     parts.append("</table>")
     for n, title in sorted(lessons.items()):
         folder = out / f"lesson{n}"

@@ -112,7 +112,9 @@ def format_value(value, spec: str | None) -> str:
         return "—"
     spec = spec or ""
     if spec.endswith("P"):
-        return f"{100 * value:{spec[:-1] or '.1f'}} %"
+        inner = spec[:-1] or ".1f"
+        inner += "" if inner[-1].isalpha() else "f"
+        return f"{100 * value:{inner}} %"
     if spec.endswith("L"):
         mantissa, exponent = f"{value:{spec[:-1] or '.1'}e}".split("e")
         exponent = int(exponent)

@@ -1,12 +1,20 @@
-"""Open every page of the built site in headless Chromium; fail if maths does not render, if any
-page requests a host other than this machine, or if an API-reference directive (``::: module``) was
-left as text instead of being rendered by mkdocstrings.
+"""Check the built site: numbers from runs, then every page in headless Chromium.
+
+1. Numbers: a page whose front matter says ``check_numbers: true`` may state a result-like number
+   (a decimal with two or more significant digits, a power of ten, a per cent) only where the build put
+   a value from a run (``{{ lessonN/... }}``, listed in the site's ``primer-numbers.json``) or where the
+   page's front matter lists it under ``constants`` (inputs, the paper's values, equation constants).
+   Code and code blocks are not read. Lessons 1–7 opt in now; a page opts in with one line.
+2. Browser: fail if maths does not render, if any page requests a host other than this machine, or if
+   an API-reference directive (``::: module``) was left as text instead of being rendered by mkdocstrings.
 
     python .ci/check_site.py SITE_DIR
 """
 from __future__ import annotations
 
+import collections
 import functools
+import html as htmllib
 import http.server
 import json
 import re
@@ -47,7 +55,70 @@ def page_request_hosts(netlog: Path, origin: str) -> set:
     return hosts
 
 
+NUMBER = re.compile(r"(?<![\w.])10\^\{?[-−]?\d+\}?|"
+                    r"(?<![\w.])[-+−]?\d+(?:\.\d+)?(?:(?:\s*\\times\s*|\s*×\s*)10\^\{?[-−]?\d+\}?|e[-+]?\d+)?"
+                    r"(?:\s*%)?")
+
+
+def result_like(token: str) -> bool:
+    """A number a page could only know from a run: two or more significant digits after a decimal point,
+    a power of ten or a per cent (integers such as "Eq 8", "M1", "60×16" are not)."""
+    t = token.strip()
+    if "%" in t or "10^" in t or re.search(r"\de[-+]?\d", t):
+        return True
+    if "." not in t:
+        return False
+    digits = re.sub(r"[^0-9]", "", t).lstrip("0")
+    return len(digits) >= 2
+
+
+def number_tokens(text: str) -> list:
+    """The result-like numbers of a text, normalised (spaces, the minus sign)."""
+    return [re.sub(r"\s+", "", m.group(0)).replace("−", "-").lstrip("+") for m in NUMBER.finditer(text)
+            if result_like(m.group(0))]
+
+
+def page_text(html: str) -> str:
+    """The article of a built page as text, without code, scripts, tags or the headings' permalinks."""
+    m = re.search(r"<article[^>]*>(.*)</article>", html, re.S)
+    body = m.group(1) if m else html
+    body = re.sub(r"<(pre|code|script|style)\b.*?</\1>", " ", body, flags=re.S)
+    body = re.sub(r"<[^>]+>", " ", body)
+    return htmllib.unescape(body)
+
+
+def check_numbers(site: Path) -> list:
+    """Pages that hold a result-like number no run produced (and that the page does not declare)."""
+    manifest_path = site / "primer-numbers.json"
+    if not manifest_path.exists():
+        return ["primer-numbers.json missing: the site was not built with mkdocs_hooks.py"]
+    failures = []
+    for url, entry in json.loads(manifest_path.read_text()).items():
+        if not entry["check"]:
+            continue
+        page = site / (url if url.endswith(".html") else url.rstrip("/") + "/index.html")
+        found = collections.Counter(number_tokens(page_text(page.read_text(errors="replace"))))
+        allowed = collections.Counter()
+        for v in entry["values"]:
+            allowed.update(number_tokens(v))
+        for c in entry["constants"]:
+            allowed.update({t: 10**6 for t in number_tokens(c)})    # a constant may recur
+        stray = found - allowed
+        status = "ok" if not stray else "typed by hand: " + ", ".join(sorted(stray))
+        print(f"  {entry['source']:30s} {sum(found.values()):3d} numbers, {len(entry['values']):3d} from runs  {status}")
+        if stray:
+            failures.append(entry["source"])
+    return failures
+
+
 def main(site: Path) -> int:
+    print("check_site: numbers from runs")
+    number_failures = check_numbers(site)
+    rc = browser_check(site)
+    return 1 if number_failures or rc else 0
+
+
+def browser_check(site: Path) -> int:
     browser = shutil.which("chromium") or shutil.which("chromium-browser")
     if browser is None:
         print("check_site: chromium not found, browser check NOT run")

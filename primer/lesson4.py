@@ -73,6 +73,11 @@ def compute(params: dict, seed: int = 0) -> dict:
             rows.append((re, ns.torque_reaction / T0 - 1, ns.secondary_flow, ns))
     re_arr = np.array([r[0] for r in rows])
     dT = np.array([r[1] for r in rows])
+    # Daily & Nece (1960), laminar rotor–stator: C_M = π/(G Re_R) merged (Eq 8), 1.85 G^(1/10) Re_R^(-1/2)
+    # separate boundary layers, G = H/R, Re_R = ΩR²/ν = Re (R/H)²: their ratio is the torque ratio
+    gap_ratio = H / R
+    re_rotor = re_arr / gap_ratio**2
+    daily_nece = 1.85 * gap_ratio**0.1 * re_rotor**-0.5 / (np.pi / (gap_ratio * re_rotor))
     ns10 = min(rows, key=lambda r: abs(r[0] - 10))[3]
     rg, zg2 = np.meshgrid(np.linspace(0, R, 150), np.linspace(0, H, 40))
     fd["flow_r"], fd["flow_z"] = rg, zg2
@@ -107,7 +112,9 @@ def compute(params: dict, seed: int = 0) -> dict:
             "newtonian_inertia": {"reynolds": re_arr, "torque_change": dT,
                                   "secondary_flow": [r[2] for r in rows], "mesh": mesh,
                                   "re2_coefficient": float(dT[0] / re_arr[0] ** 2),
-                                  "reynolds_of_flow_figure": ns10.reynolds},
+                                  "reynolds_of_flow_figure": ns10.reynolds,
+                                  "torque_over_eq8": {f"{re:g}": 1 + d for re, d in zip(re_arr, dT)},
+                                  "daily_nece_separate_over_merged": {f"{re:g}": v for re, v in zip(re_arr, daily_nece)}},
             "power_law_inertia": thinning, "ns_sweep_seconds": timer.seconds,
             "summary": summary, "figure_data": fd}
 

@@ -13,6 +13,10 @@ hooks:
   - mkdocs_hooks.py
 plugins:
   - search               # listed because a plugins: key replaces the default list
+  - mkdocs-jupyter:      # the lessons' notebooks, executed by mkdocs_hooks.py (cached), shown with outputs
+      include: ["notebooks/*.ipynb"]
+      execute: false
+      include_source: true
   - mkdocstrings:
       default_handler: python
       handlers:

@@ -34,7 +34,7 @@ from primer import registry  # noqa: E402
 log = logging.getLogger("mkdocs.hooks.primer")
 GENERATED = Path("img") / "generated"
 _MANIFEST: dict = {}
-_PLACEHOLDER = re.compile(r"\{\{\s*([A-Za-z0-9_./+\-]+?)\s*(?::\s*([^}\s]*)\s*)?\}\}")
+_PLACEHOLDER = re.compile(r"\{\{\s*([A-Za-z0-9_./+=\-]+?)\s*(?::\s*([^}\s]*)\s*)?\}\}")
 
 
 def _chosen() -> list:
@@ -151,7 +151,9 @@ def on_page_markdown(markdown, page, config, files, **kwargs):
     def replace(m):
         path, spec = m.group(1).split("/"), m.group(2)
         if path[0] == "exercises" and len(path) == 2:
-            return _exercise_table(path[1])
+            table = _exercise_table(path[1])
+            used.append(table)
+            return table
         data = _results(docs, path[0])
         if data is None:
             log.warning(f"{page.file.src_uri}: {{{{ {m.group(1)} }}}} needs {path[0]}'s results, which this build "

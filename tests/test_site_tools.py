@@ -68,3 +68,8 @@ def test_check_numbers_fails_on_a_hand_typed_result(tmp_path):
     bad = _site(tmp_path / "b", text, ["5.301\\times10^{-7}", "4.6 %"], ["0.15 %"])     # 2.00 typed by hand
     assert check_site.check_numbers(bad) == ["p.md"]
     assert check_site.number_tokens("10^{-10}, 2.2e-16, +52 %, 21 %, 3") == ["10^{-10}", "2.2e-16", "52%", "21%"]
+
+
+def test_home_page_lists_the_registry_lessons():
+    listed = re.findall(r"^\| \[(\d+) · [^]]+\]\(lesson(\d+)\.md\)", (ROOT / "lessons" / "index.md").read_text(), re.M)
+    assert [int(a) for a, _ in listed] == [l.number for l in registry.lessons()]

@@ -4,6 +4,8 @@
 * :mod:`.orders` — observed orders of accuracy (space, time, torque functional) against them;
 * :mod:`.pypde_swirl` — an independent finite-difference solver (py-pde) of the swirl spin-up;
 * :mod:`.gci_tables` — Richardson / GCI tables of the torque on the paper's meshes M1–M3;
+* :mod:`.coupled_mms` — manufactured solutions of the volume-averaged equations (set II, Eqs 26–28);
+* :mod:`.coupled_forces` — the fluid–particle forces, the kernel and the coupled step against exact answers;
 * ``verification.dem`` — the DEM and contact-law checks (another engineer's); they are run here
   when that package exposes ``studies(quick)`` returning callables, each giving a Study or a list of
   check records (see :func:`_as_study`); otherwise they are skipped.
@@ -17,10 +19,12 @@ from functools import partial
 
 
 def collect_studies(quick=True):
-    """Every study, in hierarchic order: swirl and NS MMS, time, py-pde cross-checks, GCI, then DEM."""
-    from . import gci_tables, orders, pypde_swirl
+    """Every study, in hierarchic order: swirl and NS MMS, time, py-pde cross-checks, GCI, the coupled
+    layer (set II MMS, forces, coupled step), then DEM."""
+    from . import coupled_forces, coupled_mms, gci_tables, orders, pypde_swirl
 
     studies = orders.all_studies(quick) + pypde_swirl.studies(quick) + [partial(gci_tables.gci_study, quick)]
+    studies += coupled_mms.studies(quick) + coupled_forces.studies(quick)
     try:
         dem = importlib.import_module(f"{__name__}.dem")
     except ImportError:

@@ -42,6 +42,7 @@ from primer.coupling.fluid import VolumeAveragedFluid
 from primer.coupling.kernel import build_kernel, vertex_volumes
 from primer.fem.navier_stokes import ns_discretisation
 from primer.fem.newton import newton
+from primer.convergence import pairwise_orders
 from primer.rheology import Newtonian
 
 from .mms import MMS_PLATE, POWER_LAW, _P, _UR, _UT, _UZ, r, sympy_viscosity, t, z
@@ -246,7 +247,11 @@ def solve_vans(case, n, eps_mode="exact", time=0.0, tol=1e-10, intorder=None):
     x0 = _boundary(d, case, time)
     if eps_mode == "vertex":
         load = load + compatibility_correction(d, fluid, load, x0)
-    x, _ = newton(x0, d.free, lambda x: fluid.residual(x) - load, fluid.jacobian, tol=tol, max_iterations=30)
+    # start from the nodal interpolant of the field (the boundary values are the same): the converged
+    # discrete solution does not depend on the start, and the power law needs ~10 damped steps from zero
+    x0[d.free] = _exact_dofs(d, case, time)[d.free]
+    x, _ = newton(x0, d.free, lambda x: fluid.residual(x) - load, fluid.jacobian, tol=tol, max_iterations=30,
+                  reuse_jacobian=True)
     return d, x
 
 
@@ -260,6 +265,7 @@ def solve_vans_backward_euler(case, n, steps, t_end=1.0, eps_mode="vertex", into
     eps_field = case.void_fraction[0]
     x = _exact_dofs(d, case, 0.0)
     eps_old = eps_field(pr, pz, 0.0)
+    lu = None
     for k in range(1, steps + 1):
         tn = k * dt
         fluid = VolumeAveragedFluid(d, case.law, case.density)
@@ -271,8 +277,9 @@ def solve_vans_backward_euler(case, n, steps, t_end=1.0, eps_mode="vertex", into
         load = _loads(d, case, tn)
         x0 = _boundary(d, case, tn)
         x0[d.free] = x[d.free]
-        x, _ = newton(x0, d.free, lambda y: fluid.residual(y) - load, fluid.jacobian, tol=1e-12,
-                      max_iterations=30)
+        x, report = newton(x0, d.free, lambda y: fluid.residual(y) - load, fluid.jacobian, tol=1e-10,
+                           max_iterations=30, reuse_jacobian=True, factorisation=lu)
+        lu = report.lu
         eps_old = fluid.eps
     return d, x
 
@@ -321,6 +328,7 @@ def vans_cases():
         "viscous": VolumeAveragedMMS("VANS viscous ∇·(ετ) − τ·∇ε (ρ = 0, p = 0)", u, ZERO, e, Newtonian(1.0), 0.0),
         "pressure": VolumeAveragedMMS("VANS pressure ε∇p + continuity with ∂ε/∂t (ρ = 0)", u, _P, et, Newtonian(1.0), 0.0),
         "convective": VolumeAveragedMMS("VANS + convection ρε(u·∇)u (ρ = 1, p = 0)", u, ZERO, e, Newtonian(1.0), 1.0),
+        "all-no-drag": VolumeAveragedMMS("VANS all terms but the drag, power law n = 0.5", u, _P, et, POWER_LAW, 1.0),
         "drag": VolumeAveragedMMS("VANS + implicit drag β(u − v_p) (ρ = 0, p = 0)", u, ZERO, e, Newtonian(1.0), 0.0,
                                   BETA_FIELD, PARTICLE_VELOCITY),
         "all": VolumeAveragedMMS("VANS all terms, Newtonian", u, _P, et, Newtonian(1.0), 1.0,
@@ -335,3 +343,114 @@ def vans_time_case(law=None):
     f = TIME_FIELDS
     return VolumeAveragedMMS("VANS time derivative ρε∂u/∂t and ∂ε/∂t (backward Euler)", f["u"], f["p"], f["eps"],
                              Newtonian(1.0) if law is None else law, 1.0)
+
+
+# --- the studies -------------------------------------------------------------------------------
+
+VANS_MESHES = ((4, 8, 16, 32), (4, 8, 16, 32, 64))
+#: Taylor–Hood orders with the forms' ε exact (the drag apart, see DRAG_ORDERS)
+TH_ORDERS = {"L2(u)": 3.0, "H1(u)": 2.0, "L2(p − mean)": 2.0}
+#: the driver's drag acts on the vertex DOFs of the P2 velocity only (weights over vertices): a vertex
+#: quadrature of ∫ β u·w r that a P2 field's edge DOFs never see; the consistency error is O(1) per DOF
+#: on the mesh scale, O(h²) on smooth test functions: velocity L2 order 2 and H1 order 1
+DRAG_ORDERS = {"L2(u)": 2.0, "H1(u)": 1.0}
+
+
+def vans_study(case_key="all", quick=True, eps_mode="exact") -> Study:
+    """Steady VANS MMS with P2/P1 (set II frozen at t = 0, ∂ε/∂t as data)."""
+    from .orders import Row, Study, _h, navier_stokes_errors
+    import time as _time
+
+    case = vans_cases()[case_key]
+    meshes = VANS_MESHES[0 if quick else 1]
+    start = _time.perf_counter()
+    errors = []
+    for n in meshes:
+        d, x = solve_vans(case, n, eps_mode)
+        errors.append(navier_stokes_errors(d, x, case.at(0.0)))
+    e = np.array(errors)
+    h = np.array([_h(n) for n in meshes])
+    fit = slice(-4, None)
+    solver = "VolumeAveragedFluid P2/P1" + (", driver's drag" if case.has_drag else "") + \
+        (", ε at vertices" if eps_mode == "vertex" else "")
+    key = f"vans-{case_key}" + ("-vertex-eps" if eps_mode == "vertex" else "")
+    title = case.name + (", ε given at the vertices (as the driver)" if eps_mode == "vertex" else "")
+    study = Study(key, title,
+                  f"$u_r = {sp.latex(case.u[0])}$, $u_\\theta = {sp.latex(case.u[1])}$, $u_z = {sp.latex(case.u[2])}$, "
+                  f"$p = {sp.latex(case.p)}$, $\\varepsilon = {sp.latex(case.eps)}$ at t = 0"
+                  + (f", $\\beta = {sp.latex(case.beta)}$ kg/(m³ s), $v_p = ({', '.join(sp.latex(c) for c in case.particle_velocity)})$"
+                     if case.has_drag else "")
+                  + f"; ρ = {case.density:g} kg/m³; η: {getattr(case.law, 'name', case.law)}; ε "
+                  + ("and ∇ε from the field at the quadrature points" if eps_mode == "exact" else
+                     "and ∂ε/∂t as vertex values (P1), the mass source made compatible (`compatibility_correction`)")
+                  + f"; meshes {list(meshes)}² on R = H = 1 m; sources by sympy from the strong form of "
+                  "`primer.coupling.fluid`.")
+    expected = dict(DRAG_ORDERS if case.has_drag else TH_ORDERS)
+    if eps_mode == "vertex":
+        expected = {"L2(u)": 2.0}
+    if case.p == 0:
+        expected.pop("L2(p − mean)", None)
+    for k, norm in enumerate(("L2(u)", "H1(u)", "L2(p − mean)")):
+        if norm in expected:
+            study.rows.append(Row(solver, norm, h, e[:, k], expected[norm], fit=fit))
+        else:
+            pw = ", ".join(f"{p:.2f}" for p in pairwise_orders(h, e[:, k]))
+            why = ("p = 0: the pressure error is a by-product" if case.p == 0 and norm.startswith("L2(p") else
+                   "no clean order (see the module notes)")
+            study.notes.append(f"{norm}: pairwise orders {pw} — {why}, not a target.")
+    if case.has_drag and eps_mode == "exact":
+        study.notes.append(
+            "The drag is the driver's operator for a particle on every vertex (centre weights). It acts on the "
+            "P2 velocity's vertex DOFs only (kernel weights live on the vertices; ũ is the P1 interpolant of the "
+            "vertex values), so a P2 field's edge DOFs feel no drag: velocity L2 order 2 and H1 order 1, not 3 "
+            "and 2 (every other term is at the Taylor–Hood orders in the studies above and in "
+            "`vans-all-no-drag`).")
+    if eps_mode == "vertex":
+        study.notes.append(
+            "With ε at the vertices the forms see ∇ε of a P1 field, O(h) in every triangle: the continuity "
+            "residual u·∇(ε_h − ε) is O(h) in L2, which caps the pressure and the velocity gradient below "
+            "second order; only the velocity L2 error keeps a clean order, 2 = that of ε_h − ε.")
+    study.seconds = _time.perf_counter() - start
+    return study
+
+
+TIME_STEPS = ((8, 16, 32, 64), (16, 32, 64, 128, 256))
+
+
+def vans_time_study(quick=True) -> Study:
+    """Backward Euler (the coupled driver's scheme) on fields in the discrete spaces: order 1."""
+    from .orders import Row, Study, navier_stokes_errors
+    import time as _time
+
+    case = vans_time_case()
+    steps = TIME_STEPS[0 if quick else 1]
+    t_end = 1.0
+    start = _time.perf_counter()
+    errors = []
+    for n in steps:
+        d, x = solve_vans_backward_euler(case, 4, n, t_end)
+        errors.append(navier_stokes_errors(d, x, case.at(t_end)))
+    e = np.array(errors)
+    dt = t_end / np.array(steps)
+    study = Study("vans-time", case.name,
+                  f"$u_r = {sp.latex(case.u[0])}$, $u_\\theta = {sp.latex(case.u[1])}$, $u_z = {sp.latex(case.u[2])}$, "
+                  f"$p = {sp.latex(case.p)}$, $\\varepsilon = {sp.latex(case.eps)}$: u ∈ P2, p ∈ P1, ε ∈ P1 at every t, "
+                  "so the space-discrete solution is the field and the error at t_end is the time error; ρ = 1, "
+                  "η = 1 Pa s, 4² mesh (quadrature order 10), ε at the vertices and ∂ε/∂t = (εⁿ⁺¹ − εⁿ)/Δt as the "
+                  f"driver sets them; t_end = {t_end:g} s, Δt = t_end/{list(steps)}.")
+    fit = slice(-4, None)
+    study.rows += [Row("VolumeAveragedFluid backward Euler", "L2(u) at t_end", dt, e[:, 0], 1.0, variable="Δt", fit=fit),
+                   Row("VolumeAveragedFluid backward Euler", "L2(p − mean) at t_end", dt, e[:, 2], 1.0, variable="Δt",
+                       fit=fit)]
+    study.notes.append("Backward Euler's error carries an O(Δt²) part: the pairwise orders approach 1 from above.")
+    study.seconds = _time.perf_counter() - start
+    return study
+
+
+def studies(quick=True):
+    """The set II studies in hierarchic order (callables returning Study)."""
+    from functools import partial
+    keys = ("viscous", "pressure", "convective", "all-no-drag", "drag", "all", "all-power-law")
+    out = [partial(vans_study, k, quick) for k in keys]
+    out += [partial(vans_study, "all", quick, "vertex"), partial(vans_time_study, quick)]
+    return out

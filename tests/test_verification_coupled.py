@@ -148,20 +148,21 @@ def test_dropping_eps_in_the_time_derivative_fails_the_time_study(monkeypatch):
 # --- mutations of the driver ------------------------------------------------------------------------
 
 def test_drag_operator_without_its_2pi_fails_the_drag_study(monkeypatch):
-    mutate(monkeypatch, CoupledRheometer, "_drag_operator", "return C / (2 * math.pi), load / (2 * math.pi)",
-           "return C, load")
+    from primer.coupling import forces
+    mutate(monkeypatch, forces, "drag_operator", "scale = multiplicity / (2 * math.pi)", "scale = multiplicity")
     assert _fails(coupled_mms.vans_study("drag"))
 
 
 def test_missigned_buoyancy_fails_the_coupled_step_study(monkeypatch):
-    mutate(monkeypatch, CoupledRheometer, "step", "buoyancy[:, 2] = c.fluid_density", "buoyancy[:, 2] = -c.fluid_density")
+    from primer.coupling import forces
+    mutate(monkeypatch, forces, "buoyancy", "out[:, 2] = fluid_density", "out[:, 2] = -fluid_density")
     vz, g_tau = coupled_forces.driver_buoyancy_run()
     assert vz / g_tau > 0.1
 
 
 def test_dropped_buoyancy_fails_the_coupled_step_check(monkeypatch):
-    mutate(monkeypatch, CoupledRheometer, "step", "buoyancy[:, 2] = c.fluid_density * self.volume * c.gravity",
-           "buoyancy[:, 2] = 0.0")
+    from primer.coupling import forces
+    mutate(monkeypatch, forces, "buoyancy", "out[:, 2] = fluid_density * volume * gravity", "out[:, 2] = 0.0")
     vz, g_tau = coupled_forces.driver_buoyancy_run()
     assert vz / g_tau > 0.1
 
@@ -173,10 +174,10 @@ def test_coupled_step_relaxation_is_first_order_and_conserves_momentum():
     assert study.passed, [(r.norm, r.observed) for r in study.rows] + [(c.name, c.difference) for c in study.checks]
 
 
-def test_driver_stress_force_tends_to_zero_where_the_p1_tested_one_converges():
-    """The documented defect of the driver's −V∇·τ (see coupled_forces.stress_force_study): on 8² … 32²
-    it is < 1 % of −V∇·τ and shrinks ∝ h², while the P1-tested lumped divergence is second order."""
+def test_driver_stress_force_converges_at_second_order():
+    """The driver's −V∇·τ (tested with the P1 hats) converges at order 2 ± 0.1 like the independent
+    P1-tested divergence of the study; the P2-vertex-tested version it replaced tended to zero."""
     study = coupled_forces.stress_force_study(quick=True)
-    driver, fixed = study.rows
-    assert driver.errors.min() > 0.99 and not driver.passed
-    assert fixed.passed
+    driver, independent = study.rows
+    assert driver.passed and independent.passed
+    np.testing.assert_allclose(driver.errors, independent.errors, rtol=1e-8)

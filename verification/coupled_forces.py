@@ -55,27 +55,28 @@ def _driver():
 
 def drag_operator(fluid, kernel, beta, v_local):
     """The coupled driver's implicit drag operator (C, load) for particles with weights ``kernel``,
-    coefficients β [kg/s] and local velocities (u_r, u_θ, u_z) ``v_local`` [m/s]: the driver's own
-    code, called on a minimal host object (the one place to update if the driver moves it)."""
-    host = SimpleNamespace(d=fluid.d, n=len(beta), fluid=fluid)
-    return _driver()._drag_operator(host, kernel, np.asarray(beta, float), np.asarray(v_local, float))
+    coefficients β [kg/s] and local velocities (u_r, u_θ, u_z) ``v_local`` [m/s]: the library's
+    :func:`primer.coupling.forces.drag_operator`, as the driver calls it."""
+    from primer.coupling import forces
+    return forces.drag_operator(kernel.weights, np.asarray(beta, float), np.asarray(v_local, float),
+                                fluid.vertex_dofs, fluid.d.basis.N)
 
 
 def pressure_and_stress_forces(fluid, kernel, x, r_, theta, z_, volume, law, plate):
     """The driver's −V∇p − V∇·τ on particles at (r, θ, z) [m] with volumes ``volume`` [m³] for the
-    fluid DOF vector x: Cartesian (n, 3) [N], the driver's own code on a minimal host object."""
+    fluid DOF vector x: Cartesian (n, 3) [N], the driver's own method on a minimal host object."""
     D = _driver()
-    case = SimpleNamespace(plate_radius=plate.radius, gap=plate.gap)
-    host = SimpleNamespace(d=fluid.d, n=len(r_), fluid=fluid, case=case, volume=np.asarray(volume, float), law=law,
-                           _to_cartesian=D._to_cartesian)
-    return D._pressure_and_stress_forces(host, kernel, x, np.asarray(r_, float), np.asarray(theta, float),
-                                         np.asarray(z_, float))
+    iu, ip = fluid.d.basis.split_indices()
+    host = SimpleNamespace(d=fluid.d, n=len(r_), fluid=fluid, volume=np.asarray(volume, float), law=law,
+                           _pressure_vertex_dofs=ip[fluid.d.pbasis.nodal_dofs[0]])
+    return _to_cartesian(D._pressure_and_stress_forces(host, kernel, x), np.asarray(theta, float))
 
 
 def p1_stress_divergence(d, law, x, vertex_volume):
     """(n_vertices, 3) lumped weak divergence of τ with the residual tested by the P1 hats,
     −(Eᵀ R) / (Vⱼ/2π), E the P1 hats in the P2 basis (1 at the vertex, ½ at the midpoints of its
-    edges): the consistent counterpart of the driver's (∇·τ)ⱼ (a candidate fix, see the study)."""
+    edges), computed here independently of the library (:func:`primer.coupling.forces.vertex_stress_divergence`),
+    without its treatment of Dirichlet vertices."""
     ip = d.basis.split_indices()[1]
     xv = x.copy()
     xv[ip] = 0.0
@@ -94,7 +95,13 @@ def p1_stress_divergence(d, law, x, vertex_volume):
 
 
 def _to_cartesian(loc, th):
-    return _driver()._to_cartesian(loc, th)
+    from primer.coupling.kernel import to_cartesian
+    return to_cartesian(loc, th)
+
+
+def _to_local(vec, th):
+    from primer.coupling.kernel import to_local
+    return to_local(vec, th)
 
 
 # --- manufactured fields --------------------------------------------------------------------------
@@ -199,17 +206,16 @@ def stress_force_study(quick=True) -> Study:
                   "in their triangles on every mesh), centre weights, V = 1 m³; error as for −V∇p. "
                   "Expected: the lumped weak divergence is second order in the interior of a uniform mesh.")
     study.rows.append(Row("driver −V∇·τ", "RMS rel |ΔF|", h, np.array(driver), 2.0, fit=slice(-4, None)))
-    study.rows.append(Row("P1-tested lumped divergence (candidate fix)", "RMS rel |ΔF|", h, np.array(consistent),
-                          2.0, fit=slice(-4, None)))
+    study.rows.append(Row("P1-tested lumped divergence, independent code", "RMS rel |ΔF|", h,
+                          np.array(consistent), 2.0, fit=slice(-4, None)))
     study.notes.append(
-        "The driver's −V∇·τ does not converge to −V∇·τ: its size relative to the exact force is "
-        + ", ".join(f"{v:.2g}" for v in driver_norm) + f" on {list(meshes)}², i.e. it tends to zero. "
-        "It tests the viscous residual with the P2 basis function of the vertex, whose integral over every "
-        "triangle is zero (φ = λ(2λ − 1)), and divides by the P1 lumped volume Vⱼ/2π = ∫ φⱼ^P1 r: "
-        "Rⱼ ≈ (∇·τ)(xⱼ) ∫ φⱼ^P2 r ≈ 0. Testing with the P1 hat, φⱼ^P1 = φⱼ^P2 + ½ Σ (its edges' P2 functions) "
-        "(`p1_stress_divergence`), gives the second-order row. Vertices on a wall also carry the wall "
-        "reaction in Rⱼ (the consistent flux), so particles in the first cell of a plate feel it in both "
-        "operators; the interior particles here do not.")
+        "The driver tests the viscous residual with each vertex's P1 hat, φⱼ^P1 = φⱼ^P2 + ½ Σ (its edges' "
+        "P2 functions), and divides by the lumped volume Vⱼ/2π = ∫ φⱼ^P1 r (this study found the earlier "
+        "version, tested with the P2 vertex function alone, whose integral over every triangle is zero: its "
+        "force tended to zero). Its size relative to the exact force is now "
+        + ", ".join(f"{v:.3g}" for v in driver_norm) + f" on {list(meshes)}². On Dirichlet vertices (plates, "
+        "axis) the residual is the wall's reaction; the driver takes the mean of the free neighbours there "
+        "(first order next to a wall); the interior particles here do not see it.")
     study.seconds = time.perf_counter() - start
     return study
 
@@ -335,16 +341,16 @@ def relaxation_in_uniform_flow(steps_per_tau, dem_steps=640, mesh=(8, 8), force_
         rr, th, zz = np.hypot(*state.pos[:, :2].T), np.arctan2(state.pos[:, 1], state.pos[:, 0]), state.pos[:, 2]
         k = build_kernel(d.mesh, rr, zz, method="centre")
         u_p = k.interpolate(fluid.vertex_velocity(x))
-        v_local = _driver()._to_local(state.vel, th)
+        v_local = _to_local(state.vel, th)
         C, load = drag_operator(fluid, k, np.array([beta]), v_local)
         f_drag = beta * (u_p - v_local)
         fl = C @ x - load
         lost += 2 * math.pi * float(fl[fluid.vertex_dofs[2]].sum()) * n_dem * dt
         if force_update == "held":
-            sim.step(n_dem, external_force=_driver()._to_cartesian(f_drag, th) + buoyancy)
+            sim.step(n_dem, external_force=_to_cartesian(f_drag, th) + buoyancy)
         else:
             for _ in range(n_dem):
-                w = _driver()._to_cartesian(u_p, th) - state.vel
+                w = _to_cartesian(u_p, th) - state.vel
                 sim.step(1, external_force=beta * w + buoyancy)
     return float(state.vel[0, 2]), lost, m * state.vel[0, 2] - gained0, tau, U, m
 

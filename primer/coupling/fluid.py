@@ -85,15 +85,15 @@ class VolumeAveragedFluid:
         self.dt = np.inf
         self.drag = (csr_matrix((ns_discretisation.basis.N, ns_discretisation.basis.N)), np.zeros(ns_discretisation.basis.N))
         b = ns_discretisation.basis
-        # the DOFs of each velocity component that sit on mesh vertices, ordered by vertex
+        # the DOFs of each velocity component on the mesh vertices (ordered by vertex) and on the
+        # midpoints of the mesh edges (ordered by edge, mesh.facets)
         comps = (ns_discretisation.radial_dofs, ns_discretisation.theta_dofs, ns_discretisation.axial_dofs)
-        self.vertex_dofs = []
+        mid = 0.5 * (mesh.p[:, mesh.facets[0]] + mesh.p[:, mesh.facets[1]])
+        self.vertex_dofs, self.edge_dofs = [], []
         for dofs in comps:
-            nodal = dofs[np.isin(dofs, b.nodal_dofs.ravel())]
-            # map vertex index -> dof via the DOF locations
-            loc = b.doflocs[:, nodal]
-            key = {tuple(np.round(c, 14)): k for k, c in zip(nodal, loc.T)}
+            key = {tuple(np.round(c, 14)): k for k, c in zip(dofs, b.doflocs[:, dofs].T)}
             self.vertex_dofs.append(np.array([key[tuple(np.round(c, 14))] for c in mesh.p.T]))
+            self.edge_dofs.append(np.array([key[tuple(np.round(c, 14))] for c in mid.T]))
 
     def _fields(self, x):
         F = self.d.features

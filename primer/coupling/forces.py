@@ -53,16 +53,38 @@ def pressure_gradient_force(volume, pressure_gradient_rz):
                                                pressure_gradient_rz[:, 1]])
 
 
-def vertex_stress_divergence(discretisation, law, x, vertex_volume, vertex_dofs):
+def vertex_stress_divergence(discretisation, law, x, vertex_volume, vertex_dofs, edge_dofs):
     """∇·τ (n_v, 3) [Pa/m] at the mesh vertices, local components, from the lumped weak divergence:
-    the viscous residual (ρ = 0, p = 0) is ∫ τ:∇w r = -∫ (∇·τ)·w r + boundary terms, divided by the
-    lumped vertex volume V_j / 2π. (On Dirichlet vertices the residual is the wall's reaction.)"""
+    the viscous residual (ρ = 0, p = 0), R(w) = ∫ τ:∇w r = -∫ (∇·τ)·w r + boundary terms, tested with
+    the P1 hat of each vertex — in the P2 basis, φⱼ^P1 = φⱼ^P2 + ½ Σ (the P2 functions of the midpoints
+    of its edges) — and divided by its lumped volume ∫ φⱼ^P1 r = Vⱼ/2π: second order in the interior
+    (verification: coupled-force-stress). The P2 vertex function alone integrates to zero over every
+    triangle and gives ≈ 0. Where a component is held by a Dirichlet condition (plates, axis) the
+    residual is the wall's reaction, not ∇·τ: there the value is the mean of the vertex's neighbours
+    along mesh edges where that component is free."""
+    mesh = discretisation.mesh
     iu, ip = discretisation.basis.split_indices()
     xv = x.copy()
     xv[ip] = 0.0
     residual = discretisation.features.residual(law, 0.0, xv)
     lumped = vertex_volume / (2 * math.pi)
-    return np.column_stack([-residual[dofs] / lumped for dofs in vertex_dofs])
+    nv = mesh.p.shape[1]
+    a, b = mesh.facets
+    fixed = np.zeros(discretisation.basis.N, bool)
+    fixed[discretisation.fixed] = True
+    out = []
+    for vdofs, edofs in zip(vertex_dofs, edge_dofs):
+        R = residual[vdofs] + 0.5 * (np.bincount(a, residual[edofs], nv) + np.bincount(b, residual[edofs], nv))
+        div = -R / lumped
+        held = fixed[vdofs]
+        if held.any():
+            # the mean over the free neighbours (each edge counted from both ends)
+            free_a, free_b = ~held[a], ~held[b]
+            total = np.bincount(a, div[b] * free_b, nv) + np.bincount(b, div[a] * free_a, nv)
+            count = np.bincount(a, free_b.astype(float), nv) + np.bincount(b, free_a.astype(float), nv)
+            div = np.where(held, total / np.maximum(count, 1.0), div)
+        out.append(div)
+    return np.column_stack(out)
 
 
 def viscous_force(volume, stress_divergence_at_particles):

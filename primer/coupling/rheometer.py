@@ -126,7 +126,8 @@ class CoupledRheometer:
     def _pressure_and_stress_forces(self, k, x):
         """−V∇p and −V∇·τ at the particles [N], local components (see :mod:`.forces`)."""
         grad_p = k.gradient_at_particles(self.d.mesh, x[self._pressure_vertex_dofs])
-        divtau = fp.vertex_stress_divergence(self.d, self.law, x, k.vertex_volume, self.fluid.vertex_dofs)
+        divtau = fp.vertex_stress_divergence(self.d, self.law, x, k.vertex_volume, self.fluid.vertex_dofs,
+                                             self.fluid.edge_dofs)
         return fp.pressure_gradient_force(self.volume, grad_p) + fp.viscous_force(self.volume, k.interpolate(divtau))
 
     def _dem_substeps(self, beta, u_new, f_drag_local, th) -> None:

@@ -1,128 +1,285 @@
 """Lesson 8 — the suspension rheometer: coupled CFD-DEM torque curves (paper Figs 7 and 8).
 
-Run: ``python -m primer.lesson8 [--out DIR] [--quick]``. Each case (φ, γ̇_R) runs the coupled driver
-of :mod:`primer.coupling.rheometer` with the scaled default (E = 0.1 MPa, DEM dt 2 µs, CFD dt 0.4 ms:
-see the lesson page) until the total torque is steady or t_end is reached; writes results.json with the
-Fig 7 table, fig7_torque.png, fig8_particles.png, a CSV torque history per case and a VTK file of the
-particles of the last case.
+Run: ``python -m primer.lesson8 [--out DIR] [--quick]``. Every case (φ, γ̇_R) runs the coupled driver of
+:mod:`primer.coupling.rheometer` until its total torque is steady by the physics rule of
+:func:`~primer.coupling.rheometer.run_to_steady_state` (at least one diffusion time H²ρ/η and 20 rim strain
+units, then no drift against the run so far and a standard error ≤ 0.5 %), on the rotationally periodic
+sector of :data:`DEFAULT_SECTOR` (verified against the full disk in lesson 8's sector study); a case that
+is not steady by ``t_end`` is reported as *not steady*, never as a result. Fig 8 follows φ = 10 % to the
+paper's 4 s (quick: 0.5 s) with independent seeds.
 """
 from __future__ import annotations
+
+import math
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
 
 import numpy as np
 
 from . import analytic
-from ._lesson import figure, parse_args, print_table, save, write_results
-from .coupling.rheometer import SuspensionCase, case_file, run_to_steady_state
+from ._lesson import figure, lesson_main, print_table, save
+from .coupling.case import SuspensionCase
+from .reference import PAPER_FIG8_TIMES, PAPER_INCREASE_AT_100
 
-PAPER_INCREASE_AT_100 = {0.10: 0.05, 0.30: 0.35}
-DEFAULT_SECTOR = 1
-"""k of the rotationally periodic sector the lesson runs by default (see SuspensionCase.sector)."""
+TITLE = "The suspension rheometer"
+DEFAULT_SECTOR = 8
+"""k of the rotationally periodic sector (a wedge of 2π/k) the lesson runs by default."""
+PARAMETERS = {
+    "quick": dict(phis=[0.0, 0.10, 0.30], rates=[20.0, 100.0], sector=DEFAULT_SECTOR, t_end=1.5, workers=2,
+                  fig8=dict(phi=0.10, rate=100.0, times=[0.25, 0.5], seeds=[0]), checks=False),
+    "full": dict(phis=[0.0, 0.10, 0.30], rates=[10.0, 30.0, 50.0, 70.0, 100.0], sector=DEFAULT_SECTOR, t_end=4.0,
+                 workers=2, fig8=dict(phi=0.10, rate=100.0, times=list(PAPER_FIG8_TIMES), seeds=[0, 1, 2]),
+                 checks=True),
+}
+SUMMARY = "summary"
+LAYER = 1.5   # a particle is "seen" from a plate when its centre is within LAYER radii of it (half a radius of touching)
+
+
+# --- the runs (top-level functions: they run in worker processes) ----------------------------------
+
+def _run_case(fields: dict, verify: bool = False) -> dict:
+    from .coupling.rheometer import run_to_steady_state
+    res, _, _ = run_to_steady_state(SuspensionCase(**fields), verify=verify)
+    return res
+
+
+def _run_views(fields: dict, times: list) -> dict:
+    """One Fig 8 run to the last of ``times``: positions at each time, the torque history."""
+    from .coupling.rheometer import CoupledRheometer, Snapshots
+    case = SuspensionCase(**fields)
+    sim = CoupledRheometer(case)
+    snaps = Snapshots(times)
+    sim.run(t_end=max(times), trackers=(snaps,))
+    h = sim.torque_history()
+    return {"positions": {f"{t:g}": p for t, p in snaps.taken.items()}, "time": h["time"],
+            "total_torque": h["total_torque"], "contact_torque": h["contact_torque"]}
+
+
+def _pool(workers: int):
+    return ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"))
+
+
+def profiles(positions, case: SuspensionCase, nz: int = 10, nr: int = 15) -> dict:
+    """Number density across the gap n(z) and along the radius n(r), each over its mean (1 = uniform),
+    and the counts seen from below / above (centres within LAYER radii of a plate), per full disk."""
+    p = np.asarray(positions)
+    r, z = np.hypot(p[:, 0], p[:, 1]), p[:, 2]
+    a, H, R = case.particle_radius, case.gap, case.plate_radius
+    zb = np.linspace(a, H - a, nz + 1)            # centres live in [a, H - a]
+    nzh = np.histogram(z, zb)[0] / max(len(z), 1) * nz
+    rb = np.linspace(0.0, R, nr + 1)
+    area = np.diff(rb**2) / R**2
+    nrh = np.histogram(r, rb)[0] / max(len(r), 1) / area
+    k = case.sector
+    return {"z": 0.5 * (zb[1:] + zb[:-1]), "n_z": nzh, "r": 0.5 * (rb[1:] + rb[:-1]), "n_r": nrh,
+            "below": int((z < LAYER * a).sum()) * k, "above": int((z > H - LAYER * a).sum()) * k}
+
+
+# --- the lesson ------------------------------------------------------------------------------------
+
+def _fit(rows):
+    """Weighted first-order fit T = s γ̇ + c of steady rows: (slope, intercept, their standard errors)."""
+    g = np.array([r["shear_rate"] for r in rows])
+    T = np.array([r["total_torque"] for r in rows])
+    e = np.array([max(r["total_torque_error"], 1e-30) for r in rows])
+    if len(rows) < 2:
+        return None
+    if len(rows) == 2:
+        s, c = np.polyfit(g, T, 1)
+        return {"slope": float(s), "intercept": float(c), "slope_error": float("nan"), "intercept_error": float("nan"),
+                "n": 2}
+    coef, cov = np.polyfit(g, T, 1, w=1 / e, cov="unscaled")
+    return {"slope": float(coef[0]), "intercept": float(coef[1]), "slope_error": float(math.sqrt(cov[0, 0])),
+            "intercept_error": float(math.sqrt(cov[1, 1])), "n": len(rows)}
+
+
+def compute(params: dict, seed: int = 0) -> dict:
+    """Fig 7 (every φ × rate to a steady torque), Fig 8 (views and profiles to the last time, per seed)
+    and, with ``checks``, the stiffness, DEM-step and verdict checks on the densest, fastest case."""
+    k, t_end = params["sector"], params["t_end"]
+    base = dict(sector=k, t_end=t_end, seed=seed)
+    cases = [base | dict(phi=phi, shear_rate=g) for phi in params["phis"] for g in params["rates"]]
+    f8 = params["fig8"]
+    views = [base | dict(phi=f8["phi"], shear_rate=f8["rate"], seed=s, t_end=max(f8["times"])) for s in f8["seeds"]]
+    top = dict(phi=max(params["phis"]), shear_rate=max(params["rates"]))
+    ref = SuspensionCase(**(base | top))
+    checks = {}
+    with _pool(params["workers"]) as pool:
+        jobs = [pool.submit(_run_case, c, params["checks"] and c["phi"] == top["phi"] and
+                            c["shear_rate"] == top["shear_rate"]) for c in cases]
+        view_jobs = [pool.submit(_run_views, v, f8["times"]) for v in views]
+        if params["checks"]:
+            for name, kw in (("E x 10", dict(youngs_modulus=10 * ref.youngs_modulus)),
+                             ("E x 100", dict(youngs_modulus=100 * ref.youngs_modulus)),
+                             ("DEM step / 2", dict(steps_per_contact=2 * ref.steps_per_contact))):
+                checks[name] = pool.submit(_run_case, base | top | kw)
+        rows = [j.result() for j in jobs]
+        view_runs = [j.result() for j in view_jobs]
+        checks = {name: j.result() for name, j in checks.items()}
+
+    steady = {(r["phi"], r["shear_rate"]): r for r in rows if r["steady"]}
+    increase = []
+    for r in rows:
+        b = steady.get((0.0, r["shear_rate"]))
+        if r["phi"] == 0.0:
+            continue
+        ok = r["steady"] and b is not None
+        value = r["total_torque"] / b["total_torque"] - 1 if b else float("nan")
+        err = (math.hypot(r["total_torque_error"] / r["total_torque"], b["total_torque_error"] / b["total_torque"])
+               * (1 + value)) if b else float("nan")
+        increase.append({"phi": r["phi"], "shear_rate": r["shear_rate"], "increase": value, "error": err,
+                         "steady": ok})
+    fits = {f"{phi:.2f}": _fit([r for r in rows if r["phi"] == phi and r["steady"]]) for phi in params["phis"]}
+    check_rows = []
+    ref_row = next((r for r in rows if r["phi"] == top["phi"] and r["shear_rate"] == top["shear_rate"]), None)
+    for name, r in checks.items():
+        err = math.hypot(r["total_torque_error"], ref_row["total_torque_error"])
+        check_rows.append({"check": name, "total_torque": r["total_torque"], "reference": ref_row["total_torque"],
+                           "moved_by_standard_errors": abs(r["total_torque"] - ref_row["total_torque"]) / err,
+                           "steady": r["steady"] and ref_row["steady"], "max_overlap": r["max_overlap"],
+                           "reference_max_overlap": ref_row["max_overlap"]})
+    if ref_row is not None and "verdict" in ref_row:
+        v = ref_row["verdict"]
+        check_rows.append({"check": "continued to twice its time", "total_torque": v["mean_continued"],
+                           "reference": v["mean_then"], "moved_by_standard_errors": v["moved_by_standard_errors"],
+                           "steady": True, "max_overlap": ref_row["max_overlap"],
+                           "reference_max_overlap": ref_row["max_overlap"]})
+
+    case8 = SuspensionCase(**views[0])
+    times = sorted(f8["times"])
+    fd = {}
+    prof = {f"{t:g}": [profiles(v["positions"][f"{t:g}"], case8) for v in view_runs] for t in times}
+    layers = {}
+    for t in times:
+        ps = prof[f"{t:g}"]
+        for key in ("below", "above"):
+            vals = np.array([p[key] for p in ps], float)
+            layers.setdefault(key, []).append({"time": t, "mean": float(vals.mean()),
+                                               "error": float(vals.std(ddof=1) / math.sqrt(len(vals))) if len(vals) > 1 else float("nan")})
+        fd[f"n_z_{t:g}"] = np.array([p["n_z"] for p in ps])
+        fd[f"n_r_{t:g}"] = np.array([p["n_r"] for p in ps])
+        fd[f"positions_{t:g}"] = view_runs[0]["positions"][f"{t:g}"]
+    fd["z"], fd["r"] = prof[f"{times[0]:g}"][0]["z"], prof[f"{times[0]:g}"][0]["r"]
+    for i, v in enumerate(view_runs):
+        fd[f"views_time_{i}"], fd[f"views_torque_{i}"] = v["time"], v["total_torque"]
+
+    g_top = max(params["rates"])
+    summary = []
+    for inc in increase:
+        if inc["shear_rate"] != g_top:
+            continue
+        paper = PAPER_INCREASE_AT_100.get(round(inc["phi"], 2))
+        row = next(r for r in rows if r["phi"] == inc["phi"] and r["shear_rate"] == g_top)
+        summary.append(dict(figure="Fig 7", quantity=f"torque increase at {g_top:g}/s, φ = {inc['phi']:.2f}",
+                            paper=f"+{100 * paper:.0f} %" if paper is not None else "—",
+                            primer=(f"{100 * inc['increase']:+.2f} ± {200 * inc['error']:.2f} %" if inc["steady"]
+                                    else "not steady"),
+                            mesh=f"{row['mesh']}, sector 2π/{k}",
+                            time=f"{row['t_end']:.2f} s = {row['strain_units']:.0f} strain units",
+                            status="note" if inc["steady"] else "NOT STEADY"))
+    return {"parameters": params, "cases": rows, "increase": increase, "fits": fits, "checks": check_rows,
+            "layers": layers, "fig8_case": views[0], "single_phase_eq8": {
+                f"{g:g}": float(analytic.torque_newtonian(g * ref.gap / ref.plate_radius, ref.viscosity,
+                                                         ref.plate_radius, ref.gap)) for g in params["rates"]},
+            "paper_increase_at_100": PAPER_INCREASE_AT_100, "summary": summary, "figure_data": fd}
+
+
+def plot(results: dict, out) -> None:
+    rows, params, fd = results["cases"], results["parameters"], results["figure_data"]
+    fig, (ax, rel) = figure(2, 1, figsize=(6.4, 7.4), sharex=True, gridspec_kw={"height_ratios": [2, 1.2]})
+    for i, phi in enumerate(params["phis"]):
+        sel = [r for r in rows if r["phi"] == phi]
+        for r in sel:
+            ok = r["steady"]
+            ax.errorbar(r["shear_rate"], r["total_torque"] * 1e6, yerr=2 * r["total_torque_error"] * 1e6,
+                        fmt="os^"[i], color=f"C{i}" if ok else "0.6", mfc="none")
+        ax.plot([], [], "os^"[i], color=f"C{i}", mfc="none", label=f"φ = {phi:.0%}")
+        fit = results["fits"][f"{phi:.2f}"]
+        if fit:
+            gl = np.linspace(0, max(params["rates"]), 50)
+            ax.plot(gl, (fit["slope"] * gl + fit["intercept"]) * 1e6, "-", color=f"C{i}", lw=0.8)
+    if any(not r["steady"] for r in rows):
+        ax.plot([], [], "o", color="0.6", mfc="none", label="not steady by t_end (no result)")
+    ax.set(ylabel="torque on the top plate [µN m]",
+           title=f"Coupled CFD-DEM torque (paper Fig 7): fluid + contacts, steady, ±2 SE")
+    ax.legend(fontsize=8)
+    for i, phi in enumerate(params["phis"]):
+        inc = [x for x in results["increase"] if x["phi"] == phi and x["steady"]]
+        if inc:
+            rel.errorbar([x["shear_rate"] for x in inc], [100 * x["increase"] for x in inc],
+                         yerr=[200 * x["error"] for x in inc], fmt="os^"[i] + "-", color=f"C{i}", mfc="none",
+                         label=f"φ = {phi:.0%}: primer")
+        paper = PAPER_INCREASE_AT_100.get(round(phi, 2))
+        if paper is not None:
+            rel.plot([100.0], [paper * 100], "*", ms=12, color=f"C{i}", label=f"φ = {phi:.0%}: paper at 100/s")
+    rel.axhline(0, color="0.5", lw=0.6)
+    rel.set(xlabel="$\\dot\\gamma_R$ [1/s]", ylabel="increase over φ = 0 [%]")
+    rel.legend(fontsize=8)
+    save(fig, out, "fig7_torque.png")
+
+    # Fig 8: the wedge seen from below and above at each time (seed 0), and what pictures cannot show
+    case = SuspensionCase(**results["fig8_case"])
+    times = sorted(float(t) for t in params["fig8"]["times"])
+    a, H = case.particle_radius, case.gap
+    fig, axes = figure(2, len(times), figsize=(2.8 * len(times), 5.6), squeeze=False)
+    for j, t in enumerate(times):
+        p = fd[f"positions_{t:g}"]
+        for i, (name, sel) in enumerate((("from below", p[:, 2] < LAYER * a), ("from above", p[:, 2] > H - LAYER * a))):
+            ax = axes[i, j]
+            ax.scatter(p[sel, 0] * 1e3, p[sel, 1] * 1e3, s=1.0, c="k")
+            th = np.linspace(0, 2 * np.pi / case.sector, 50)
+            R = case.plate_radius * 1e3
+            ax.plot(np.r_[0, R * np.cos(th), 0], np.r_[0, R * np.sin(th), 0], color="0.5", lw=0.8)
+            ax.set_aspect("equal")
+            ax.grid(False)
+            ax.set_title(f"{name}, t = {t:g} s: {sel.sum() * case.sector} per disk", fontsize=8)
+            ax.set_xticks([]), ax.set_yticks([])
+    fig.suptitle(f"φ = {case.phi:.0%}, {case.shear_rate:g}/s: the wedge 2π/{case.sector} of the run (seed {case.seed})",
+                 fontsize=9)
+    save(fig, out, "fig8_particles.png")
+
+    fig, (az, ar, al) = figure(1, 3, figsize=(13, 3.8))
+    cmap = __import__("matplotlib").colormaps["viridis"]
+    for j, t in enumerate(times):
+        c = cmap(j / max(len(times) - 1, 1))
+        for ax, key, x, scale in ((az, "n_z", fd["z"], 1e3 / 1.0), (ar, "n_r", fd["r"], 1e3)):
+            v = fd[f"{key}_{t:g}"]
+            err = v.std(axis=0, ddof=1) / math.sqrt(len(v)) if len(v) > 1 else None
+            ax.errorbar(x * scale, v.mean(axis=0), yerr=err, color=c, marker=".", label=f"t = {t:g} s")
+    az.set(xlabel="z [mm]", ylabel="n(z) / mean", title="(a) across the gap (layering at the plates)")
+    ar.set(xlabel="r [mm]", ylabel="n(r) / mean", title="(b) along the radius")
+    az.legend(fontsize=8)
+    for key, m in (("below", "o"), ("above", "s")):
+        L = results["layers"][key]
+        al.errorbar([x["time"] for x in L], [x["mean"] for x in L], yerr=[x["error"] for x in L], fmt=m + "-",
+                    mfc="none", label=f"seen from {key}")
+    al.set(xlabel="t [s]", ylabel="particles per disk", title=f"(c) within {LAYER:g} a of a plate, "
+                                                              f"{len(params['fig8']['seeds'])} seed(s)")
+    al.legend(fontsize=8)
+    save(fig, out, "fig8_profiles.png")
+
+
+def report(results: dict) -> None:
+    print_table("Lesson 8: coupled torque (Fig 7 table)",
+                ["φ", "γ̇_R", "fluid T [N m]", "contact T [N m]", "total [N m]", "± (SE)", "steady", "t [s]",
+                 "γ̇t", "max overlap/d", "wall s"],
+                [[r["phi"], r["shear_rate"], r["fluid_torque"], r["contact_torque"], r["total_torque"],
+                  r["total_torque_error"], "yes" if r["steady"] else "NOT STEADY", r["t_end"], r["strain_units"],
+                  r["max_overlap"], r["wall_seconds"]] for r in results["cases"]])
+    print_table("Increase over φ = 0", ["φ", "γ̇_R", "increase", "± (SE)", "steady"],
+                [[x["phi"], x["shear_rate"], f"{100 * x['increase']:+.2f} %", f"{100 * x['error']:.2f} %",
+                  "yes" if x["steady"] else "NOT STEADY"] for x in results["increase"]])
+    print_table("First-order fits of the steady torques", ["φ", "slope [N m s]", "intercept [N m]", "± (SE)", "points"],
+                [[k, f["slope"], f["intercept"], f["intercept_error"], f["n"]] for k, f in results["fits"].items() if f])
+    if results["checks"]:
+        print_table("Checks on the densest, fastest case", ["check", "total T [N m]", "reference", "moved / SE", "max overlap/d"],
+                    [[c["check"], c["total_torque"], c["reference"], c["moved_by_standard_errors"], c["max_overlap"]]
+                     for c in results["checks"]])
 
 
 def run(argv=None) -> dict:
-    args = parse_args(8, __doc__.splitlines()[0], argv)
-    if args.quick:
-        phis, rates, t_end = (0.0, 0.10, 0.30), (20.0, 60.0, 100.0), 0.03
-    else:
-        phis, rates, t_end = (0.0, 0.10, 0.30), (10.0, 30.0, 50.0, 70.0, 100.0), 0.2
-    rows, snaps = [], {}
-    last = None
-    for phi in phis:
-        for g in rates:
-            case = SuspensionCase(phi=phi, shear_rate=g, t_end=t_end, seed=args.seed)
-            times = tuple(np.linspace(t_end / 4, t_end, 4)) if (phi == 0.10 and g == rates[-1]) else ()
-            try:
-                res, s, last = run_to_steady_state(case, args.out, times)
-            except KeyboardInterrupt:      # nothing lost: CoupledRheometer.restart(path) continues this case
-                print(f"\ninterrupted: checkpoint written to {case_file(case, args.out, 'checkpoint', '.npz')}")
-                raise
-            snaps.update(s)
-            rows.append(res)
-    stiffness = None
-    if not args.quick:
-        # stiffness insensitivity: the top case again with E × 10 (DEM step ÷ √10, kept a divisor of the CFD step)
-        ref = next(r for r in rows if r["phi"] == phis[-1] and r["shear_rate"] == rates[-1])
-        base_case = SuspensionCase(phi=phis[-1], shear_rate=rates[-1], t_end=t_end, seed=args.seed)
-        n_sub = round(base_case.coupling_interval * 10**0.5)
-        stiff, _, _ = run_to_steady_state(SuspensionCase(phi=phis[-1], shear_rate=rates[-1], t_end=t_end,
-                                                         seed=args.seed, youngs_modulus=10 * base_case.youngs_modulus,
-                                                         dem_dt=base_case.cfd_dt / n_sub))
-        err = (ref["total_torque_error"] ** 2 + stiff["total_torque_error"] ** 2) ** 0.5
-        stiffness = {"youngs_modulus": [base_case.youngs_modulus, 10 * base_case.youngs_modulus],
-                     "total_torque": [ref["total_torque"], stiff["total_torque"]],
-                     "difference": stiff["total_torque"] - ref["total_torque"], "combined_standard_error": err,
-                     "max_overlap": [ref["max_overlap"], stiff["max_overlap"]]}
-        print(f"\nstiffness check (φ = {phis[-1]}, {rates[-1]:g}/s): E × 10 moves the torque by "
-              f"{stiffness['difference']:.3e} N m (standard error {err:.3e}); max overlap/d "
-              f"{ref['max_overlap']:.2e} → {stiff['max_overlap']:.2e}")
-    if last is not None and last.n:
-        last.sim.write_vtk(args.out / "particles_last_case.vtk")
-        last.write_fluid_vtk(args.out / "fluid_last_case.vtk")
-
-    # Fig 7: torque vs shear rate with first-order fits
-    fig, (ax, rel) = figure(2, 1, figsize=(6, 7), sharex=True, gridspec_kw={"height_ratios": [2, 1.2]})
-    fits = {}
-    base_by_rate = {r["shear_rate"]: r["total_torque"] for r in rows if r["phi"] == 0.0}
-    for i, phi in enumerate(phis):
-        sel = [r for r in rows if r["phi"] == phi]
-        g = np.array([r["shear_rate"] for r in sel])
-        T = np.array([r["total_torque"] for r in sel])
-        err = np.array([r["total_torque_error"] for r in sel])
-        slope, intercept = np.polyfit(g, T, 1)
-        fits[f"{phi:.2f}"] = {"slope": float(slope), "intercept": float(intercept)}
-        ax.errorbar(g, T * 1e6, yerr=2 * err * 1e6, fmt="os^"[i], color=f"C{i}", mfc="none", label=f"φ = {phi:.0%}")
-        gl = np.linspace(0, max(rates), 50)
-        ax.plot(gl, (slope * gl + intercept) * 1e6, "-", color=f"C{i}", lw=0.8)
-        if phi > 0 and base_by_rate:
-            b = np.array([base_by_rate[x] for x in g])
-            rel.errorbar(g, (T / b - 1) * 100, yerr=2 * err / b * 100, fmt="os^"[i] + "-", color=f"C{i}", mfc="none",
-                         label=f"φ = {phi:.0%}: primer")
-            paper = PAPER_INCREASE_AT_100.get(round(phi, 2))
-            if paper is not None:
-                rel.plot([100.0], [paper * 100], "*", ms=12, color=f"C{i}", label=f"φ = {phi:.0%}: paper at 100/s")
-    ax.set(ylabel="torque on the top plate [µN m]", title="Coupled CFD-DEM torque (paper Fig 7), fluid + contact")
-    ax.legend()
-    rel.set(xlabel="$\\dot\\gamma_R$ [1/s]", ylabel="increase over φ = 0 [%]")
-    rel.legend(fontsize=8)
-    save(fig, args.out, "fig7_torque.png")
-
-    # the increase at the highest rate against φ = 0
-    base = {r["shear_rate"]: r["total_torque"] for r in rows if r["phi"] == 0.0}
-    top = max(rates)
-    increase = {f"{phi:.2f}": next(r["total_torque"] for r in rows if r["phi"] == phi and r["shear_rate"] == top) / base[top] - 1
-                for phi in phis if phi > 0}
-
-    # Fig 8: particles seen from below (within one diameter of the fixed plate) and from above
-    if snaps:
-        times = sorted(snaps)
-        fig, axes = figure(2, len(times), figsize=(3 * len(times), 6.2))
-        case = SuspensionCase()
-        for j, t in enumerate(times):
-            p = snaps[t]
-            layer = 1.5 * case.particle_radius   # centres within half a radius of touching the plate
-            for i, (name, sel) in enumerate((("from below", p[:, 2] < layer), ("from above", p[:, 2] > case.gap - layer))):
-                ax = axes[i, j]
-                ax.scatter(p[sel, 0] * 1e3, p[sel, 1] * 1e3, s=0.3, c="k")
-                ax.add_patch(__import__("matplotlib.patches", fromlist=["Circle"]).Circle((0, 0), case.plate_radius * 1e3, fill=False))
-                ax.set_aspect("equal")
-                ax.grid(False)
-                ax.set_title(f"{name}, t = {t * 1e3:.0f} ms: {sel.sum()} particles", fontsize=9)
-                ax.set_xticks([]), ax.set_yticks([])
-        save(fig, args.out, "fig8_particles.png")
-
-    T_single = analytic.torque_newtonian(np.array(rates) * 0.5e-3 / 15e-3, 1e-3, 15e-3, 0.5e-3)
-    summary = [["Fig 7", f"torque increase at {top:g}/s, φ = {k}", f"+{100 * PAPER_INCREASE_AT_100.get(float(k), np.nan):.0f} %",
-                f"{100 * v:+.2f} %", "note"] for k, v in increase.items()]
-    results = {"cases": rows, "fits": fits, "stiffness_check": stiffness, "increase_at_top_rate": increase, "paper_increase_at_100": PAPER_INCREASE_AT_100,
-               "single_phase_eq8": dict(zip(map(str, rates), T_single)), "summary": summary}
-    write_results(args.out, results)
-    print_table("Lesson 8: coupled torque (Fig 7 table)", ["φ", "γ̇_R", "fluid T [N m]", "contact T [N m]", "total [N m]",
-                                                          "±", "steady", "max overlap/d", "wall s"],
-                [[r["phi"], r["shear_rate"], r["fluid_torque"], r["contact_torque"], r["total_torque"],
-                  r["total_torque_error"], str(r["steady"]), r["max_overlap"], r["wall_seconds"]] for r in rows])
-    print_table("Increase at the highest rate vs φ = 0", ["φ", "primer", "paper (γ̇ = 100)"],
-                [[k, f"{100 * v:+.2f} %", f"+{100 * PAPER_INCREASE_AT_100.get(float(k), np.nan):.0f} %"] for k, v in increase.items()])
-    return results
+    return lesson_main(sys.modules[__name__], argv)
 
 
 if __name__ == "__main__":

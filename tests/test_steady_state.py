@@ -76,11 +76,12 @@ def test_steady_state_verdicts():
 def test_a_steady_verdict_holds_when_the_run_is_continued():
     """The claim tested: a coupled case declared steady by run_to_steady_state, continued to twice its
     time, moves by at most two combined standard errors. A small plate (R = 3 mm, ~340 particles), a
-    light fluid (ρ = 100 kg/m³: diffusion time 25 ms; no gravity, the particles keep ρ_p = 1000) and
-    γ̇_R = 200/s (20 strain units in 0.1 s) keep it short; the rule is the lessons' own."""
+    viscosity of 10 mPa s (diffusion time 25 ms; the particles stay neutrally buoyant, τ_p = 0.22 ms,
+    so the coupling step is 0.1 ms) and γ̇_R = 400/s (20 strain units in 50 ms) keep it short; the rule
+    is the lessons' own. (A run with ρ_f = 100 kg/m³ and heavy particles was never steady by 200 strain
+    units: its contact torque kept growing as the particles were flung outwards.)"""
     from primer.coupling.rheometer import SuspensionCase, run_to_steady_state, steady_min_time
-    case = SuspensionCase(phi=0.10, shear_rate=200.0, plate_radius=3e-3, fluid_density=100.0, gravity=0.0,
-                          t_end=1.0)
+    case = SuspensionCase(phi=0.10, shear_rate=400.0, plate_radius=3e-3, viscosity=1e-2, cfd_dt=1e-4, t_end=1.0)
     res, _, sim = run_to_steady_state(case, verify=True, rtol=5e-3)
     assert res["steady"] and res["steady_at"] >= steady_min_time(case)
     assert res["strain_units"] >= 20.0 - 1e-9

@@ -284,7 +284,8 @@ def time_kernels(name: str, threads: int = 1, warmup: int = 200) -> dict | None:
             s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, sim._inv_mass, sim._inv_inertia, hdt,
             s.nb_start, s.pair_i, s.nb_j, s.pair_flag, s.pair_hist, s.pair_ft, sim._acc, sim.mat,
             sim.normal_model,
-            sim.rolling, sim.dt, hw, margin, sim.length, sim.periodic, sim.overlap_limit),
+            sim.rolling, sim.dt, hw, margin, sim.length, sim.periodic, sim.overlap_limit, sim.nsec, sim.rot,
+            s.nb_m),
         "gather_and_integrate": lambda: gather_and_integrate(
             s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, sim._inv_mass, sim._inv_inertia,
             s.ext_force, s.ext_torque, 0, sim.gravity, 0, sim._acc, sim.rolling, s.wall_flag, s.wall_hist,

@@ -28,11 +28,11 @@ from .material import (Material, TimeStepWarning, check_time_step, damping_ratio
 from .packing import GROWTH_REACH, RSA_REACH, Packing, pack_gap, pack_slab
 from .simulation import Recorder, Simulation, SimulationError
 from .state import State, write_vtk
-from .walls import Domain, free_space, periodic_slab, rheometer_gap
+from .walls import Domain, free_space, periodic_slab, rheometer_gap, rheometer_sector
 
 __all__ = [
     "Material", "impact", "ImpactResult", "restitution_error", "TimeStepWarning", "check_time_step", "damping_ratio",
     "hertz_contact_time", "hertz_max_overlap", "rayleigh_time", "Packing", "pack_gap", "pack_slab",
     "RSA_REACH", "GROWTH_REACH", "Simulation", "SimulationError", "Recorder", "State", "write_vtk",
-    "Domain", "free_space", "periodic_slab", "rheometer_gap",
+    "Domain", "free_space", "periodic_slab", "rheometer_gap", "rheometer_sector",
 ]

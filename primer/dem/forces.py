@@ -48,10 +48,10 @@ def material_vector(material: Material, char_speed: float = 1.0) -> np.ndarray:
 
 
 @njit(cache=True)
-def _pair_chunk(c, p0, p1, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, hdt, pair_i, nb_j,
+def _pair_chunk(ch, p0, p1, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, hdt, pair_i, nb_j,
                 pair_flag, pair_hist, pair_ft, acc, ystar, gstar, beta, rest, vchar, mu, mu_r,
-                normal_model, rolling, dt, hw, margin, length, periodic, overlap_limit):
-    """Pair slots p0 <= p < p1 of :func:`pair_forces`, summed into ``acc[c]``; returns (contacts, bad)."""
+                normal_model, rolling, dt, hw, margin, length, periodic, overlap_limit, nsec, rot, nb_m):
+    """Pair slots p0 <= p < p1 of :func:`pair_forces`, summed into ``acc[ch]``; returns (contacts, bad)."""
     # a flat loop over the chunk's pair slots (not rows of particles): no inner loop of varying
     # length, so no mispredicted loop exits
     nc = 0
@@ -60,8 +60,23 @@ def _pair_chunk(c, p0, p1, pos, vel, omg, force, torque, radius, mass, inv_mass,
         i = pair_i[p]
         j = nb_j[p]
         ri = radius[i]
-        dx = _min_image(pos[i, 0] - pos[j, 0], length[0], periodic[0])
-        dy = _min_image(pos[i, 1] - pos[j, 1], length[1], periodic[1])
+        xj = pos[j, 0]
+        yj = pos[j, 1]
+        # sector: the partner is the image of j rotated by m alpha (c, s) = (cos, sin) m alpha; nsec is
+        # 0 outside a sector, so this branch is never taken there (and nb_m never read)
+        image = False
+        m = 0
+        c = 1.0
+        s = 0.0
+        if nsec:
+            m = nb_m[p]
+            if m != 0:
+                image = True
+                c = rot[m, 0]
+                s = rot[m, 1]
+                xj, yj = c * xj - s * yj, s * xj + c * yj
+        dx = _min_image(pos[i, 0] - xj, length[0], periodic[0])
+        dy = _min_image(pos[i, 1] - yj, length[1], periodic[1])
         dz = pos[i, 2] - pos[j, 2]
         rj = radius[j]
         rsum = ri + rj
@@ -86,6 +101,9 @@ def _pair_chunk(c, p0, p1, pos, vel, omg, force, torque, radius, mass, inv_mass,
         mj = mass[j]
         vxj, vyj, vzj, wxj, wyj, wzj = predicted_velocity(j, vel, omg, force, torque, inv_mass,
                                                           inv_inertia, hdt)
+        if image:
+            vxj, vyj = c * vxj - s * vyj, s * vxj + c * vyj
+            wxj, wyj = c * wxj - s * wyj, s * wxj + c * wyj
         rstar = ri * rj / rsum
         mstar = mi * mj / (mi + mj)
         fx, fy, fz, tqx, tqy, tqz, hx, hy, hz, fn = contact_force(
@@ -130,15 +148,22 @@ def _pair_chunk(c, p0, p1, pos, vel, omg, force, torque, radius, mass, inv_mass,
         else:
             # inside the damping window only: a normal force, no history, no rolling torque
             pair_flag[p] = 2
-        _add6(acc, c, i, fx, fy, fz, txi, tyi, tzi)
-        _add6(acc, c, j, -fx, -fy, -fz, txj, tyj, tzj)
+        _add6(acc, ch, i, fx, fy, fz, txi, tyi, tzi)
+        if image:
+            # the image's force and torque rotated back by -m alpha onto j; a particle and its own image
+            # half-way round (2 m = k) are one contact, whose other end is i itself: already added
+            if not (j == i and 2 * m == nsec):
+                _add6(acc, ch, j, -(c * fx + s * fy), -(c * fy - s * fx), -fz, c * txj + s * tyj,
+                      c * tyj - s * txj, tzj)
+        else:
+            _add6(acc, ch, j, -fx, -fy, -fz, txj, tyj, tzj)
     return nc, nb
 
 
 @njit(cache=True, parallel=True)
 def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, hdt, nb_start, pair_i,
                 nb_j, pair_flag, pair_hist, pair_ft, acc, mat, normal_model, rolling, dt, hw, margin,
-                length, periodic, overlap_limit):
+                length, periodic, overlap_limit, nsec, rot, nb_m):
     """Contact forces of every pair slot p of the Verlet list (pair ``pair_i[p]``, ``nb_j[p]``; rows
     ``nb_start``), summed per particle into ``acc``.
 
@@ -156,7 +181,13 @@ def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inerti
     ``pair_ft[p] = (F on i [N], tq [N])`` with tq = -n x F_t (outputs: stress, pair forces); updates the history [m]. Flags: 1 = in contact (overlap > 0),
     2 = not touching but inside the damping window (a normal force only), 0 = no force (the slot's
     history and forces are zero). Returns (number of contacts, number of contacts with overlap >
-    overlap_limit (r_i + r_j) or coincident centres)."""
+    overlap_limit (r_i + r_j) or coincident centres).
+
+    Sector (``nsec`` = k > 0): slot p's partner is the image of ``nb_j[p]`` rotated by ``nb_m[p]``
+    alpha about z (``rot`` the table of :func:`~primer.dem.walls.sector_rotations`): its position,
+    velocity and spin are rotated into the frame of i, the force and torque on it rotated back;
+    ``pair_ft`` and the history are in the frame of i. Outside a sector ``nsec`` = 0 and ``nb_m`` is
+    not read."""
     ystar, gstar, beta, rest, vchar, mu, mu_r = material_constants(mat)
     ncontact = 0
     nbad = 0
@@ -168,7 +199,8 @@ def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inerti
         nc, nb = _pair_chunk(c, nb_start[c * n // nchunk], nb_start[(c + 1) * n // nchunk], pos, vel, omg,
                              force, torque, radius, mass, inv_mass, inv_inertia, hdt, pair_i, nb_j, pair_flag,
                              pair_hist, pair_ft, acc, ystar, gstar, beta, rest, vchar, mu, mu_r,
-                             normal_model, rolling, dt, hw, margin, length, periodic, overlap_limit)
+                             normal_model, rolling, dt, hw, margin, length, periodic, overlap_limit,
+                             nsec, rot, nb_m)
         ncontact += nc
         nbad += nb
     return ncontact, nbad

@@ -41,7 +41,8 @@ from numba import njit, prange
 
 from .contact import contact_force, rolling_cdt
 from .forces import material_constants, pair_forces, predicted_velocity
-from .neighbours import _min_image, build_verlet_list, pair_first_index, transfer_history
+from .neighbours import (build_sector_list, build_verlet_list, pair_first_index, rotate_rows, sector_fold,
+                         transfer_history, transfer_history_sector)
 from .walls import N_WALLS, WALL_BOTTOM, WALL_RIM, WALL_TOP, wall_geometry
 
 STATUS_OK = 0
@@ -282,6 +283,35 @@ def rebuild(pos, vel, radius, skin, lo, hi, cell, ncell, periodic, length, nb_st
     return status, bad, new_start, new_j, pair_first_index(new_start), new_flag, new_hist
 
 
+@njit(cache=True)
+def rebuild_sector(pos, vel, omg, force, torque, ext_force, ext_torque, wall_hist, wall_force, radius, skin,
+                   lo, hi, cell, ncell, periodic, nb_start, nb_j, nb_m, pair_flag, pair_hist, rot, reach):
+    """:func:`rebuild` of a rotationally periodic sector: every centre outside the wedge is first
+    folded into it by a rotation about z (:func:`~primer.dem.neighbours.sector_fold`), and with it
+    everything the particle carries — velocity, spin, the last step's force and torque, the external
+    force and torque, the wall-contact histories and forces (``rotate_rows``); the pair histories and
+    image codes follow in :func:`~primer.dem.neighbours.transfer_history_sector`. ``rot`` (k, 2), and
+    ``reach`` [m] the largest cutoff. Returns (status, particle, nb_start, nb_j, nb_m, pair_i, flags,
+    history)."""
+    q = sector_fold(pos, rot)
+    rotate_rows(vel, q, rot)
+    rotate_rows(omg, q, rot)
+    rotate_rows(force, q, rot)
+    rotate_rows(torque, q, rot)
+    rotate_rows(ext_force, q, rot)
+    rotate_rows(ext_torque, q, rot)
+    rotate_rows(wall_hist, q, rot)
+    rotate_rows(wall_force, q, rot)
+    status, bad = check_positions(pos, vel, lo, hi, periodic, radius)
+    new_start, new_j, new_m = build_sector_list(pos, radius, skin, lo, cell, ncell, rot, reach)
+    npairs = new_j.shape[0]
+    new_flag = np.zeros(npairs, np.uint8)
+    new_hist = np.zeros((npairs, 3))
+    transfer_history_sector(nb_start, nb_j, nb_m, pair_flag, pair_hist, new_start, new_j, new_m, new_flag,
+                            new_hist, q, rot)
+    return status, bad, new_start, new_j, new_m, pair_first_index(new_start), new_flag, new_hist
+
+
 @njit(cache=True, inline="always")
 def damping_window(dt, vmax, wall_speed, average):
     """(hw [s], margin [m]) of the step-averaged normal damping: the window's half-width dt/2 and the
@@ -298,15 +328,21 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
               ext_force, ext_torque, has_ext, gravity, has_gravity, travel, nb_start, nb_j, pair_i,
               pair_flag, pair_hist, pair_ft, acc, wall_flag, wall_hist, wall_force, wp,
               wflags, mat, normal_model, rolling, dt, predict, average, wall_speed, skin, lo, hi, cell,
-              ncell, periodic, length, overlap_limit):
-    """Advance ``nsteps`` velocity-Verlet steps. Returns (info int64[6], travel, lists...).
+              ncell, periodic, length, overlap_limit, nsec, rot, nb_m, reach):
+    """Advance ``nsteps`` velocity-Verlet steps. Returns (info int64[6], travel, lists..., nb_m).
 
     ``info = [status, steps done, bad particle, contacts, wall contacts, rebuilds]``. ``travel`` [m]
     bounds the distance any particle has moved since the list was built (the sum over steps of
     max |v| dt); the list is rebuilt when it exceeds (skin - margin)/2 (a non-finite velocity makes
     it inf, and the rebuild's position check reports the particle). With ``average`` the normal
     damping is the mean over t +- dt/2 (:func:`~primer.dem.contact.normal_damping_mean`); its window
-    reaches pairs up to ``margin`` [m] apart (:func:`damping_window`), which the list must hold."""
+    reaches pairs up to ``margin`` [m] apart (:func:`damping_window`), which the list must hold.
+
+    Sector (``nsec`` = k > 0, ``rot`` its rotation table, ``nb_m`` the image codes, ``reach`` [m] the
+    largest cutoff): the rebuilds fold the particles into the wedge (:func:`rebuild_sector`); between
+    rebuilds a particle may be outside it by less than skin/2, which changes nothing (the walls are
+    symmetric about the axis and each pair slot keeps its image). Outside a sector ``nb_m`` is empty
+    and returned as it came."""
     info = np.zeros(6, np.int64)
     vmax = math.sqrt(initial_integrate(pos, vel, omg, force, torque, inv_mass, inv_inertia, dt, lo,
                                        length, periodic))
@@ -315,9 +351,14 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
     for s in range(nsteps):
         hw, margin = damping_window(dt, vmax, wall_speed, average)
         if not travel <= 0.5 * (skin - margin):
-            status, bad, nb_start, nb_j, pair_i, pair_flag, pair_hist = rebuild(
-                pos, vel, radius, skin, lo, hi, cell, ncell, periodic, length, nb_start, nb_j, pair_flag,
-                pair_hist)
+            if nsec:
+                status, bad, nb_start, nb_j, nb_m, pair_i, pair_flag, pair_hist = rebuild_sector(
+                    pos, vel, omg, force, torque, ext_force, ext_torque, wall_hist, wall_force, radius, skin,
+                    lo, hi, cell, ncell, periodic, nb_start, nb_j, nb_m, pair_flag, pair_hist, rot, reach)
+            else:
+                status, bad, nb_start, nb_j, pair_i, pair_flag, pair_hist = rebuild(
+                    pos, vel, radius, skin, lo, hi, cell, ncell, periodic, length, nb_start, nb_j, pair_flag,
+                    pair_hist)
             travel = 0.0
             npairs = nb_j.shape[0]
             pair_ft = np.zeros((npairs, 6))
@@ -330,7 +371,7 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
         ncontact, nbad = pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia,
                                      hdt, nb_start, pair_i, nb_j, pair_flag, pair_hist, pair_ft, acc,
                                      mat, normal_model, rolling, dt, hw, margin, length, periodic,
-                                     overlap_limit)
+                                     overlap_limit, nsec, rot, nb_m)
         vmax2, nwall, nbadw = gather_and_integrate(
             pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, ext_force, ext_torque,
             has_ext, gravity, has_gravity, acc, rolling, wall_flag, wall_hist, wall_force, wp, wflags, mat,
@@ -343,4 +384,4 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
         if nbad + nbadw > 0:
             info[0] = STATUS_OVERLAP
             break
-    return info, travel, nb_start, nb_j, pair_i, pair_flag, pair_hist, pair_ft
+    return info, travel, nb_start, nb_j, pair_i, pair_flag, pair_hist, pair_ft, nb_m

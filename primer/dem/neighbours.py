@@ -9,6 +9,16 @@ each force to both particles, so no reverse (second-member) list is needed.
 The list is rebuilt when any particle has moved more than skin/2 since the last build (checked by the
 integrator). Contact history lives in per-pair arrays and is carried from the old list to the new one
 by :func:`transfer_history` (pairs are matched by particle indices, so history survives rebuilds).
+
+Rotationally periodic sector (0 <= theta < alpha = 2 pi / k, :func:`primer.dem.walls.rheometer_sector`):
+a pair slot is a triple (i, j, m): particle i and the image of j rotated by m alpha about z, ``nb_m[p] =
+m`` in [0, k). The list holds every triple with ``|x_i - R(m alpha) x_j| < r_i + r_j + skin`` and either
+j > i, or j = i and 0 < 2 m <= k (a particle and its own image: the triples (i, i, m) and (i, i, k - m)
+are one contact seen from its two ends). Near the axis the wedge is narrower than the cutoff, so a
+particle may meet several images of one partner, and its own: all are in the list
+(:func:`build_sector_list`). The centres are folded into the wedge at every build
+(:func:`sector_fold`); :func:`transfer_history_sector` renames the image codes and rotates the history
+of the folded particles.
 """
 
 from __future__ import annotations
@@ -18,7 +28,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
-__all__ = ["cell_grid", "build_verlet_list", "transfer_history", "pair_first_index", "spatial_order"]
+__all__ = ["cell_grid", "build_verlet_list", "transfer_history", "pair_first_index", "spatial_order",
+           "build_sector_list", "transfer_history_sector", "sector_fold", "rotate_rows"]
 
 
 def cell_grid(lo, hi, cutoff: float, periodic) -> tuple[np.ndarray, np.ndarray]:
@@ -197,3 +208,188 @@ def pair_first_index(nb_start):
         for p in range(nb_start[i], nb_start[i + 1]):
             out[p] = i
     return out
+
+
+# ---------------------------------------------------------------------------- rotationally periodic sector
+@njit(cache=True, inline="always")
+def _wedge_distance(px, py, ca, sa):
+    """Distance [m] of the point (px, py) from the wedge 0 <= theta <= alpha (0 inside), with (ca, sa)
+    = (cos alpha, sin alpha), alpha < pi: the wedge is convex, so from outside the nearest point is on
+    one of its two rays."""
+    if py >= 0.0 and ca * py - sa * px <= 0.0:
+        return 0.0
+    rho = math.sqrt(px * px + py * py)
+    d0 = abs(py) if px >= 0.0 else rho
+    da = abs(ca * py - sa * px) if ca * px + sa * py >= 0.0 else rho
+    return min(d0, da)
+
+
+@njit(cache=True, inline="always")
+def _clamped_cell(x, lo, cell, ncell):
+    kd = int(math.floor((x - lo) / cell))
+    if kd < 0:
+        return 0
+    if kd >= ncell:
+        return ncell - 1
+    return kd
+
+
+@njit(cache=True, parallel=True)
+def _scan_sector(pos, radius, skin, reach, cstart, order, lo, cell, ncell, rot, nb_start, nb_j, nb_m, fill):
+    n = pos.shape[0]
+    k = rot.shape[0]
+    ca = rot[1, 0]
+    sa = rot[1, 1]
+    # pruning of images: a point farther than the cutoff from the wedge has no partner; the 1e-9 slack
+    # covers centres folded onto a cut with round-off
+    prune = reach * (1.0 + 1e-9)
+    for i in prange(n):
+        xi = pos[i, 0]
+        yi = pos[i, 1]
+        zi = pos[i, 2]
+        ri = radius[i]
+        cnt = 0
+        base = nb_start[i] if fill else 0
+        cz = _clamped_cell(zi, lo[2], cell[2], ncell[2])
+        for m in range(k):
+            # |x_i - R(m a) x_j| = |R(-m a) x_i - x_j|: the partners of image m are the particles near
+            # x_i rotated by -m alpha
+            c = rot[m, 0]
+            s = rot[m, 1]
+            px = c * xi + s * yi
+            py = -s * xi + c * yi
+            if m > 0 and _wedge_distance(px, py, ca, sa) >= prune:
+                continue
+            cx = _clamped_cell(px, lo[0], cell[0], ncell[0])
+            cy = _clamped_cell(py, lo[1], cell[1], ncell[1])
+            for kx in range(max(cx - 1, 0), min(cx + 2, ncell[0])):
+                for ky in range(max(cy - 1, 0), min(cy + 2, ncell[1])):
+                    for kz in range(max(cz - 1, 0), min(cz + 2, ncell[2])):
+                        cc = (kx * ncell[1] + ky) * ncell[2] + kz
+                        for q in range(cstart[cc], cstart[cc + 1]):
+                            j = order[q]
+                            if j < i or (j == i and (m == 0 or 2 * m > k)):
+                                continue
+                            dx = px - pos[j, 0]
+                            dy = py - pos[j, 1]
+                            dz = zi - pos[j, 2]
+                            cut = ri + radius[j] + skin
+                            if dx * dx + dy * dy + dz * dz < cut * cut:
+                                if fill:
+                                    nb_j[base + cnt] = j
+                                    nb_m[base + cnt] = m
+                                cnt += 1
+        if fill:
+            # insertion sort of the row by (j, m): canonical order independent of the traversal
+            for a in range(base + 1, base + cnt):
+                vj = nb_j[a]
+                vm = nb_m[a]
+                key = vj * k + vm
+                b = a - 1
+                while b >= base and nb_j[b] * k + nb_m[b] > key:
+                    nb_j[b + 1] = nb_j[b]
+                    nb_m[b + 1] = nb_m[b]
+                    b -= 1
+                nb_j[b + 1] = vj
+                nb_m[b + 1] = vm
+        else:
+            nb_start[i + 1] = cnt
+
+
+@njit(cache=True)
+def build_sector_list(pos, radius, skin, lo, cell, ncell, rot, reach):
+    """Half list (CSR) of the sector's triples (i, j, m) closer than r_i + r_j + skin [m] (module
+    docstring). ``rot`` is the (k, 2) table of (cos m alpha, sin m alpha)
+    (:func:`~primer.dem.walls.sector_rotations`), ``reach`` [m] the largest cutoff 2 r_max + skin; the
+    cells (``lo``, ``cell``, ``ncell``) cover the wedge's bounding box (not periodic) and the centres are
+    in the wedge (:func:`sector_fold`). Returns (nb_start int64[N+1], nb_j int64[P], nb_m int8[P])."""
+    n = pos.shape[0]
+    periodic = np.zeros(3, np.int64)
+    cid, cstart, order = _bin_particles(pos, lo, cell, ncell, periodic)
+    nb_start = np.zeros(n + 1, np.int64)
+    dj = np.empty(0, np.int64)
+    dm = np.empty(0, np.int8)
+    _scan_sector(pos, radius, skin, reach, cstart, order, lo, cell, ncell, rot, nb_start, dj, dm, False)
+    for i in range(n):
+        nb_start[i + 1] += nb_start[i]
+    nb_j = np.empty(nb_start[n], np.int64)
+    nb_m = np.empty(nb_start[n], np.int8)
+    _scan_sector(pos, radius, skin, reach, cstart, order, lo, cell, ncell, rot, nb_start, nb_j, nb_m, True)
+    return nb_start, nb_j, nb_m
+
+
+@njit(cache=True)
+def sector_fold(pos, rot):
+    """Rotate every centre outside the wedge 0 <= theta < alpha into it, by R(q_i alpha) about z.
+    Returns q (int64[N], in [0, k); 0 for centres already inside)."""
+    n = pos.shape[0]
+    k = rot.shape[0]
+    alpha = 2.0 * math.pi / k
+    ca = rot[1, 0]
+    sa = rot[1, 1]
+    q = np.zeros(n, np.int64)
+    for i in range(n):
+        x = pos[i, 0]
+        y = pos[i, 1]
+        if y >= 0.0 and ca * y - sa * x < 0.0:
+            continue
+        w = int(math.floor(math.atan2(y, x) / alpha))   # the wedge the centre is in, -k/2 <= w <= k/2
+        qi = (-w) % k
+        if qi == 0:
+            continue
+        c = rot[qi, 0]
+        s = rot[qi, 1]
+        pos[i, 0] = c * x - s * y
+        pos[i, 1] = s * x + c * y
+        q[i] = qi
+    return q
+
+
+@njit(cache=True)
+def rotate_rows(a, q, rot):
+    """Rotate the x, y components of every 3-vector of row i of ``a`` ((N, 3) or (N, W, 3)) by
+    R(q_i alpha) about z, as :func:`sector_fold` did to the centres."""
+    n = q.shape[0]
+    b = a.reshape(n, -1, 3)
+    for i in range(n):
+        if q[i] == 0:
+            continue
+        c = rot[q[i], 0]
+        s = rot[q[i], 1]
+        for w in range(b.shape[1]):
+            x = b[i, w, 0]
+            y = b[i, w, 1]
+            b[i, w, 0] = c * x - s * y
+            b[i, w, 1] = s * x + c * y
+
+
+@njit(cache=True, parallel=True)
+def transfer_history_sector(old_start, old_j, old_m, old_flag, old_hist, new_start, new_j, new_m, new_flag,
+                            new_hist, q, rot):
+    """:func:`transfer_history` for the sector after a fold by R(q alpha): the triple (i, j, m) of the
+    old list is (i, j, m + q_i - q_j mod k) of the new one, and its history [m], a vector of the frame
+    of i, is rotated by R(q_i alpha)."""
+    n = new_start.shape[0] - 1
+    k = rot.shape[0]
+    for i in prange(n):
+        a0 = old_start[i]
+        a1 = old_start[i + 1]
+        c = rot[q[i], 0]
+        s = rot[q[i], 1]
+        for p in range(new_start[i], new_start[i + 1]):
+            j = new_j[p]
+            m_old = (np.int64(new_m[p]) - q[i] + q[j]) % k
+            new_flag[p] = 0
+            new_hist[p, 0] = 0.0
+            new_hist[p, 1] = 0.0
+            new_hist[p, 2] = 0.0
+            for b in range(a0, a1):      # the renaming does not keep the row order: a full row search
+                if old_j[b] == j and old_m[b] == m_old:
+                    if old_flag[b]:
+                        new_flag[p] = 1
+                        hx = old_hist[b, 0]
+                        hy = old_hist[b, 1]
+                        new_hist[p, 0] = c * hx - s * hy
+                        new_hist[p, 1] = s * hx + c * hy
+                        new_hist[p, 2] = old_hist[b, 2]
+                    break

@@ -24,7 +24,7 @@ import numpy as np
 from .contact import NORMAL_HERTZ, NORMAL_HOOKE
 from .forces import PAIR_CHUNKS, material_vector, pair_forces
 from .integrate import (STATUS_NAMES, STATUS_OK, STATUS_OVERLAP, damping_window, gather_and_integrate,
-                        rebuild, run_steps)
+                        rebuild, rebuild_sector, run_steps)
 from .material import Material, check_time_step
 from .neighbours import cell_grid, spatial_order
 from .state import State, write_vtk
@@ -68,6 +68,14 @@ class Simulation:
         t +- dt/2 (:func:`~primer.dem.contact.normal_damping_mean`), which integrates the switch-on
         and -off of the Hertz damping and makes the restitution error second order in dt;
         "point": the damping sampled at t, as LAMMPS/LIGGGHTS do (first order at contact start/end).
+
+    In a rotationally periodic sector (:func:`~primer.dem.walls.rheometer_sector`) the particles are
+    folded into the wedge at every list rebuild (so between :meth:`step` calls a particle's position,
+    velocity, spin, external force and histories may come back rotated by a multiple of 2 pi / k: the
+    fluid coupling reads them afresh after each call). Outputs are those of the wedge: the torques
+    about the axis and the axial wall forces, the kinetic energy and the particle count times
+    ``domain.replicas`` (k) are the full disk's; :meth:`stress` is already the full disk's. Gravity
+    must be along z.
     """
 
     def __init__(self, material: Material, state: State, domain: Domain, dt: float,
@@ -109,6 +117,12 @@ class Simulation:
         self.overlap_limit = float(overlap_limit)
         self.failure_dir = Path(failure_dir)
         self.periodic = np.array([int(domain.periodic_x), int(domain.periodic_y), 0], np.int64)
+        self.nsec = int(domain.sector)
+        self.rot = domain.sector_rotations()
+        self.reach = 2 * rmax + self.skin
+        if self.nsec and (self.gravity[0] != 0.0 or self.gravity[1] != 0.0):
+            raise ValueError(f"gravity={tuple(self.gravity)!r} is outside the allowed range of a sector: "
+                             "(0, 0, g_z) m/s^2 (a sideways gravity is not periodic in theta)")
         self.lo = np.asarray(domain.lo, float)
         self.hi = np.asarray(domain.hi, float)
         self.length = self.hi - self.lo
@@ -138,12 +152,19 @@ class Simulation:
     def _setup(self) -> None:
         """Build the list and compute the forces at t without advancing (dt = 0: no history update)."""
         s = self.state
-        status, bad, *lists = rebuild(s.pos, s.vel, s.radius, self.skin, self.lo, self.hi, self.cell,
-                                      self.ncell, self.periodic, self.length, s.nb_start,
-                                      s.nb_j, s.pair_flag, s.pair_hist)
+        if self.nsec:
+            status, bad, *lists = rebuild_sector(
+                s.pos, s.vel, s.omg, s.force, s.torque, s.ext_force, s.ext_torque, s.wall_hist, s.wall_force,
+                s.radius, self.skin, self.lo, self.hi, self.cell, self.ncell, self.periodic, s.nb_start, s.nb_j,
+                s.nb_m, s.pair_flag, s.pair_hist, self.rot, self.reach)
+            s.nb_start, s.nb_j, s.nb_m, s.pair_i, s.pair_flag, s.pair_hist = lists
+        else:
+            status, bad, *lists = rebuild(s.pos, s.vel, s.radius, self.skin, self.lo, self.hi, self.cell,
+                                          self.ncell, self.periodic, self.length, s.nb_start,
+                                          s.nb_j, s.pair_flag, s.pair_hist)
+            s.nb_start, s.nb_j, s.pair_i, s.pair_flag, s.pair_hist = lists
         if status != STATUS_OK:
             raise ValueError(f"initial state: {STATUS_NAMES[status]} (particle id {s.ids[bad]})")
-        s.nb_start, s.nb_j, s.pair_i, s.pair_flag, s.pair_hist = lists
         s.list_travel = 0.0
         p = s.nb_j.shape[0]
         s.pair_ft = np.zeros((p, 6))
@@ -154,7 +175,7 @@ class Simulation:
         pair_forces(s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, inv_mass, inv_inertia, 0.0,
                     s.nb_start, s.pair_i, s.nb_j, s.pair_flag, s.pair_hist, s.pair_ft, self._acc,
                     self.mat, self.normal_model, self.rolling, 0.0, hw, margin, self.length, self.periodic,
-                    self.overlap_limit)
+                    self.overlap_limit, self.nsec, self.rot, s.nb_m)
         gather_and_integrate(s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, inv_mass, inv_inertia,
                              s.ext_force, s.ext_torque, self._has_ext(), self.gravity, self._has_gravity(),
                              self._acc, self.rolling, s.wall_flag, s.wall_hist, s.wall_force, self.wp, self.wflags,
@@ -200,8 +221,9 @@ class Simulation:
                 s.pair_flag, s.pair_hist, s.pair_ft, self._acc, s.wall_flag, s.wall_hist, s.wall_force,
                 self.wp, self.wflags, self.mat, self.normal_model, self.rolling, self.dt, self.predict,
                 self.average, self.wall_speed, self.skin,
-                self.lo, self.hi, self.cell, self.ncell, self.periodic, self.length, self.overlap_limit)
-        s.nb_start, s.nb_j, s.pair_i, s.pair_flag, s.pair_hist, s.pair_ft = lists
+                self.lo, self.hi, self.cell, self.ncell, self.periodic, self.length, self.overlap_limit,
+                self.nsec, self.rot, s.nb_m, self.reach)
+        s.nb_start, s.nb_j, s.pair_i, s.pair_flag, s.pair_hist, s.pair_ft, s.nb_m = lists
         s.list_travel = float(travel)
         s.step += int(info[1])
         s.time = s.step * self.dt
@@ -247,12 +269,20 @@ class Simulation:
     # ------------------------------------------------------------------ outputs
     def pair_overlaps(self):
         """(first, second, overlap [m], branch x_i - x_j [m], mask of the slots) of the pairs that carry
-        a force: those in contact (overlap > 0) and those inside the damping window (overlap <= 0)."""
+        a force: those in contact (overlap > 0) and those inside the damping window (overlap <= 0). In
+        a sector x_j is the partner's image (rotated by its slot's m alpha), so the branch is in the
+        frame of the first member, as the slot's force."""
         s = self.state
         on = s.pair_flag.astype(bool)
         first = s.pair_i[on]
         second = s.nb_j[on]
         d = s.pos[first] - s.pos[second]
+        if self.nsec:
+            m = s.nb_m[on].astype(np.int64)
+            c, sn = self.rot[m, 0], self.rot[m, 1]
+            xs, ys = s.pos[second, 0], s.pos[second, 1]
+            d[:, 0] = s.pos[first, 0] - (c * xs - sn * ys)
+            d[:, 1] = s.pos[first, 1] - (sn * xs + c * ys)
         for k in range(2):
             if self.periodic[k]:
                 d[:, k] -= self.length[k] * np.rint(d[:, k] / self.length[k])
@@ -279,7 +309,10 @@ class Simulation:
         sigma_ab = -(1/V) [ sum_pairs f_a r_b + sum_walls f_a (x_i - x_c)_b + sum_i m v'_a v'_b ],
         with f the contact force on i, r = x_i - x_j, v' = v - <v> (mass-weighted mean) and V the
         domain volume. With the wall terms the time-averaged sigma_xz equals the shear traction on the
-        top wall (a momentum balance used in lesson 6)."""
+        top wall (a momentum balance used in lesson 6).
+
+        Sector: the full disk's stress, the mean of R sigma R^T over the k rotations R of the wedge
+        (with <v> of the full disk, which is along z), sigma from the wedge's sums and volume."""
         s = self.state
         first, second, ov, d, on = self.pair_overlaps()
         sig = np.einsum("pa,pb->ab", s.pair_force[on], d)
@@ -290,8 +323,17 @@ class Simulation:
                     br = s.pos[m] - self.contact_points(w)[m]
                     sig += np.einsum("pa,pb->ab", s.wall_force[m, w], br)
         vmean = (s.mass[:, None] * s.vel).sum(0) / s.mass.sum()
+        if self.nsec:
+            vmean[:2] = 0.0
         dv = s.vel - vmean
         sig += np.einsum("p,pa,pb->ab", s.mass, dv, dv)
+        if self.nsec:
+            rots = np.zeros((self.nsec, 3, 3))
+            rots[:, 0, 0] = rots[:, 1, 1] = self.rot[:, 0]
+            rots[:, 1, 0] = self.rot[:, 1]
+            rots[:, 0, 1] = -self.rot[:, 1]
+            rots[:, 2, 2] = 1.0
+            sig = np.einsum("mab,bc,mdc->ad", rots, sig, rots) / self.nsec
         return -sig / self.domain.volume
 
     def kinetic_energy(self) -> float:

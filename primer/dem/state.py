@@ -42,6 +42,7 @@ class State:
     wall_force: np.ndarray = None  # (N, 3, 3) wall contact force on the particle [N]
     nb_start: np.ndarray = None    # (N+1,) CSR row pointer of the half Verlet list
     nb_j: np.ndarray = None        # (P,) second member of each pair slot
+    nb_m: np.ndarray = None        # (P,) int8, sector only (else empty): partner = nb_j's image rotated m alpha
     pair_i: np.ndarray = None      # (P,) first member of each pair slot (neighbours.pair_first_index)
     pair_flag: np.ndarray = None   # (P,) 1 in contact, 2 inside the damping window only, 0 no force
     pair_hist: np.ndarray = None   # (P, 3) tangential history [m]
@@ -70,7 +71,8 @@ class State:
                    ext_force=np.zeros((n, 3)), ext_torque=np.zeros((n, 3)),
                    wall_flag=np.zeros((n, N_WALLS), np.uint8), wall_hist=np.zeros((n, N_WALLS, 3)),
                    wall_force=np.zeros((n, N_WALLS, 3)), nb_start=np.zeros(n + 1, np.int64),
-                   nb_j=np.zeros(0, np.int64), pair_i=np.zeros(0, np.int32), **_empty_pairs())
+                   nb_j=np.zeros(0, np.int64), nb_m=np.zeros(0, np.int8), pair_i=np.zeros(0, np.int32),
+                   **_empty_pairs())
 
     @property
     def n(self) -> int:
@@ -121,6 +123,9 @@ class State:
             kw = {}
             for f in fields(cls):
                 if f.name == "meta":
+                    continue
+                if f.name == "nb_m" and f.name not in z.files:
+                    kw[f.name] = np.zeros(0, np.int8)      # written before sectors existed
                     continue
                 a = z[f.name]
                 if f.name in ("time", "list_travel"):

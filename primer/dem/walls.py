@@ -8,6 +8,11 @@ Geometry (SI units):
   at (U_x, U_y, 0) [m/s];
 * rim cylinder ``sqrt(x^2 + y^2) = R`` (rheometer only, fixed), normal pointing to the axis.
 
+The rheometer sector (:func:`rheometer_sector`) is the wedge 0 <= theta < alpha = 2 pi / k of the gap with
+the particles periodic in theta: the walls are the same (all three are symmetric about the z axis, so a
+wall contact does not depend on theta), and a particle's partner across a cut is the image of the partner
+rotated by m alpha about z (:func:`sector_rotations`; the neighbour list stores m per pair slot).
+
 Wall contacts use the same contact laws as pairs with ``R* = r``, ``m* = m`` and ``r_j omega_j = 0``
 (see :mod:`primer.dem.contact`).
 """
@@ -20,12 +25,19 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-__all__ = ["Domain", "periodic_slab", "rheometer_gap", "free_space"]
+__all__ = ["Domain", "periodic_slab", "rheometer_gap", "rheometer_sector", "free_space",
+           "sector_rotations", "SECTOR_MIN", "SECTOR_MAX"]
 
 WALL_BOTTOM = 0
 WALL_TOP = 1
 WALL_RIM = 2
 N_WALLS = 3
+
+SECTOR_MIN = 3
+"""Fewest sectors k of :func:`rheometer_sector` (a wedge of 2 pi / 3 at most: the wedge tests assume an
+opening below pi)."""
+SECTOR_MAX = 127
+"""Most sectors k (the image code m < k of a pair slot is stored as int8)."""
 
 
 @dataclass(frozen=True)
@@ -46,6 +58,7 @@ class Domain:
     top_omega: float = 0.0               # rheometer: Omega [rad/s] about the z axis
     rim_radius: float = 0.0              # R [m]; 0 = no rim
     kind: str = "box"
+    sector: int = 0                      # k of a rotationally periodic wedge 2 pi / k; 0 = none
 
     def __post_init__(self) -> None:
         for k in range(3):
@@ -62,8 +75,24 @@ class Domain:
     def volume(self) -> float:
         """Volume available to particles [m^3] (cylinder for the rheometer, box otherwise)."""
         if self.rim_radius > 0:
-            return math.pi * self.rim_radius**2 * self.gap
+            return math.pi * self.rim_radius**2 * self.gap / self.replicas
         return float(np.prod(self.lengths))
+
+    @property
+    def replicas(self) -> int:
+        """How many copies of the domain make the physical system: k for a sector (the full disk is
+        the wedge and its k - 1 rotations), 1 otherwise. Extensive outputs of a sector (particle count,
+        volume, torque about the axis, axial force) times this are those of the full disk."""
+        return self.sector if self.sector else 1
+
+    @property
+    def sector_angle(self) -> float:
+        """Opening alpha = 2 pi / k of a sector [rad] (2 pi for any other domain)."""
+        return 2.0 * math.pi / self.replicas
+
+    def sector_rotations(self) -> np.ndarray:
+        """(max(k, 1), 2) table of (cos m alpha, sin m alpha) read by the kernels (:func:`sector_rotations`)."""
+        return sector_rotations(self.sector)
 
     def wall_params(self) -> np.ndarray:
         """Float parameters read by the kernels."""
@@ -93,6 +122,42 @@ def rheometer_gap(radius: float, gap: float, omega: float = 0.0) -> Domain:
             raise ValueError(f"{name}={v!r} is outside the allowed range (0, inf) m")
     return Domain(lo=(-radius, -radius, 0.0), hi=(radius, radius, gap), bottom_wall=True, top_wall=True,
                   gap=gap, top_omega=omega, rim_radius=radius, kind="rheometer")
+
+
+def rheometer_sector(radius: float, gap: float, omega: float = 0.0, k: int = 4) -> Domain:
+    """One k-th of the rheometer gap: the wedge 0 <= theta < 2 pi / k of :func:`rheometer_gap`, with
+    the particles periodic in theta (a particle crossing a cut re-enters through the other one,
+    rotated by -+ 2 pi / k; a contact across a cut is with the partner's rotated image).
+
+    R [m], H [m], ``omega`` [rad/s] as in :func:`rheometer_gap`; ``k`` an integer in
+    [:data:`SECTOR_MIN`, :data:`SECTOR_MAX`]. The physics is that of the full disk whose particles are
+    the k rotated copies of the wedge's: its torque and axial force are k times the wedge's
+    (:attr:`Domain.replicas`), and the volume is pi R^2 H / k."""
+    for name, v in (("radius", radius), ("gap", gap)):
+        if not (math.isfinite(v) and v > 0):
+            raise ValueError(f"{name}={v!r} is outside the allowed range (0, inf) m")
+    if isinstance(k, (bool, np.bool_)) or not isinstance(k, (int, np.integer)) or not (
+            SECTOR_MIN <= k <= SECTOR_MAX):
+        raise ValueError(f"k={k!r} is outside the allowed range: an integer in [{SECTOR_MIN}, {SECTOR_MAX}]")
+    k = int(k)
+    alpha = 2.0 * math.pi / k
+    # bounding box of the wedge: the axis, the two rim corners and the rim's top point if inside it
+    xs = [0.0, radius, radius * math.cos(alpha)]
+    ys = [0.0, radius * math.sin(alpha), radius if alpha > 0.5 * math.pi else 0.0]
+    lo = (min(xs), min(ys), 0.0)
+    hi = (max(xs), max(ys), gap)
+    return Domain(lo=lo, hi=hi, bottom_wall=True, top_wall=True, gap=gap, top_omega=omega,
+                  rim_radius=radius, kind="rheometer_sector", sector=k)
+
+
+def sector_rotations(k: int) -> np.ndarray:
+    """(cos m alpha, sin m alpha) for m = 0 ... k - 1, alpha = 2 pi / k; the row m = 0 is exactly
+    (1, 0). ``k = 0`` (no sector) gives the single row (1, 0)."""
+    m = np.arange(max(int(k), 1))
+    a = 2.0 * np.pi * m / max(int(k), 1)
+    out = np.column_stack([np.cos(a), np.sin(a)])
+    out[0] = (1.0, 0.0)
+    return np.ascontiguousarray(out)
 
 
 def free_space(lo, hi, bottom_wall: bool = False) -> Domain:

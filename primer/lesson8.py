@@ -178,7 +178,22 @@ def compute(params: dict, seed: int = 0) -> dict:
                             mesh=f"{row['mesh']}, sector 2π/{k}",
                             time=f"{row['t_end']:.2f} s = {row['strain_units']:.0f} strain units",
                             status="note" if inc["steady"] else "NOT STEADY"))
-    return {"parameters": params, "cases": rows, "increase": increase, "fits": fits, "checks": check_rows,
+    # named values for the page (a value that is not steady is the text "not steady")
+    ns = "not steady"
+    at_top = {f"{x['phi']:.2f}": x for x in increase if x["shear_rate"] == g_top}
+    page = {"sector": k, "top_rate": g_top, "paper_increase": {f"{p:.2f}": v for p, v in PAPER_INCREASE_AT_100.items()},
+            "increase": {p: (x["increase"] if x["steady"] else ns) for p, x in at_top.items()},
+            "increase_2se": {p: (2 * x["error"] if x["steady"] else ns) for p, x in at_top.items()},
+            "intercept_nNm": {p: (f["intercept"] * 1e9 if f else ns) for p, f in fits.items()},
+            "intercept_2se_nNm": {p: (2 * f["intercept_error"] * 1e9 if f else ns) for p, f in fits.items()},
+            "n_disk": {f"{r['phi']:.2f}": r["n_particles"] * k for r in rows},
+            "steady_cases": sum(r["steady"] for r in rows), "cases": len(rows),
+            "shortest_s": min(r["t_end"] for r in rows), "longest_s": max(r["t_end"] for r in rows),
+            "least_strain": min(r["strain_units"] for r in rows), "max_overlap": max(r["max_overlap"] for r in rows),
+            "fig8_first": times[0], "fig8_last": times[-1],
+            "above_first": layers["above"][0]["mean"], "above_last": layers["above"][-1]["mean"],
+            "below_first": layers["below"][0]["mean"], "below_last": layers["below"][-1]["mean"]}
+    return {"parameters": params, "cases": rows, "increase": increase, "fits": fits, "checks": check_rows, "page": page,
             "layers": layers, "fig8_case": views[0], "single_phase_eq8": {
                 f"{g:g}": float(analytic.torque_newtonian(g * ref.gap / ref.plate_radius, ref.viscosity,
                                                          ref.plate_radius, ref.gap)) for g in params["rates"]},
@@ -239,7 +254,7 @@ def plot(results: dict, out) -> None:
                  fontsize=9)
     save(fig, out, "fig8_particles.png")
 
-    fig, (az, ar, al) = figure(1, 3, figsize=(13, 3.8))
+    fig, (az, ar, al) = figure(1, 3, figsize=(14, 3.8), gridspec_kw={"wspace": 0.3})
     cmap = __import__("matplotlib").colormaps["viridis"]
     for j, t in enumerate(times):
         c = cmap(j / max(len(times) - 1, 1))

@@ -94,9 +94,11 @@ class SuspensionCase:
         _number("void_fraction_min", self.void_fraction_min, 0.0, 1.0, lo_open=True, hi_open=True)
         _number("seed", self.seed, 0, 2**63 - 1, integer=True)
         _number("dem_threads", self.dem_threads, 1, 1024, integer=True)
-        _number("sector", self.sector, 1, 64, integer=True)
-        if self.sector == 2:
-            raise ValueError("sector = 2 is not allowed: use 1 (the full disk) or k in [3, 64] (a wedge of 2π/k)")
+        from ..dem.walls import SECTOR_MAX, SECTOR_MIN
+        _number("sector", self.sector, 1, SECTOR_MAX, integer=True)
+        if 1 < self.sector < SECTOR_MIN:
+            raise ValueError(f"sector = {self.sector!r} is not allowed: use 1 (the full disk) or k in "
+                             f"[{SECTOR_MIN}, {SECTOR_MAX}] (a wedge of 2π/k)")
         if not isinstance(self.lubrication, bool):
             raise ValueError(f"lubrication = {self.lubrication!r} is not allowed: use true or false")
         _number("lubrication_cutoff", self.lubrication_cutoff, 0.0, 1.0, lo_open=True)

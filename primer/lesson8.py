@@ -25,12 +25,18 @@ from .reference import PAPER_FIG8_TIMES, PAPER_INCREASE_AT_100
 TITLE = "The suspension rheometer"
 DEFAULT_SECTOR = 8
 """k of the rotationally periodic sector (a wedge of 2π/k) the lesson runs by default."""
+SECTOR_STUDY = dict(case=dict(phi=0.30, shear_rate=400.0, plate_radius=3e-3, viscosity=5e-3, cfd_dt=1e-4, t_end=1.0),
+                    sectors=[1, 4, 8, 16])
+"""The sector against the full disk: a small plate (R = 3 mm, ~1,000 particles on the disk) and a
+viscous fluid (diffusion time 50 ms; CFD step within the slip relaxation time) make the full disk
+affordable; the rule and code are the lesson's."""
 PARAMETERS = {
     "quick": dict(phis=[0.0, 0.10, 0.30], rates=[20.0, 100.0], sector=DEFAULT_SECTOR, t_end=1.5, workers=2,
-                  fig8=dict(phi=0.10, rate=100.0, times=[0.25, 0.5], seeds=[0]), checks=False),
+                  fig8=dict(phi=0.10, rate=100.0, times=[0.25, 0.5], seeds=[0]), checks=False,
+                  sector_study=SECTOR_STUDY),
     "full": dict(phis=[0.0, 0.10, 0.30], rates=[10.0, 30.0, 50.0, 70.0, 100.0], sector=DEFAULT_SECTOR, t_end=4.0,
                  workers=2, fig8=dict(phi=0.10, rate=100.0, times=list(PAPER_FIG8_TIMES), seeds=[0, 1, 2]),
-                 checks=True),
+                 checks=True, sector_study=SECTOR_STUDY),
 }
 SUMMARY = "summary"
 LAYER = 1.5   # a particle is "seen" from a plate when its centre is within LAYER radii of it (half a radius of touching)
@@ -105,7 +111,10 @@ def compute(params: dict, seed: int = 0) -> dict:
     top = dict(phi=max(params["phis"]), shear_rate=max(params["rates"]))
     ref = SuspensionCase(**(base | top))
     checks = {}
+    study = params.get("sector_study")
     with _pool(params["workers"]) as pool:
+        sector_jobs = ({kk: pool.submit(_run_case, study["case"] | dict(sector=kk, seed=seed)) for kk in study["sectors"]}
+                       if study else {})
         jobs = [pool.submit(_run_case, c, params["checks"] and c["phi"] == top["phi"] and
                             c["shear_rate"] == top["shear_rate"]) for c in cases]
         view_jobs = [pool.submit(_run_views, v, f8["times"]) for v in views]
@@ -117,6 +126,7 @@ def compute(params: dict, seed: int = 0) -> dict:
         rows = [j.result() for j in jobs]
         view_runs = [j.result() for j in view_jobs]
         checks = {name: j.result() for name, j in checks.items()}
+        sector_rows = {kk: j.result() for kk, j in sector_jobs.items()}
 
     steady = {(r["phi"], r["shear_rate"]): r for r in rows if r["steady"]}
     increase = []
@@ -145,6 +155,17 @@ def compute(params: dict, seed: int = 0) -> dict:
                            "reference": v["mean_then"], "moved_by_standard_errors": v["moved_by_standard_errors"],
                            "steady": True, "max_overlap": ref_row["max_overlap"],
                            "reference_max_overlap": ref_row["max_overlap"]})
+
+    sectors = []
+    full = sector_rows.get(1)
+    for kk, r in sector_rows.items():
+        err = math.hypot(r["total_torque_error"], full["total_torque_error"]) if full else float("nan")
+        sectors.append({"sector": kk, "n_particles": r["n_particles"], "total_torque": r["total_torque"],
+                        "total_torque_error": r["total_torque_error"], "contact_torque": r["contact_torque"],
+                        "contact_torque_error": r["contact_torque_error"], "steady": r["steady"], "t_end": r["t_end"],
+                        "wall_seconds": r["wall_seconds"],
+                        "moved_by_standard_errors": (abs(r["total_torque"] - full["total_torque"]) / err
+                                                     if full and kk != 1 else 0.0)})
 
     case8 = SuspensionCase(**views[0])
     times = sorted(f8["times"])
@@ -193,7 +214,11 @@ def compute(params: dict, seed: int = 0) -> dict:
             "fig8_first": times[0], "fig8_last": times[-1],
             "above_first": layers["above"][0]["mean"], "above_last": layers["above"][-1]["mean"],
             "below_first": layers["below"][0]["mean"], "below_last": layers["below"][-1]["mean"]}
+    if sectors:
+        page["sector_worst_se"] = max(x["moved_by_standard_errors"] for x in sectors)
+        page["sector_all_steady"] = "all steady" if all(x["steady"] for x in sectors) else "NOT all steady"
     return {"parameters": params, "cases": rows, "increase": increase, "fits": fits, "checks": check_rows, "page": page,
+            "sectors": sectors,
             "layers": layers, "fig8_case": views[0], "single_phase_eq8": {
                 f"{g:g}": float(analytic.torque_newtonian(g * ref.gap / ref.plate_radius, ref.viscosity,
                                                          ref.plate_radius, ref.gap)) for g in params["rates"]},
@@ -275,6 +300,28 @@ def plot(results: dict, out) -> None:
     save(fig, out, "fig8_profiles.png")
 
 
+    if results.get("sectors"):
+        fig, (ax, bx) = figure(1, 2, figsize=(10, 3.8), gridspec_kw={"wspace": 0.3})
+        xs = results["sectors"]
+        full = next(x for x in xs if x["sector"] == 1)
+        for a_, key, scale in ((ax, "total_torque", 1e9), (bx, "contact_torque", 1e9)):
+            a_.axhspan((full[key] - 2 * full[key + "_error"]) * scale, (full[key] + 2 * full[key + "_error"]) * scale,
+                       color="C0", alpha=0.15, label="full disk ± 2 SE")
+            a_.errorbar([x["sector"] for x in xs], [x[key] * scale for x in xs],
+                        yerr=[2 * x[key + "_error"] * scale for x in xs], fmt="o", color="C0", mfc="none",
+                        label="wedge 2π/k, × k")
+            a_.set_xscale("log", base=2)
+            a_.set_xticks([x["sector"] for x in xs], [str(x["sector"]) for x in xs])
+            a_.set(xlabel="k")
+        ax.set(ylabel="total torque [nN m]", title="(a) plate torque, steady, ± 2 SE")
+        bx.set(ylabel="contact torque [nN m]", title="(b) its particle–plate contact part")
+        ax.legend(fontsize=8)
+        c = results["parameters"]["sector_study"]["case"]
+        fig.suptitle(f"sector vs full disk: φ = {c['phi']:.0%}, R = {c['plate_radius'] * 1e3:g} mm, "
+                     f"{c['shear_rate']:g}/s, η = {c['viscosity'] * 1e3:g} mPa s", fontsize=9)
+        save(fig, out, "lesson8_sector.png")
+
+
 def report(results: dict) -> None:
     print_table("Lesson 8: coupled torque (Fig 7 table)",
                 ["φ", "γ̇_R", "fluid T [N m]", "contact T [N m]", "total [N m]", "± (SE)", "steady", "t [s]",
@@ -287,6 +334,12 @@ def report(results: dict) -> None:
                   "yes" if x["steady"] else "NOT STEADY"] for x in results["increase"]])
     print_table("First-order fits of the steady torques", ["φ", "slope [N m s]", "intercept [N m]", "± (SE)", "points"],
                 [[k, f["slope"], f["intercept"], f["intercept_error"], f["n"]] for k, f in results["fits"].items() if f])
+    if results.get("sectors"):
+        print_table("The sector against the full disk (small plate)", ["k", "N", "total T [N m]", "± (SE)", "steady",
+                                                                      "moved / SE", "wall s"],
+                    [[x["sector"], x["n_particles"], x["total_torque"], x["total_torque_error"],
+                      "yes" if x["steady"] else "NOT STEADY", x["moved_by_standard_errors"], x["wall_seconds"]]
+                     for x in results["sectors"]])
     if results["checks"]:
         print_table("Checks on the densest, fastest case", ["check", "total T [N m]", "reference", "moved / SE", "max overlap/d"],
                     [[c["check"], c["total_torque"], c["reference"], c["moved_by_standard_errors"], c["max_overlap"]]

@@ -123,7 +123,10 @@ def test_phi_zero_coupled_run_reproduces_single_phase_torque():
 @pytest.mark.parametrize("kwargs, name", [
     (dict(phi=0.6), "phi"), (dict(particle_radius=0.3e-3), "particle_radius"),
     (dict(cfd_dt=1e-7, dem_dt=1e-6), "coupling interval"), (dict(cfd_dt=1.5e-5, dem_dt=1e-5), "multiple"),
-    (dict(drag="ergun"), "drag"),
+    (dict(drag="ergun"), "drag"), (dict(restitution=2.0), "restitution"), (dict(friction=-1.0), "friction"),
+    (dict(youngs_modulus=0.0), "youngs_modulus"), (dict(mesh="M7"), "mesh"), (dict(seed="x"), "seed"),
+    (dict(sector=2), "sector"), (dict(phi="a"), "phi"), (dict(dem_threads=0), "dem_threads"),
+    (dict(phi=0.3, viscosity=1e-2, cfd_dt=1e-4), "slip"),
 ])
 def test_bad_case(kwargs, name):
     from primer.coupling.rheometer import SuspensionCase

@@ -117,6 +117,11 @@ def test_case_from_toml(tmp_path):
     p.write_text("phi = 0.3\nviscosty = 1.0\n")
     with pytest.raises(ValueError, match="viscosty"):
         SuspensionCase.from_toml(p)
+    p.write_text('phi = "a"\n')
+    with pytest.raises(ValueError, match="phi = 'a' is not allowed"):
+        SuspensionCase.from_toml(p)
+    p.write_text("phi = 0\nshear_rate = 50\n")             # TOML integers where floats are expected
+    assert SuspensionCase.from_toml(p).shear_rate == 50.0
 
 
 def test_fluid_vtk(held, tmp_path):

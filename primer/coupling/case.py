@@ -110,11 +110,11 @@ class SuspensionCase:
             if not isinstance(value, str):
                 raise ValueError(f"{name} = {value!r} is not allowed: use one of {tuple(allowed)}")
             _choice(name, value, allowed)
-        tau = self.particle_relaxation_time
-        if self.phi > 0 and self.force_update == "held" and self.cfd_dt > 0.5 * tau:
+        tau = self.slip_relaxation_time
+        if self.phi > 0 and self.force_update == "held" and self.cfd_dt > tau:
             raise ValueError(f"cfd_dt = {self.cfd_dt!r} s is not allowed with force_update = 'held': the drag held "
-                             f"over a coupling step is explicit, stable only for cfd_dt ≤ 0.5 τ_p = {0.5 * tau:.3g} s "
-                             f"(τ_p = ρ_p d²/18η, shortened further where ε < 1)")
+                             f"over a coupling step is explicit, and the slip between particles and fluid relaxes in "
+                             f"{tau:.3g} s here (slip_relaxation_time); use cfd_dt ≤ {tau:.3g} s")
         if self.dem_dt > 0:
             n = self.cfd_dt / self.dem_dt
             if n < 1 - 1e-9:
@@ -128,6 +128,17 @@ class SuspensionCase:
         (for a power-law fluid, η at γ̇_R); the drag of dense regions shortens it a few times."""
         eta = self.viscosity * self.shear_rate ** (self.flow_index - 1.0)
         return self.particle_density * (2 * self.particle_radius) ** 2 / (18.0 * eta)
+
+    @property
+    def slip_relaxation_time(self) -> float:
+        """τ_s [s], the time in which the slip u - v between particles and fluid relaxes: the Stokes τ_p
+        shortened by the Di Felice crowding factor 0.96 ε^(2-χ) (χ = 3.7 at small Re_p, ε = 1 - φ) and by
+        the fluid's own response, 1 + φ ρ_p / ((1 - φ) ρ_f) (both phases move). Held (explicit) drag
+        relaxes the slip monotonically only for cfd_dt ≤ τ_s (a run at 1.13 τ_s diverged)."""
+        eps = 1.0 - self.phi
+        crowding = 0.96 * eps ** (2.0 - 3.7)
+        mutual = 1.0 + self.phi * self.particle_density / (eps * self.fluid_density)
+        return self.particle_relaxation_time / (crowding * mutual)
 
     @property
     def contact_speed(self) -> float:

@@ -12,8 +12,9 @@ unchanged). It is stiff — its relaxation time m/β can be shorter than a coupl
 driver re-evaluates it every DEM step. Pairs are taken from the DEM's Verlet list, which holds every
 pair within r_i + r_j + skin at its last build; a pair closing from farther than the skin since the
 build would be missed, which needs h_max ≪ skin (defaults: h_max = 0.05 a, skin = 0.3 a).
-Separations are plain differences x_i - x_j: right for the rheometer gap, which has no periodic
-boundary; a periodic domain would need the minimum image (as the DEM's own pair kernel takes).
+Separations are plain differences x_i - x_j (the rheometer has no periodic box); in a rotationally
+periodic sector a slot's partner is the image of j rotated by its slot's m α, as in the DEM's own pair
+kernel (:func:`primer.dem.forces.pair_forces`).
 """
 from __future__ import annotations
 
@@ -24,15 +25,25 @@ from numba import njit
 
 
 @njit(cache=True)
-def lubrication_forces(pos, vel, radius, nb_start, nb_j, viscosity, h_min, h_max, out):
-    """Add the squeeze lubrication force of every listed pair to ``out`` (N, 3) [N]; returns the pair count."""
+def lubrication_forces(pos, vel, radius, nb_start, nb_j, viscosity, h_min, h_max, out, nsec, rot, nb_m):
+    """Add the squeeze lubrication force of every listed pair to ``out`` (N, 3) [N]; returns the pair count.
+    In a sector (``nsec`` = k > 0) slot s's partner is nb_j[s] rotated by (cos, sin) = ``rot[nb_m[s]]``."""
     n = pos.shape[0]
     count = 0
     for i in range(n):
         for s in range(nb_start[i], nb_start[i + 1]):
             j = nb_j[s]
-            dx = pos[i, 0] - pos[j, 0]
-            dy = pos[i, 1] - pos[j, 1]
+            xj, yj = pos[j, 0], pos[j, 1]
+            vxj, vyj = vel[j, 0], vel[j, 1]
+            c, sn, m = 1.0, 0.0, 0
+            if nsec:
+                m = nb_m[s]
+                if m != 0:
+                    c, sn = rot[m, 0], rot[m, 1]
+                    xj, yj = c * xj - sn * yj, sn * xj + c * yj
+                    vxj, vyj = c * vxj - sn * vyj, sn * vxj + c * vyj
+            dx = pos[i, 0] - xj
+            dy = pos[i, 1] - yj
             dz = pos[i, 2] - pos[j, 2]
             dist = math.sqrt(dx * dx + dy * dy + dz * dz)
             h = dist - radius[i] - radius[j]
@@ -40,14 +51,17 @@ def lubrication_forces(pos, vel, radius, nb_start, nb_j, viscosity, h_min, h_max
                 continue
             h = max(h, h_min)
             nx, ny, nz = dx / dist, dy / dist, dz / dist
-            vn = (vel[i, 0] - vel[j, 0]) * nx + (vel[i, 1] - vel[j, 1]) * ny + (vel[i, 2] - vel[j, 2]) * nz
+            vn = (vel[i, 0] - vxj) * nx + (vel[i, 1] - vyj) * ny + (vel[i, 2] - vel[j, 2]) * nz
             a = radius[i] * radius[j] / (radius[i] + radius[j])
             f = -6.0 * math.pi * viscosity * a * a / h * vn
-            out[i, 0] += f * nx
-            out[i, 1] += f * ny
-            out[i, 2] += f * nz
-            out[j, 0] -= f * nx
-            out[j, 1] -= f * ny
-            out[j, 2] -= f * nz
+            fx, fy, fz = f * nx, f * ny, f * nz
+            out[i, 0] += fx
+            out[i, 1] += fy
+            out[i, 2] += fz
+            if not (j == i and 2 * m == nsec):
+                # the image's force rotated back by -m α onto j
+                out[j, 0] -= c * fx + sn * fy
+                out[j, 1] -= c * fy - sn * fx
+                out[j, 2] -= fz
             count += 1
     return count

@@ -142,7 +142,8 @@ class CoupledRheometer:
             for _ in range(c.coupling_interval):
                 f = held.copy() if held is not None else beta[:, None] * (u_cart - s.vel) + other
                 lubrication_forces(s.pos, s.vel, s.radius, s.nb_start, s.nb_j, c.viscosity,
-                                   c.lubrication_min_gap * a, c.lubrication_cutoff * a, f)
+                                   c.lubrication_min_gap * a, c.lubrication_cutoff * a, f,
+                                   self.sim.nsec, self.sim.rot, s.nb_m)
                 self.sim.step(1, external_force=f)
         elif c.force_update == "held":
             self.sim.step(c.coupling_interval, external_force=self.forces)

@@ -44,6 +44,10 @@ class SimulationError(RuntimeError):
         super().__init__(f"DEM run stopped at step {step}: {cause} (particle id {particle_id}); "
                          f"checkpoint written to {checkpoint}")
 
+    def __reduce__(self):
+        # picklable, so that a worker process can hand it back (primer sweep, the lessons' pools)
+        return type(self), (self.step, self.particle_id, self.cause, self.checkpoint)
+
 
 class Simulation:
     """A DEM system of spheres of one :class:`Material` in a :class:`~primer.dem.walls.Domain`.

@@ -40,6 +40,11 @@ from numba import njit
 NORMAL_HERTZ = 0
 NORMAL_HOOKE = 1
 
+TANGENTIAL_ENDPOINT = 0
+"""History advanced by v_t dt with the velocity of the force, dashpot sampled at t (LAMMPS/LIGGGHTS)."""
+TANGENTIAL_MIDPOINT = 1
+"""History advanced by the midpoint rule from the half-step velocities, dashpot averaged (default)."""
+
 SQRT_5_6 = math.sqrt(5.0 / 6.0)
 
 
@@ -132,12 +137,8 @@ def normal_damping_mean(normal_model, gn, overlap, vn, hw, ystar, rstar, mstar, 
 
 
 @njit(cache=True, inline="always")
-def tangential_history(hx, hy, hz, nx, ny, nz, vtx, vty, vtz, kt, gt, fscrit, dt):
-    """One step of the history (Mindlin-type) tangential model.
-
-    ``h`` [m] is the stored tangential displacement of the contact, ``v_t`` [m/s] the tangential
-    relative velocity, ``fscrit = mu |F_n|`` [N]. Returns (F_t on i [N] x3, new h [m] x3)."""
-    # rotate the history into the current tangent plane, keeping its length (LAMMPS GRANULAR)
+def _rotate_history(hx, hy, hz, nx, ny, nz):
+    """The history h [m] rotated into the tangent plane of n, its length kept (LAMMPS GRANULAR)."""
     rsht = hx * nx + hy * ny + hz * nz
     if rsht != 0.0:
         mag0sq = hx * hx + hy * hy + hz * hz
@@ -159,6 +160,18 @@ def tangential_history(hx, hy, hz, nx, ny, nz, vtx, vty, vtz, kt, gt, fscrit, dt
                 hx *= s
                 hy *= s
                 hz *= s
+    return hx, hy, hz
+
+
+@njit(cache=True, inline="always")
+def tangential_history(hx, hy, hz, nx, ny, nz, vtx, vty, vtz, kt, gt, fscrit, dt):
+    """One step of the history (Mindlin-type) tangential model, as LAMMPS/LIGGGHTS advance it
+    (``tangential_quadrature="endpoint"``): the history advanced by ``v_t dt`` with the velocity
+    of the dashpot.
+
+    ``h`` [m] is the stored tangential displacement of the contact, ``v_t`` [m/s] the tangential
+    relative velocity, ``fscrit = mu |F_n|`` [N]. Returns (F_t on i [N] x3, new h [m] x3)."""
+    hx, hy, hz = _rotate_history(hx, hy, hz, nx, ny, nz)
     # accumulate the tangential displacement
     hx += vtx * dt
     hy += vty * dt
@@ -186,6 +199,81 @@ def tangential_history(hx, hy, hz, nx, ny, nz, vtx, vty, vtz, kt, gt, fscrit, dt
 
 
 @njit(cache=True, inline="always")
+def tangential_spring_dashpot(hx, hy, hz, nx, ny, nz, dux, duy, duz, vtx, vty, vtz, kt, gt, fscrit):
+    """One step of the history tangential model with the displacement increment given apart from the
+    dashpot velocity (``tangential_quadrature="midpoint"``).
+
+    The history h [m] (the tangential displacement of the contact points since the contact began) is
+    rotated into the current tangent plane, its length kept, and advanced by ``du`` [m], the
+    tangential displacement of the step; the force on i is F_t = -k_t h - gamma_t v_t with v_t [m/s]
+    the tangential relative velocity at the time of the force, capped at ``fscrit = mu |F_n|`` [N]
+    with the history rescaled so that -k_t h - gamma_t v_t equals the capped force (Eqs 18–23).
+    ``kt`` > 0 [N/m], ``gt`` [kg/s]. Returns (F_t on i [N] x3, new h [m] x3)."""
+    hx, hy, hz = _rotate_history(hx, hy, hz, nx, ny, nz)
+    hx += dux
+    hy += duy
+    hz += duz
+    fx = -kt * hx - gt * vtx
+    fy = -kt * hy - gt * vty
+    fz = -kt * hz - gt * vtz
+    fsq = fx * fx + fy * fy + fz * fz
+    if fsq > fscrit * fscrit:
+        s = fscrit / math.sqrt(fsq)
+        fx *= s
+        fy *= s
+        fz *= s
+        ikt = 1.0 / kt
+        hx = -(fx + gt * vtx) * ikt
+        hy = -(fy + gt * vty) * ikt
+        hz = -(fz + gt * vtz) * ikt
+    return fx, fy, fz, hx, hy, hz
+
+
+@njit(cache=True, inline="always")
+def contact_point_velocity(dvx, dvy, dvz, wsx, wsy, wsz, nx, ny, nz):
+    """Relative velocity of the contact points [m/s], ``dv - wsum x n`` (conventions above)."""
+    return dvx - (wsy * nz - wsz * ny), dvy - (wsz * nx - wsx * nz), dvz - (wsx * ny - wsy * nx)
+
+
+@njit(cache=True, inline="always")
+def contact_time_in_step(overlap, vn_half, dt):
+    """Time [s] of the step [t - dt, t] during which the surfaces touched, for ``overlap`` [m] > 0 at t
+    and the normal relative velocity ``vn_half`` [m/s] of the step (v(t - dt/2), the velocity that moved
+    the positions, so the overlap at t - dt was overlap + vn_half dt): dt if they touched already at
+    t - dt, else the time since the overlap crossed zero, overlap / |vn_half| < dt."""
+    if overlap + vn_half * dt >= 0.0:
+        return dt
+    return overlap / (-vn_half)
+
+
+@njit(cache=True, inline="always")
+def tangential_damping_mean(normal_model, gt, overlap, vn, hw, ystar, gstar, rstar, mstar, beta):
+    """Tangential dashpot coefficient gamma_t [kg/s] averaged over the window t +- hw [s], the overlap
+    moving linearly at its current rate -v_n [m/s] — the window of :func:`normal_damping_mean`, applied
+    to gamma_t = gamma_n sqrt(4 G*/Y*) (Hertz) or gamma_t = gamma_n (Hooke). ``gt`` is gamma_t at
+    ``overlap`` (Hertz: used only if overlap > 0; Hooke: the constant gamma_t). Where the window is
+    inside the contact, the series of :func:`normal_damping_mean`; where it reaches the start or the
+    end, mean gamma_t = sqrt(4 G*/Y*) (G(later) - G(earlier)) / (later - earlier), G the integral of
+    gamma_n over the overlap (:func:`hertz_damping_integral`); hw = 0 gives the point value."""
+    dd = abs(vn) * hw
+    if 2.0 * dd < overlap:
+        if normal_model == NORMAL_HERTZ:
+            u = dd / overlap
+            u2 = u * u
+            return gt * (1.0 - u2 * (_HERTZ_MEAN_C2 + _HERTZ_MEAN_C4 * u2))
+        return gt
+    if dd == 0.0:
+        return gt if overlap > 0.0 else 0.0
+    later = overlap - vn * hw       # overlap at t + hw
+    earlier = overlap + vn * hw     # overlap at t - hw
+    if normal_model == NORMAL_HERTZ:
+        g1 = hertz_damping_integral(ystar, rstar, mstar, beta, later)
+        g0 = hertz_damping_integral(ystar, rstar, mstar, beta, earlier)
+        return math.sqrt(4.0 * gstar / ystar) * (g1 - g0) / (later - earlier)
+    return gt * (max(later, 0.0) - max(earlier, 0.0)) / (later - earlier)
+
+
+@njit(cache=True, inline="always")
 def rolling_cdt(wx, wy, wz, mu_r, rstar, fn_abs):
     """Constant directional rolling torque on i [N m] (LIGGGHTS ``rolling_friction cdt``).
 
@@ -199,13 +287,30 @@ def rolling_cdt(wx, wy, wz, mu_r, rstar, fn_abs):
 
 @njit(cache=True, inline="always")
 def contact_force(normal_model, nx, ny, nz, overlap, dvx, dvy, dvz, wsx, wsy, wsz,
-                  ystar, gstar, rstar, mstar, beta, restitution, char_speed, mu, hx, hy, hz, dt, hw):
+                  ystar, gstar, rstar, mstar, beta, restitution, char_speed, mu, hx, hy, hz, dt, hw,
+                  tangential, urx, ury, urz):
     """Full contact: normal (Hertz or Hooke) + tangential history with Coulomb cap.
 
-    ``hw`` [s] is the half-width of the window over which the normal damping is averaged
+    ``dv``, ``wsum`` [m/s] are the relative velocity and r_i omega_i + r_j omega_j at the time t of the
+    force (the velocity estimate of the run); ``ur`` [m/s] is the relative velocity of the contact
+    points at t - dt/2 (:func:`contact_point_velocity` of the half-step velocities, those that moved
+    the positions over the step [t - dt, t]). ``tangential`` selects how
+    the history advances over the step (used only in contact):
+
+    * :data:`TANGENTIAL_MIDPOINT`: by the tangential displacement of the contact points, the midpoint
+      rule ``v_t(t - dt/2) dt_c`` with dt_c the part of the step in contact
+      (:func:`contact_time_in_step`) — the same quadrature that advances the positions, so the history
+      is that of time t to O(dt^2); the tangential dashpot is averaged over the damping window like
+      the normal one (:func:`tangential_damping_mean`), also where the window only reaches into
+      the contact (``overlap <= 0``: a capped dashpot force, no history);
+    * :data:`TANGENTIAL_ENDPOINT`: by ``v_t dt`` with the velocity of the force (LAMMPS/LIGGGHTS with
+      their half-step velocity; with the predicted v(t) the history is then half a step ahead of the
+      positions: first order in dt), the dashpot sampled at t (:func:`tangential_history`).
+
+    ``hw`` [s] is the half-width of the window over which the damping is averaged
     (:func:`normal_damping_mean`; dt/2 in a run, 0 for the point law). With ``overlap <= 0`` the only
-    force is that averaged damping (nonzero when the window reaches into the contact), without
-    tangential force, and the history is cleared.
+    force is that averaged damping (nonzero when the window reaches into the contact) and the
+    history is cleared.
 
     Returns (F on i [N] x3, tq [N] x3, new history [m] x3, |F_n| [N]). The contact torque on i is
     ``r_i * tq`` and on j ``r_j * tq`` (tq = -n x F_t)."""
@@ -216,7 +321,25 @@ def contact_force(normal_model, nx, ny, nz, overlap, dvx, dvy, dvz, wsx, wsy, ws
         else:
             gn = hooke_coefficients(ystar, rstar, mstar, restitution, char_speed)[1]
         fn = normal_damping_mean(normal_model, gn, overlap, vn, hw, ystar, rstar, mstar, beta)
-        return fn * nx, fn * ny, fn * nz, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, abs(fn)
+        if tangential != TANGENTIAL_MIDPOINT or fn == 0.0:
+            return fn * nx, fn * ny, fn * nz, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, abs(fn)
+        # the tangential dashpot of the part of the window in contact, capped by mu |F_n|
+        gtm = tangential_damping_mean(normal_model, gn, overlap, vn, hw, ystar, gstar, rstar, mstar, beta)
+        vrx = dvx - (wsy * nz - wsz * ny)
+        vry = dvy - (wsz * nx - wsx * nz)
+        vrz = dvz - (wsx * ny - wsy * nx)
+        ftx = -gtm * (vrx - vn * nx)
+        fty = -gtm * (vry - vn * ny)
+        ftz = -gtm * (vrz - vn * nz)
+        fsq = ftx * ftx + fty * fty + ftz * ftz
+        fscrit = mu * abs(fn)
+        if fsq > fscrit * fscrit:
+            sc = fscrit / math.sqrt(fsq)
+            ftx *= sc
+            fty *= sc
+            ftz *= sc
+        return (fn * nx + ftx, fn * ny + fty, fn * nz + ftz, -(ny * ftz - nz * fty), -(nz * ftx - nx * ftz),
+                -(nx * fty - ny * ftx), 0.0, 0.0, 0.0, abs(fn))
     if normal_model == NORMAL_HERTZ:
         kn, gn, kt, gt = hertz_coefficients(ystar, gstar, rstar, mstar, beta, overlap)
     else:
@@ -229,8 +352,18 @@ def contact_force(normal_model, nx, ny, nz, overlap, dvx, dvy, dvz, wsx, wsy, ws
     vty = vry - vn * ny
     vtz = vrz - vn * nz
     fn = kn * overlap + normal_damping_mean(normal_model, gn, overlap, vn, hw, ystar, rstar, mstar, beta)
-    ftx, fty, ftz, hx, hy, hz = tangential_history(hx, hy, hz, nx, ny, nz, vtx, vty, vtz, kt, gt,
-                                                   mu * abs(fn), dt)
+    if tangential == TANGENTIAL_MIDPOINT:
+        # displacement of the contact points over the part of the step in contact, from their
+        # half-step relative velocity (its tangential part)
+        vnh = urx * nx + ury * ny + urz * nz
+        tc = contact_time_in_step(overlap, vnh, dt)
+        gtm = tangential_damping_mean(normal_model, gt, overlap, vn, hw, ystar, gstar, rstar, mstar, beta)
+        ftx, fty, ftz, hx, hy, hz = tangential_spring_dashpot(
+            hx, hy, hz, nx, ny, nz, (urx - vnh * nx) * tc, (ury - vnh * ny) * tc, (urz - vnh * nz) * tc,
+            vtx, vty, vtz, kt, gtm, mu * abs(fn))
+    else:
+        ftx, fty, ftz, hx, hy, hz = tangential_history(hx, hy, hz, nx, ny, nz, vtx, vty, vtz, kt, gt,
+                                                       mu * abs(fn), dt)
     fx = fn * nx + ftx
     fy = fn * ny + fty
     fz = fn * nz + ftz

@@ -3,7 +3,9 @@ of the list (first members) are split into :data:`PAIR_CHUNKS` fixed blocks of p
 its forces to its own (N, 6) accumulator (see :func:`pair_forces`).
 
 ``mat`` (float64 array) carries the material scalars read by the kernels, in this order:
-``[Y* (Pa), G* (Pa), beta, e, V_char (m/s), mu, mu_r]`` — see :func:`material_vector`.
+``[Y* (Pa), G* (Pa), beta, e, V_char (m/s), mu, mu_r, tangential]`` — see :func:`material_vector`
+(the last is the tangential history update, :data:`~primer.dem.contact.TANGENTIAL_MIDPOINT` or
+``TANGENTIAL_ENDPOINT``, stored as a float).
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .contact import contact_force, rolling_cdt
+from .contact import TANGENTIAL_MIDPOINT, contact_force, contact_point_velocity, rolling_cdt
 from .material import Material
 from .neighbours import _min_image
 
@@ -21,7 +23,7 @@ PAIR_CHUNKS = 2
 """The pair loop runs in this many chunks, each with its own force accumulator: the sums (and so the
 results) do not depend on the thread count; a pass uses at most this many threads."""
 
-MAT_YSTAR, MAT_GSTAR, MAT_BETA, MAT_E, MAT_VCHAR, MAT_MU, MAT_MUR = range(7)
+MAT_YSTAR, MAT_GSTAR, MAT_BETA, MAT_E, MAT_VCHAR, MAT_MU, MAT_MUR, MAT_TANGENTIAL = range(8)
 
 
 @njit(cache=True, inline="always")
@@ -41,16 +43,25 @@ def predicted_velocity(k, vel, omg, force, torque, inv_mass, inv_inertia, hdt):
             omg[k, 0] + hi * torque[k, 0], omg[k, 1] + hi * torque[k, 1], omg[k, 2] + hi * torque[k, 2])
 
 
-def material_vector(material: Material, char_speed: float = 1.0) -> np.ndarray:
-    """Pack a :class:`Material` for the kernels (``char_speed`` [m/s] is used by the Hooke model only)."""
+@njit(cache=True, inline="always")
+def tangential_update(mat):
+    """The tangential history update of :func:`material_vector` (an int)."""
+    return int(mat[MAT_TANGENTIAL])
+
+
+def material_vector(material: Material, char_speed: float = 1.0,
+                    tangential: int = TANGENTIAL_MIDPOINT) -> np.ndarray:
+    """Pack a :class:`Material` for the kernels (``char_speed`` [m/s] is used by the Hooke model only;
+    ``tangential`` is the history update of :func:`~primer.dem.contact.contact_force`)."""
     return np.array([material.effective_youngs_modulus, material.effective_shear_modulus, material.beta,
-                     material.restitution, char_speed, material.friction, material.rolling_friction])
+                     material.restitution, char_speed, material.friction, material.rolling_friction,
+                     float(tangential)])
 
 
 @njit(cache=True)
 def _pair_chunk(c, p0, p1, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, hdt, pair_i, nb_j,
                 pair_flag, pair_hist, pair_ft, acc, ystar, gstar, beta, rest, vchar, mu, mu_r,
-                normal_model, rolling, dt, hw, margin, length, periodic, overlap_limit):
+                normal_model, rolling, dt, hw, margin, length, periodic, overlap_limit, tangential):
     """Pair slots p0 <= p < p1 of :func:`pair_forces`, summed into ``acc[c]``; returns (contacts, bad)."""
     # a flat loop over the chunk's pair slots (not rows of particles): no inner loop of varying
     # length, so no mispredicted loop exits
@@ -88,12 +99,16 @@ def _pair_chunk(c, p0, p1, pos, vel, omg, force, torque, radius, mass, inv_mass,
                                                           inv_inertia, hdt)
         rstar = ri * rj / rsum
         mstar = mi * mj / (mi + mj)
+        # relative velocity of the contact points at t - dt/2 (for the history's increment)
+        urx, ury, urz = contact_point_velocity(
+            vel[i, 0] - vel[j, 0], vel[i, 1] - vel[j, 1], vel[i, 2] - vel[j, 2], ri * omg[i, 0] + rj * omg[j, 0],
+            ri * omg[i, 1] + rj * omg[j, 1], ri * omg[i, 2] + rj * omg[j, 2], nx, ny, nz)
         fx, fy, fz, tqx, tqy, tqz, hx, hy, hz, fn = contact_force(
             normal_model, nx, ny, nz, overlap,
             vxi - vxj, vyi - vyj, vzi - vzj,
             ri * wxi + rj * wxj, ri * wyi + rj * wyj, ri * wzi + rj * wzj,
             ystar, gstar, rstar, mstar, beta, rest, vchar, mu,
-            pair_hist[p, 0], pair_hist[p, 1], pair_hist[p, 2], dt, hw)
+            pair_hist[p, 0], pair_hist[p, 1], pair_hist[p, 2], dt, hw, tangential, urx, ury, urz)
         if overlap <= 0.0 and fn == 0.0:
             if pair_flag[p]:
                 _clear_slot(p, pair_flag, pair_hist, pair_ft)
@@ -158,6 +173,7 @@ def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inerti
     history and forces are zero). Returns (number of contacts, number of contacts with overlap >
     overlap_limit (r_i + r_j) or coincident centres)."""
     ystar, gstar, beta, rest, vchar, mu, mu_r = material_constants(mat)
+    tangential = tangential_update(mat)
     ncontact = 0
     nbad = 0
     nchunk = acc.shape[0]
@@ -168,7 +184,8 @@ def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inerti
         nc, nb = _pair_chunk(c, nb_start[c * n // nchunk], nb_start[(c + 1) * n // nchunk], pos, vel, omg,
                              force, torque, radius, mass, inv_mass, inv_inertia, hdt, pair_i, nb_j, pair_flag,
                              pair_hist, pair_ft, acc, ystar, gstar, beta, rest, vchar, mu, mu_r,
-                             normal_model, rolling, dt, hw, margin, length, periodic, overlap_limit)
+                             normal_model, rolling, dt, hw, margin, length, periodic, overlap_limit,
+                             tangential)
         ncontact += nc
         nbad += nb
     return ncontact, nbad

@@ -39,8 +39,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .contact import contact_force, rolling_cdt
-from .forces import material_constants, pair_forces, predicted_velocity
+from .contact import contact_force, contact_point_velocity, rolling_cdt
+from .forces import material_constants, pair_forces, predicted_velocity, tangential_update
 from .neighbours import _min_image, build_verlet_list, pair_first_index, transfer_history
 from .walls import N_WALLS, WALL_BOTTOM, WALL_RIM, WALL_TOP, wall_geometry
 
@@ -117,7 +117,7 @@ def _clear_wall(i, w, wall_flag, wall_hist, wall_force):
 @njit(cache=True, inline="always")
 def _wall_contact(w, i, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, wall_flag,
                   wall_hist, wall_force, wp, ystar, gstar, beta, rest, vchar, mu, mu_r, rolling,
-                  normal_model, dt, hdt, hw, margin, overlap_limit):
+                  normal_model, dt, hdt, hw, margin, overlap_limit, tangential):
     """Contact of particle i with wall w: updates its history/force/flag and returns (force [N] x3,
     torque [N m] x3, code) with code 0 = no contact (there may still be the normal force of the
     damping window, flag 2), 1 = contact, 2 = overlap above the limit."""
@@ -128,10 +128,12 @@ def _wall_contact(w, i, pos, vel, omg, force, torque, radius, mass, inv_mass, in
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0
     vxi, vyi, vzi, wxi, wyi, wzi = predicted_velocity(i, vel, omg, force, torque, inv_mass, inv_inertia,
                                                       hdt)
+    urx, ury, urz = contact_point_velocity(vel[i, 0] - wvx, vel[i, 1] - wvy, vel[i, 2] - wvz, ri * omg[i, 0],
+                                           ri * omg[i, 1], ri * omg[i, 2], nx, ny, nz)   # at t - dt/2
     fx, fy, fz, tqx, tqy, tqz, hx, hy, hz, fn = contact_force(
         normal_model, nx, ny, nz, ov, vxi - wvx, vyi - wvy, vzi - wvz, ri * wxi, ri * wyi, ri * wzi,
         ystar, gstar, ri, mass[i], beta, rest, vchar, mu,
-        wall_hist[i, w, 0], wall_hist[i, w, 1], wall_hist[i, w, 2], dt, hw)
+        wall_hist[i, w, 0], wall_hist[i, w, 1], wall_hist[i, w, 2], dt, hw, tangential, urx, ury, urz)
     if ov <= 0.0 and fn == 0.0:
         _clear_wall(i, w, wall_flag, wall_hist, wall_force)
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0
@@ -171,6 +173,7 @@ def gather_and_integrate(pos, vel, omg, force, torque, radius, mass, inv_mass, i
     ``do_next`` is false; wall contacts; bad wall overlaps)."""
     n = pos.shape[0]
     ystar, gstar, beta, rest, vchar, mu, mu_r = material_constants(mat)
+    tangential = tangential_update(mat)
     wf_bottom = wflags[WALL_BOTTOM] != 0
     wf_top = wflags[WALL_TOP] != 0
     wf_rim = wflags[WALL_RIM] != 0
@@ -216,7 +219,7 @@ def gather_and_integrate(pos, vel, omg, force, torque, radius, mass, inv_mass, i
                 wfx, wfy, wfz, wtx, wty, wtz, code = _wall_contact(
                     w, i, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, wall_flag,
                     wall_hist, wall_force, wp, ystar, gstar, beta, rest, vchar, mu, mu_r, rolling,
-                    normal_model, dt, hdt, hw, margin, overlap_limit)
+                    normal_model, dt, hdt, hw, margin, overlap_limit, tangential)
                 fx += wfx
                 fy += wfy
                 fz += wfz

@@ -21,7 +21,7 @@ from typing import Callable, Iterable
 
 import numpy as np
 
-from .contact import NORMAL_HERTZ, NORMAL_HOOKE
+from .contact import NORMAL_HERTZ, NORMAL_HOOKE, TANGENTIAL_ENDPOINT, TANGENTIAL_MIDPOINT
 from .forces import PAIR_CHUNKS, material_vector, pair_forces
 from .integrate import (STATUS_NAMES, STATUS_OK, STATUS_OVERLAP, damping_window, gather_and_integrate,
                         rebuild, run_steps)
@@ -34,6 +34,7 @@ from .walls import WALL_BOTTOM, WALL_RIM, WALL_TOP, Domain
 __all__ = ["Simulation", "SimulationError", "Recorder"]
 
 NORMAL_MODELS = {"hertz": NORMAL_HERTZ, "hooke": NORMAL_HOOKE}
+TANGENTIAL_QUADRATURES = {"midpoint": TANGENTIAL_MIDPOINT, "endpoint": TANGENTIAL_ENDPOINT}
 
 
 class SimulationError(RuntimeError):
@@ -68,13 +69,20 @@ class Simulation:
         t +- dt/2 (:func:`~primer.dem.contact.normal_damping_mean`), which integrates the switch-on
         and -off of the Hertz damping and makes the restitution error second order in dt;
         "point": the damping sampled at t, as LAMMPS/LIGGGHTS do (first order at contact start/end).
+    tangential_quadrature : "midpoint" (default): the tangential history advances over a step by the
+        displacement of the contact points, v_t(t - dt/2) times the part of the step in contact (the
+        midpoint rule that advances the positions), and the tangential dashpot follows
+        ``damping_quadrature``: oblique impacts converge at second order in dt, stick and slip;
+        "endpoint": by v_t dt with the velocity of the force, the dashpot sampled at t, as LAMMPS and
+        LIGGGHTS do (with the default predicted velocity this history is half a step ahead of the
+        positions: first order). See :func:`~primer.dem.contact.contact_force`.
     """
 
     def __init__(self, material: Material, state: State, domain: Domain, dt: float,
                  skin: float | None = None, gravity=(0.0, 0.0, 0.0), normal_model: str = "hertz",
                  char_speed: float = 1.0, rolling: bool | None = None, overlap_limit: float = 0.1,
                  failure_dir=".", velocity_estimate: str = "predicted", min_parallel_n: int = 4096,
-                 damping_quadrature: str = "window"):
+                 damping_quadrature: str = "window", tangential_quadrature: str = "midpoint"):
         if normal_model not in NORMAL_MODELS:
             raise ValueError(f"normal_model={normal_model!r} is outside the allowed range "
                              f"{set(NORMAL_MODELS)}")
@@ -103,9 +111,12 @@ class Simulation:
             raise ValueError(f"damping_quadrature={damping_quadrature!r} is outside the allowed range "
                              "{'window', 'point'}")
         self.average = int(damping_quadrature == "window")
+        if tangential_quadrature not in TANGENTIAL_QUADRATURES:
+            raise ValueError(f"tangential_quadrature={tangential_quadrature!r} is outside the allowed range "
+                             f"{set(TANGENTIAL_QUADRATURES)}")
         self.min_parallel_n = int(min_parallel_n)
         self.rolling = int(material.rolling_friction > 0 if rolling is None else rolling)
-        self.mat = material_vector(material, char_speed)
+        self.mat = material_vector(material, char_speed, TANGENTIAL_QUADRATURES[tangential_quadrature])
         self.overlap_limit = float(overlap_limit)
         self.failure_dir = Path(failure_dir)
         self.periodic = np.array([int(domain.periodic_x), int(domain.periodic_y), 0], np.int64)

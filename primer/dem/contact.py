@@ -199,7 +199,7 @@ def tangential_history(hx, hy, hz, nx, ny, nz, vtx, vty, vtz, kt, gt, fscrit, dt
 
 
 @njit(cache=True, inline="always")
-def tangential_spring_dashpot(hx, hy, hz, nx, ny, nz, dux, duy, duz, vtx, vty, vtz, kt, gt, fscrit):
+def tangential_spring_dashpot(hx, hy, hz, nx, ny, nz, dux, duy, duz, vtx, vty, vtz, kt, gt, fscrit, rescale):
     """One step of the history tangential model with the displacement increment given apart from the
     dashpot velocity (``tangential_quadrature="midpoint"``).
 
@@ -207,8 +207,9 @@ def tangential_spring_dashpot(hx, hy, hz, nx, ny, nz, dux, duy, duz, vtx, vty, v
     rotated into the current tangent plane, its length kept, and advanced by ``du`` [m], the
     tangential displacement of the step; the force on i is F_t = -k_t h - gamma_t v_t with v_t [m/s]
     the tangential relative velocity at the time of the force, capped at ``fscrit = mu |F_n|`` [N]
-    with the history rescaled so that -k_t h - gamma_t v_t equals the capped force (Eqs 18–23).
-    ``kt`` > 0 [N/m], ``gt`` [kg/s]. Returns (F_t on i [N] x3, new h [m] x3)."""
+    (Eqs 18–23). If ``rescale`` (in contact), a capped step stores the history for which
+    -k_t h - gamma_t v_t equals the capped force (LAMMPS/LIGGGHTS); ``kt`` > 0 [N/m] then.
+    ``gt`` [kg/s]. Returns (F_t on i [N] x3, new h [m] x3)."""
     hx, hy, hz = _rotate_history(hx, hy, hz, nx, ny, nz)
     hx += dux
     hy += duy
@@ -222,10 +223,11 @@ def tangential_spring_dashpot(hx, hy, hz, nx, ny, nz, dux, duy, duz, vtx, vty, v
         fx *= s
         fy *= s
         fz *= s
-        ikt = 1.0 / kt
-        hx = -(fx + gt * vtx) * ikt
-        hy = -(fy + gt * vty) * ikt
-        hz = -(fz + gt * vtz) * ikt
+        if rescale:
+            ikt = 1.0 / kt
+            hx = -(fx + gt * vtx) * ikt
+            hy = -(fy + gt * vty) * ikt
+            hz = -(fz + gt * vtz) * ikt
     return fx, fy, fz, hx, hy, hz
 
 
@@ -237,40 +239,80 @@ def contact_point_velocity(dvx, dvy, dvz, wsx, wsy, wsz, nx, ny, nz):
 
 @njit(cache=True, inline="always")
 def contact_time_in_step(overlap, vn_half, dt):
-    """Time [s] of the step [t - dt, t] during which the surfaces touched, for ``overlap`` [m] > 0 at t
-    and the normal relative velocity ``vn_half`` [m/s] of the step (v(t - dt/2), the velocity that moved
-    the positions, so the overlap at t - dt was overlap + vn_half dt): dt if they touched already at
-    t - dt, else the time since the overlap crossed zero, overlap / |vn_half| < dt."""
-    if overlap + vn_half * dt >= 0.0:
-        return dt
-    return overlap / (-vn_half)
+    """Time [s] of the step [t - dt, t] during which the surfaces touched, the overlap moving at the
+    step's rate -vn_half [m/s] (``vn_half`` the normal relative velocity at t - dt/2, the velocity that
+    moved the positions): overlap at t - dt = overlap + vn_half dt. dt if they touched at both ends, the
+    time since the overlap crossed zero if it did during the step (overlap / |vn_half|), the time until
+    it did if the contact ended during the step, 0 if they did not touch."""
+    before = overlap + vn_half * dt
+    if overlap > 0.0:
+        if before >= 0.0:
+            return dt
+        return overlap / (-vn_half)
+    if before > 0.0:
+        return before / vn_half
+    return 0.0
 
 
 @njit(cache=True, inline="always")
-def tangential_damping_mean(normal_model, gt, overlap, vn, hw, ystar, gstar, rstar, mstar, beta):
-    """Tangential dashpot coefficient gamma_t [kg/s] averaged over the window t +- hw [s], the overlap
-    moving linearly at its current rate -v_n [m/s] — the window of :func:`normal_damping_mean`, applied
-    to gamma_t = gamma_n sqrt(4 G*/Y*) (Hertz) or gamma_t = gamma_n (Hooke). ``gt`` is gamma_t at
-    ``overlap`` (Hertz: used only if overlap > 0; Hooke: the constant gamma_t). Where the window is
-    inside the contact, the series of :func:`normal_damping_mean`; where it reaches the start or the
-    end, mean gamma_t = sqrt(4 G*/Y*) (G(later) - G(earlier)) / (later - earlier), G the integral of
-    gamma_n over the overlap (:func:`hertz_damping_integral`); hw = 0 gives the point value."""
+def tangential_increment(urx, ury, urz, nx, ny, nz, overlap, dt):
+    """Tangential displacement [m] of the contact points over the part of the step [t - dt, t] in
+    contact: the midpoint rule, their relative velocity ``ur`` [m/s] at t - dt/2
+    (:func:`contact_point_velocity` of the half-step velocities) projected on the tangent plane of n,
+    times :func:`contact_time_in_step`."""
+    vnh = urx * nx + ury * ny + urz * nz
+    tc = contact_time_in_step(overlap, vnh, dt)
+    return (urx - vnh * nx) * tc, (ury - vnh * ny) * tc, (urz - vnh * nz) * tc
+
+
+# series of the window mean of sqrt(delta) in u = |v_n| h / delta: 1 - u^2/24 - u^4/128 - ...
+_SQRT_MEAN_C2 = 1.0 / 24.0
+_SQRT_MEAN_C4 = 1.0 / 128.0
+
+
+@njit(cache=True, inline="always")
+def hertz_stiffness_integral(gstar, rstar, overlap):
+    """K(delta) = integral of k_t = 8 G* sqrt(R* s) from 0 to delta [N] (= 2/3 delta k_t(delta)); 0 for
+    delta <= 0."""
+    if overlap <= 0.0:
+        return 0.0
+    return 16.0 / 3.0 * gstar * math.sqrt(rstar * overlap) * overlap
+
+
+@njit(cache=True, inline="always")
+def tangential_window_means(normal_model, kt, gt, overlap, vn, hw, ystar, gstar, rstar, mstar, beta):
+    """Tangential stiffness k_t [N/m] and dashpot gamma_t [kg/s] averaged over the window t +- hw [s],
+    the overlap moving linearly at its current rate -v_n [m/s], as :func:`normal_damping_mean` does for
+    the normal damping. Hertz: k_t = 8 G* sqrt(R* delta) and gamma_t = gamma_n sqrt(4 G*/Y*) switch on
+    and off with an infinite slope (as delta^(1/2), delta^(1/4)); their means are differences of their
+    integrals over the overlap, :func:`hertz_stiffness_integral` and :func:`hertz_damping_integral`,
+    divided by the overlap range of the window (series in u = |v_n| hw / delta where the window is
+    inside the contact, u < 1/2: truncation below 5e-5). Hooke: the constants times the part of the
+    window in contact. ``kt``, ``gt`` are the values at ``overlap`` (Hertz: used only if overlap > 0).
+    hw = 0 gives the point values."""
     dd = abs(vn) * hw
     if 2.0 * dd < overlap:
         if normal_model == NORMAL_HERTZ:
             u = dd / overlap
             u2 = u * u
-            return gt * (1.0 - u2 * (_HERTZ_MEAN_C2 + _HERTZ_MEAN_C4 * u2))
-        return gt
+            return (kt * (1.0 - u2 * (_SQRT_MEAN_C2 + _SQRT_MEAN_C4 * u2)),
+                    gt * (1.0 - u2 * (_HERTZ_MEAN_C2 + _HERTZ_MEAN_C4 * u2)))
+        return kt, gt
     if dd == 0.0:
-        return gt if overlap > 0.0 else 0.0
+        if overlap > 0.0:
+            return kt, gt
+        return 0.0, 0.0
     later = overlap - vn * hw       # overlap at t + hw
     earlier = overlap + vn * hw     # overlap at t - hw
+    iw = 1.0 / (later - earlier)
     if normal_model == NORMAL_HERTZ:
+        k1 = hertz_stiffness_integral(gstar, rstar, later)
+        k0 = hertz_stiffness_integral(gstar, rstar, earlier)
         g1 = hertz_damping_integral(ystar, rstar, mstar, beta, later)
         g0 = hertz_damping_integral(ystar, rstar, mstar, beta, earlier)
-        return math.sqrt(4.0 * gstar / ystar) * (g1 - g0) / (later - earlier)
-    return gt * (max(later, 0.0) - max(earlier, 0.0)) / (later - earlier)
+        return (k1 - k0) * iw, math.sqrt(4.0 * gstar / ystar) * (g1 - g0) * iw
+    frac = (max(later, 0.0) - max(earlier, 0.0)) * iw
+    return kt * frac, gt * frac
 
 
 @njit(cache=True, inline="always")
@@ -317,29 +359,24 @@ def contact_force(normal_model, nx, ny, nz, overlap, dvx, dvy, dvz, wsx, wsy, ws
     vn = dvx * nx + dvy * ny + dvz * nz
     if overlap <= 0.0:
         if normal_model == NORMAL_HERTZ:
+            kt = 0.0
             gn = 0.0
         else:
-            gn = hooke_coefficients(ystar, rstar, mstar, restitution, char_speed)[1]
+            kt, gn = hooke_coefficients(ystar, rstar, mstar, restitution, char_speed)[:2]
         fn = normal_damping_mean(normal_model, gn, overlap, vn, hw, ystar, rstar, mstar, beta)
         if tangential != TANGENTIAL_MIDPOINT or fn == 0.0:
             return fn * nx, fn * ny, fn * nz, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, abs(fn)
-        # the tangential dashpot of the part of the window in contact, capped by mu |F_n|
-        gtm = tangential_damping_mean(normal_model, gn, overlap, vn, hw, ystar, gstar, rstar, mstar, beta)
-        vrx = dvx - (wsy * nz - wsz * ny)
-        vry = dvy - (wsz * nx - wsx * nz)
-        vrz = dvz - (wsx * ny - wsy * nx)
-        ftx = -gtm * (vrx - vn * nx)
-        fty = -gtm * (vry - vn * ny)
-        ftz = -gtm * (vrz - vn * nz)
-        fsq = ftx * ftx + fty * fty + ftz * ftz
-        fscrit = mu * abs(fn)
-        if fsq > fscrit * fscrit:
-            sc = fscrit / math.sqrt(fsq)
-            ftx *= sc
-            fty *= sc
-            ftz *= sc
+        # the window reaches into a contact that starts in the next half step (h = 0) or ended in the
+        # last one (h kept): the tangential force of the part of the window in contact
+        ktm, gtm = tangential_window_means(normal_model, kt, gn, overlap, vn, hw, ystar, gstar, rstar,
+                                           mstar, beta)
+        dux, duy, duz = tangential_increment(urx, ury, urz, nx, ny, nz, overlap, dt)
+        vrx, vry, vrz = contact_point_velocity(dvx, dvy, dvz, wsx, wsy, wsz, nx, ny, nz)
+        ftx, fty, ftz, hx, hy, hz = tangential_spring_dashpot(
+            hx, hy, hz, nx, ny, nz, dux, duy, duz, vrx - vn * nx, vry - vn * ny, vrz - vn * nz, ktm, gtm,
+            mu * abs(fn), False)
         return (fn * nx + ftx, fn * ny + fty, fn * nz + ftz, -(ny * ftz - nz * fty), -(nz * ftx - nx * ftz),
-                -(nx * fty - ny * ftx), 0.0, 0.0, 0.0, abs(fn))
+                -(nx * fty - ny * ftx), hx, hy, hz, abs(fn))
     if normal_model == NORMAL_HERTZ:
         kn, gn, kt, gt = hertz_coefficients(ystar, gstar, rstar, mstar, beta, overlap)
     else:
@@ -353,14 +390,11 @@ def contact_force(normal_model, nx, ny, nz, overlap, dvx, dvy, dvz, wsx, wsy, ws
     vtz = vrz - vn * nz
     fn = kn * overlap + normal_damping_mean(normal_model, gn, overlap, vn, hw, ystar, rstar, mstar, beta)
     if tangential == TANGENTIAL_MIDPOINT:
-        # displacement of the contact points over the part of the step in contact, from their
-        # half-step relative velocity (its tangential part)
-        vnh = urx * nx + ury * ny + urz * nz
-        tc = contact_time_in_step(overlap, vnh, dt)
-        gtm = tangential_damping_mean(normal_model, gt, overlap, vn, hw, ystar, gstar, rstar, mstar, beta)
-        ftx, fty, ftz, hx, hy, hz = tangential_spring_dashpot(
-            hx, hy, hz, nx, ny, nz, (urx - vnh * nx) * tc, (ury - vnh * ny) * tc, (urz - vnh * nz) * tc,
-            vtx, vty, vtz, kt, gtm, mu * abs(fn))
+        ktm, gtm = tangential_window_means(normal_model, kt, gt, overlap, vn, hw, ystar, gstar, rstar,
+                                           mstar, beta)
+        dux, duy, duz = tangential_increment(urx, ury, urz, nx, ny, nz, overlap, dt)
+        ftx, fty, ftz, hx, hy, hz = tangential_spring_dashpot(hx, hy, hz, nx, ny, nz, dux, duy, duz,
+                                                              vtx, vty, vtz, ktm, gtm, mu * abs(fn), True)
     else:
         ftx, fty, ftz, hx, hy, hz = tangential_history(hx, hy, hz, nx, ny, nz, vtx, vty, vtz, kt, gt,
                                                        mu * abs(fn), dt)

@@ -265,6 +265,18 @@ def tangential_increment(urx, ury, urz, nx, ny, nz, overlap, dt):
     return (urx - vnh * nx) * tc, (ury - vnh * ny) * tc, (urz - vnh * nz) * tc
 
 
+@njit(cache=True, inline="always")
+def normal_force_zero_since(fn, fel, overlap, vn, dt):
+    """Time [s] since the normal force ``fn`` [N] (< 0: attractive, the damping outweighing the elastic
+    part ``fel`` = k_n delta [N] in a separating contact, v_n > 0 [m/s]) crossed zero, if it did within
+    the step [t - dt, t], else 0. The rate of F_n is that of k_n delta ~ delta^(3/2) and of the
+    damping ~ delta^(1/4) v_n with d delta/dt = -v_n (the change of v_n is F_n/m*, ~0 near the zero)."""
+    rate = -vn * (1.5 * fel + 0.25 * (fn - fel)) / overlap
+    if rate < 0.0 and fn > rate * dt:
+        return fn / rate
+    return 0.0
+
+
 # series of the window mean of sqrt(delta) in u = |v_n| h / delta: 1 - u^2/24 - u^4/128 - ...
 _SQRT_MEAN_C2 = 1.0 / 24.0
 _SQRT_MEAN_C4 = 1.0 / 128.0
@@ -393,6 +405,22 @@ def contact_force(normal_model, nx, ny, nz, overlap, dvx, dvy, dvz, wsx, wsy, ws
         ktm, gtm = tangential_window_means(normal_model, kt, gt, overlap, vn, hw, ystar, gstar, rstar,
                                            mstar, beta)
         dux, duy, duz = tangential_increment(urx, ury, urz, nx, ny, nz, overlap, dt)
+        if vn > 0.0 and fn < 0.0:
+            since = normal_force_zero_since(fn, kn * overlap, overlap, vn, dt)
+            if since > 0.0:
+                # the cap mu |F_n| was zero `since` ago: the contact slid with zero force then, which
+                # left -k_t h - gamma_t v_t = 0, and it has stuck since
+                if normal_model == NORMAL_HERTZ:
+                    ratio = gt / kt * math.sqrt(math.sqrt(overlap / (overlap + vn * since)))
+                else:
+                    ratio = gt / kt
+                hx = -ratio * vtx
+                hy = -ratio * vty
+                hz = -ratio * vtz
+                f = since / dt
+                dux *= f
+                duy *= f
+                duz *= f
         ftx, fty, ftz, hx, hy, hz = tangential_spring_dashpot(hx, hy, hz, nx, ny, nz, dux, duy, duz,
                                                               vtx, vty, vtz, ktm, gtm, mu * abs(fn), True)
     else:

@@ -99,3 +99,31 @@ def test_library_restitution_error_is_the_impact_at_that_step():
     assert error_of(mat, 100e-6, 0.1, 60.0, target="wall", onset_phase=0.25) == res.restitution / 0.5 - 1
     with pytest.raises(ValueError, match=r"steps_per_contact=-1.*\(0, inf\)"):
         error_of(mat, 100e-6, 0.1, -1)
+
+
+def test_stick_friction_issue_case_second_order():
+    """Issue 13: 10 deg, e = 0.9 (sticks) within 1 % of T_c/3200 at T_c/50 (was +22 %, first order)."""
+    from verification.dem import check_issue_case
+    _assert(check_issue_case())
+
+
+def test_stick_regime_converges_at_second_order():
+    from verification.dem import check_stick_regime
+    _assert(check_stick_regime(restitutions=(0.9, 0.5), angles=(5.0, 10.0)))
+
+
+def test_gross_slip_within_one_percent_at_tc50():
+    from verification.dem import check_slip_regime
+    _assert(check_slip_regime(angles=(70.0, 85.0)))
+
+
+def test_endpoint_update_is_the_previous_first_order_one():
+    """tangential_quadrature="endpoint" keeps the previous update: the spins of the issue (55.1, 49.9
+    rad/s at T_c/50, T_c/100) and first order in dt."""
+    mat = Material(3e9, 0.33, 0.9, 0.3, 1000.0)
+    tc = mat.hertz_contact_time(100e-6, 0.1 * __import__("math").cos(__import__("math").radians(10)), "wall")
+    spins = [impact(mat, 100e-6, 0.1, 10.0, "wall", dt=tc / k, tangential_quadrature="endpoint").spin
+             for k in (50, 100)]
+    assert spins[0] == pytest.approx(55.1, abs=0.05) and spins[1] == pytest.approx(49.9, abs=0.05)
+    with pytest.raises(ValueError, match=r"tangential_quadrature='x'.*allowed range"):
+        impact(mat, 100e-6, 0.1, 10.0, "wall", tangential_quadrature="x")

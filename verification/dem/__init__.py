@@ -8,11 +8,14 @@ from .contact_laws import (CheckRecord, all_contact_law_checks, check_coulomb_bo
                            check_frame_invariance,
                            check_momentum_periodic, check_newton_third_law)
 from .golden_forces import check_golden, golden_cases
+from .stick_slip import (check_issue_case, check_slip_regime, check_stick_regime, stick_slip_checks,
+                         stick_slip_table)
 from .impacts import (all_impact_checks, check_continuous_restitution, check_elastic_hertz, check_oblique_coulomb, check_restitution,
                       check_restitution_order, restitution_error,
                       check_sliding_to_rolling, oblique_deviation, sliding_to_rolling)
 
-__all__ = ["studies", "CheckRecord", "all_contact_law_checks", "all_impact_checks", "check_coulomb_bound",
+__all__ = ["studies", "check_issue_case", "check_slip_regime", "check_stick_regime", "stick_slip_checks",
+           "stick_slip_table", "CheckRecord", "all_contact_law_checks", "all_impact_checks", "check_coulomb_bound",
            "check_damping_mean",
            "check_continuous_restitution", "check_elastic_hertz", "check_frame_invariance", "check_golden", "check_momentum_periodic",
            "check_newton_third_law", "check_oblique_coulomb", "check_restitution", "check_restitution_order",
@@ -21,6 +24,7 @@ __all__ = ["studies", "CheckRecord", "all_contact_law_checks", "all_impact_check
 
 
 def studies(quick=True):
-    """The DEM checks as studies for ``python -m verification`` (all three take < 3 s, so the quick
-    run has them too): contact-law properties, golden forces, impacts against Hertz and Coulomb."""
-    return [all_contact_law_checks, check_golden, all_impact_checks]
+    """The DEM checks as studies for ``python -m verification``: contact-law properties, golden forces,
+    impacts against Hertz and Coulomb, and the time-step convergence of oblique impacts across the
+    stick–slip transition (about 10 s; in the quick run too)."""
+    return [all_contact_law_checks, check_golden, all_impact_checks, stick_slip_checks]

@@ -18,7 +18,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from primer.dem import Material
-from primer.dem.contact import NORMAL_HERTZ, NORMAL_HOOKE, contact_force
+from primer.dem.contact import NORMAL_HERTZ, NORMAL_HOOKE, TANGENTIAL_MIDPOINT, contact_force, contact_point_velocity
 
 
 @dataclass
@@ -40,14 +40,17 @@ MATERIAL = Material(youngs_modulus=3e9, poisson_ratio=0.33, restitution=0.9, fri
 
 
 def _force(model, n, overlap, dv, wsum, hist, mat=MATERIAL, ri=100e-6, rj=100e-6, dt=1e-8, hw=None):
-    """contact_force with the damping window of a run (hw = dt/2) unless ``hw`` is given."""
+    """contact_force with the damping window of a run (hw = dt/2) unless ``hw`` is given, the default
+    (midpoint) history update, and the half-step velocities equal to those of the force."""
     m = mat.mass(1.0)
     mi, mj = m * ri**3, m * rj**3
     n = np.asarray(n, float) / np.linalg.norm(n)
+    ur = contact_point_velocity(dv[0], dv[1], dv[2], wsum[0], wsum[1], wsum[2], n[0], n[1], n[2])
     out = contact_force(model, n[0], n[1], n[2], overlap, dv[0], dv[1], dv[2], wsum[0], wsum[1], wsum[2],
                         mat.effective_youngs_modulus, mat.effective_shear_modulus, ri * rj / (ri + rj),
                         mi * mj / (mi + mj), mat.beta, mat.restitution, 0.1, mat.friction,
-                        hist[0], hist[1], hist[2], dt, 0.5 * dt if hw is None else hw)
+                        hist[0], hist[1], hist[2], dt, 0.5 * dt if hw is None else hw, TANGENTIAL_MIDPOINT,
+                        ur[0], ur[1], ur[2])
     return np.array(out[0:3]), np.array(out[3:6]), np.array(out[6:9]), out[9]
 
 

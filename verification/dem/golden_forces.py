@@ -16,8 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from primer.dem.contact import (NORMAL_HERTZ, NORMAL_HOOKE, contact_force, hertz_coefficients,
-                                hooke_coefficients, normal_damping_mean, rolling_cdt, tangential_history)
+from primer.dem.contact import (NORMAL_HERTZ, NORMAL_HOOKE, TANGENTIAL_ENDPOINT, TANGENTIAL_MIDPOINT,
+                                contact_force, hertz_coefficients, hooke_coefficients, normal_damping_mean,
+                                rolling_cdt, tangential_history)
 from primer.dem.walls import wall_geometry
 
 from .contact_laws import CheckRecord
@@ -40,7 +41,7 @@ def golden_cases() -> dict[str, list[dict]]:
     beta = np.log(0.9) / np.sqrt(np.log(0.9) ** 2 + np.pi**2)
     cases = {"hertz_coefficients": [], "hooke_coefficients": [], "tangential_history": [],
              "rolling_cdt": [], "contact_force_hertz": [], "contact_force_hooke": [], "wall_geometry": [],
-             "normal_damping_mean": [], "contact_force_window": []}
+             "normal_damping_mean": [], "contact_force_window": [], "contact_force_midpoint": []}
     for d in [1e-9, 1e-7, 3e-6]:
         cases["hertz_coefficients"].append(dict(ystar=Y, gstar=G, rstar=50e-6, mstar=M / 2, beta=beta, overlap=d))
     for e, v in [(0.9, 0.1), (0.1, 1.0), (1.0, 0.01)]:
@@ -71,6 +72,20 @@ def golden_cases() -> dict[str, list[dict]]:
                 model=model, n=n, overlap=overlap, dv=list(-0.4 * np.asarray(n) + rng.normal(0, 0.05, 3)),
                 wsum=list(rng.normal(0, 0.01, 3)), ystar=Y, gstar=G, rstar=50e-6, mstar=M / 2, beta=beta,
                 restitution=0.9, char_speed=0.1, mu=0.3, h=list(rng.normal(0, 1e-9, 3)), dt=1e-8, hw=5e-9))
+    # the midpoint history update (default): inside the contact, its first step (the overlap crossed zero
+    # during the step), the window before it touches and after it ended (history kept), and the step in
+    # which the attractive normal force of a separating contact crossed zero (history reset)
+    for model in (NORMAL_HERTZ, NORMAL_HOOKE):
+        for overlap, vn, hk in [(1e-6, -0.05, 1.0), (1e-9, -0.4, 0.0), (-1e-9, -0.4, 0.0), (-1e-9, 0.4, 1.0),
+                                (3e-9, 0.3, 1.0), (2e-6, 0.05, 1.0)]:
+            n = np.asarray(_unit(rng.normal(size=3)))
+            dv = vn * n + rng.normal(0, 0.05, 3)
+            dv -= (np.dot(dv, n) - vn) * n
+            cases["contact_force_midpoint"].append(dict(
+                model=model, n=list(n), overlap=overlap, dv=list(dv), wsum=list(rng.normal(0, 0.01, 3)),
+                ystar=Y, gstar=G, rstar=50e-6, mstar=M / 2, beta=beta, restitution=0.9, char_speed=0.1,
+                mu=0.3, h=list(hk * rng.normal(0, 1e-9, 3)), dt=1e-8, hw=5e-9, tangential=TANGENTIAL_MIDPOINT,
+                ur=list(dv + rng.normal(0, 1e-3, 3))))
     wp = [0.5e-3, 0.05, 0.0, 2.0, 15e-3, 0.0, 0.0]
     for w, x in [(0, [1e-3, 2e-3, 0.9e-4]), (1, [1e-3, -2e-3, 0.41e-3]), (2, [14.95e-3, 0.1e-3, 0.2e-3])]:
         cases["wall_geometry"].append(dict(wall=w, x=x, r=100e-6, wp=wp))
@@ -90,7 +105,8 @@ def evaluate(model: str, c: dict) -> list[float]:
     elif model.startswith("contact_force"):
         out = contact_force(c["model"], *c["n"], c["overlap"], *c["dv"], *c["wsum"], c["ystar"], c["gstar"],
                             c["rstar"], c["mstar"], c["beta"], c["restitution"], c["char_speed"], c["mu"],
-                            *c["h"], c["dt"], c.get("hw", 0.0))
+                            *c["h"], c["dt"], c.get("hw", 0.0), c.get("tangential", TANGENTIAL_ENDPOINT),
+                            *c.get("ur", (0.0, 0.0, 0.0)))
     elif model == "normal_damping_mean":
         if c["model"] == NORMAL_HERTZ:
             gn = hertz_coefficients(c["ystar"], 0.0, c["rstar"], c["mstar"], c["beta"], max(c["overlap"], 0.0))[1]

@@ -10,6 +10,10 @@
   averaged over the step (primer's default); and vs the time step at e = 0.1 (first vs second order);
 * ``oblique.png`` — rebound tangential velocity and spin of oblique sphere–wall impacts vs the
   rigid-body Coulomb model, for mu = 0.1 and 0.3;
+* ``stick_slip.png`` — the stick–slip transition: rebound spin against the impact angle (mu = 0.3,
+  e = 0.9; and 0.5 in the full run) with the rigid-body limit of Maw, Barber & Fawcett (1976), and the
+  error at dt = t_c/50 of the history update consistent with velocity Verlet (primer) and of the
+  previous, LAMMPS/LIGGGHTS-like one;
 * ``results.json`` — every number quoted in the lesson page.
 """
 
@@ -200,8 +204,43 @@ def main(argv=None):
     save(fig, out, "oblique.png")
     print_table("Oblique impacts: max |DEM - rigid-body| of v_t,out/v_t,in in gross sliding",
                 ["mu", "max deviation"], [[k, v["max_dev_sliding"]] for k, v in res["oblique"].items()])
+    # 5. stick-slip transition ------------------------------------------------------------------------
+    from verification.dem.stick_slip import convergence
+    angles = np.array([5, 10, 20, 30, 45, 60, 80.0]) if quick else np.arange(5, 90, 5.0)
+    ref_per = 1600 if quick else 3200
+    fig, (a1, a2) = figure(1, 2, figsize=(11, 4.2))
+    res["stick_slip"] = {}
+    grid = np.linspace(1, 89, 400)
+    for e, col in ((0.9, "C0"),) if quick else ((0.9, "C0"), (0.5, "C3")):
+        new = convergence(e, angles, (50,), ref_per)
+        old = convergence(e, angles, (50,), ref_per, tangential_quadrature="endpoint")
+        _, trw = rigid_coulomb(np.tan(np.radians(grid)), 0.3, e)
+        a1.plot(grid, trw, "-", color=col, lw=1, label=f"rigid body (MBF limit), e = {e}")
+        a1.plot(angles, new["spin_ref"], "o", color=col, mfc="none", label=f"DEM, dt = t_c/{ref_per}, e = {e}")
+        a1.plot(angles, new["spin"][:, 0], "x", color=col, label=f"DEM, dt = t_c/50, e = {e}")
+        a2.semilogy(angles, np.abs(new["spin_err"][:, 0]) * 100, "o-", color=col, label=f"midpoint (primer), e = {e}")
+        a2.semilogy(angles, np.abs(old["spin_err"][:, 0]) * 100, "^--", color=col, mfc="none",
+                    label=f"endpoint (previous), e = {e}")
+        res["stick_slip"][f"e={e}"] = dict(angles_deg=angles, reference_dt_over=ref_per,
+                                          r_omega_ratio_ref=new["spin_ref"], r_omega_ratio_tc50=new["spin"][:, 0],
+                                          err_tc50_midpoint=new["spin_err"][:, 0],
+                                          err_tc50_endpoint=old["spin_err"][:, 0])
+    a1.axvline(math.degrees(math.atan(1 / 3)), color="k", lw=0.5, ls=":")
+    a1.set_xlabel(r"impact angle $\theta$ from the normal [deg]")
+    a1.set_ylabel(r"$r\,\omega_{out}/v_{t,in}$ [-]")
+    a1.set_title("Rebound spin, μ = 0.3, v = 0.1 m/s (dotted: 3 tan θ = 1)", fontsize=10)
+    a1.legend(fontsize=7)
+    a2.axhline(1.0, color="g", lw=1, label="target 1 %")
+    a2.set_xlabel(r"impact angle $\theta$ [deg]")
+    a2.set_ylabel(f"|spin error| at dt = t_c/50 vs t_c/{ref_per} [%]")
+    a2.set_title("Time-step error of the tangential history update", fontsize=10)
+    a2.legend(fontsize=7)
+    save(fig, out, "stick_slip.png")
+    print_table("Stick-slip: |spin error| at t_c/50 (max over angles)", ["e", "midpoint", "endpoint"],
+                [[k, float(np.abs(v["err_tc50_midpoint"]).max()), float(np.abs(v["err_tc50_endpoint"]).max())]
+                 for k, v in res["stick_slip"].items()])
     path = write_results(out, res)
-    print(f"\nwrote {path} and 4 figures to {out}")
+    print(f"\nwrote {path} and 5 figures to {out}")
     return res
 
 

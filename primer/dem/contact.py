@@ -27,6 +27,12 @@ LAMMPS ``pair_style granular`` (``hertz/material``, ``linear_history``/``mindlin
 * :func:`tangential_history` — Eqs 18–23: history spring + dashpot, history rotated into the current
   tangent plane with its magnitude kept (LAMMPS GRANULAR ``tangential_history``), Coulomb cap
   |F_t| <= mu |F_n| with the history rescaled so that -k_t xi - gamma_t v_t equals the capped force;
+* how the history advances over a step (``tangential`` of :func:`contact_force`): by default the
+  midpoint rule from the half-step velocities that move the positions (:func:`tangential_increment`),
+  with k_t and gamma_t averaged over the damping window (:func:`tangential_window_means`) and the
+  history reset where an attractive normal force crosses zero in the step
+  (:func:`normal_force_zero_since`): second order in dt where the contact sticks; or as LAMMPS and
+  LIGGGHTS do (:func:`tangential_history`, ``TANGENTIAL_ENDPOINT``);
 * :func:`rolling_cdt` — constant directional torque ``M_r = -mu_r R* |F_n| w/|w|``, ``w = omega_i -
   omega_j`` (LIGGGHTS ``rolling_friction cdt``).
 """

@@ -169,7 +169,7 @@ def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inerti
     :func:`~primer.dem.integrate.gather_and_integrate` sums the chunks in order (the same sums for any
     thread count) and clears them. Also writes, for slots with a force,
     ``pair_ft[p] = (F on i [N], tq [N])`` with tq = -n x F_t (outputs: stress, pair forces); updates the history [m]. Flags: 1 = in contact (overlap > 0),
-    2 = not touching but inside the damping window (a normal force only), 0 = no force (the slot's
+    2 = not touching but inside the damping window (the damping forces of the window; with the midpoint history update also the tangential force of a contact that starts or ended within the window, whose history it keeps), 0 = no force (the slot's
     history and forces are zero). Returns (number of contacts, number of contacts with overlap >
     overlap_limit (r_i + r_j) or coincident centres)."""
     ystar, gstar, beta, rest, vchar, mu, mu_r = material_constants(mat)

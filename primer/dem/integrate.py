@@ -26,7 +26,7 @@ end fall within a step (e = 0.1 at T_c/50 ... T_c/51.5: -1.3 ... +1.7 %). By def
 (``average``) the damping of a step is its mean over t +- dt/2,
 :func:`~primer.dem.contact.normal_damping_mean` (a difference of G = integral of gamma_n, exact for an
 overlap moving linearly): second order, phase independent, -0.30 % at T_c/50 for e = 0.1. Its window
-reaches pairs and walls that are up to |v_n| dt/2 apart: they carry that normal force only (flag 2;
+reaches pairs and walls that are up to |v_n| dt/2 apart: they carry those forces only (flag 2;
 ``margin`` below bounds the distance at which they are looked for).
 
 Moments of inertia are those of solid spheres, I = 2/5 m r^2 [kg m^2].

@@ -3,7 +3,9 @@ of the list (first members) are split into :data:`PAIR_CHUNKS` fixed blocks of p
 its forces to its own (N, 6) accumulator (see :func:`pair_forces`).
 
 ``mat`` (float64 array) carries the material scalars read by the kernels, in this order:
-``[Y* (Pa), G* (Pa), beta, e, V_char (m/s), mu, mu_r]`` — see :func:`material_vector`.
+``[Y* (Pa), G* (Pa), beta, e, V_char (m/s), mu, mu_r, tangential]`` — see :func:`material_vector`
+(the last is the tangential history update, :data:`~primer.dem.contact.TANGENTIAL_MIDPOINT` or
+``TANGENTIAL_ENDPOINT``, stored as a float).
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .contact import contact_force, rolling_cdt
+from .contact import TANGENTIAL_MIDPOINT, contact_force, contact_point_velocity, rolling_cdt
 from .material import Material
 from .neighbours import _min_image
 
@@ -21,7 +23,7 @@ PAIR_CHUNKS = 2
 """The pair loop runs in this many chunks, each with its own force accumulator: the sums (and so the
 results) do not depend on the thread count; a pass uses at most this many threads."""
 
-MAT_YSTAR, MAT_GSTAR, MAT_BETA, MAT_E, MAT_VCHAR, MAT_MU, MAT_MUR = range(7)
+MAT_YSTAR, MAT_GSTAR, MAT_BETA, MAT_E, MAT_VCHAR, MAT_MU, MAT_MUR, MAT_TANGENTIAL = range(8)
 
 
 @njit(cache=True, inline="always")
@@ -41,16 +43,26 @@ def predicted_velocity(k, vel, omg, force, torque, inv_mass, inv_inertia, hdt):
             omg[k, 0] + hi * torque[k, 0], omg[k, 1] + hi * torque[k, 1], omg[k, 2] + hi * torque[k, 2])
 
 
-def material_vector(material: Material, char_speed: float = 1.0) -> np.ndarray:
-    """Pack a :class:`Material` for the kernels (``char_speed`` [m/s] is used by the Hooke model only)."""
+@njit(cache=True, inline="always")
+def tangential_update(mat):
+    """The tangential history update of :func:`material_vector` (an int)."""
+    return int(mat[MAT_TANGENTIAL])
+
+
+def material_vector(material: Material, char_speed: float = 1.0,
+                    tangential: int = TANGENTIAL_MIDPOINT) -> np.ndarray:
+    """Pack a :class:`Material` for the kernels (``char_speed`` [m/s] is used by the Hooke model only;
+    ``tangential`` is the history update of :func:`~primer.dem.contact.contact_force`)."""
     return np.array([material.effective_youngs_modulus, material.effective_shear_modulus, material.beta,
-                     material.restitution, char_speed, material.friction, material.rolling_friction])
+                     material.restitution, char_speed, material.friction, material.rolling_friction,
+                     float(tangential)])
 
 
 @njit(cache=True)
 def _pair_chunk(ch, p0, p1, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, hdt, pair_i, nb_j,
                 pair_flag, pair_hist, pair_ft, acc, ystar, gstar, beta, rest, vchar, mu, mu_r,
-                normal_model, rolling, dt, hw, margin, length, periodic, overlap_limit, nsec, rot, nb_m):
+                normal_model, rolling, dt, hw, margin, length, periodic, overlap_limit, nsec, rot, nb_m,
+                tangential):
     """Pair slots p0 <= p < p1 of :func:`pair_forces`, summed into ``acc[ch]``; returns (contacts, bad)."""
     # a flat loop over the chunk's pair slots (not rows of particles): no inner loop of varying
     # length, so no mispredicted loop exits
@@ -106,12 +118,21 @@ def _pair_chunk(ch, p0, p1, pos, vel, omg, force, torque, radius, mass, inv_mass
             wxj, wyj = c * wxj - s * wyj, s * wxj + c * wyj
         rstar = ri * rj / rsum
         mstar = mi * mj / (mi + mj)
+        # relative velocity of the contact points at t - dt/2 (for the history's increment); the
+        # partner's half-step velocity and spin rotated like its image
+        hvx, hvy, hwx, hwy = vel[j, 0], vel[j, 1], omg[j, 0], omg[j, 1]
+        if image:
+            hvx, hvy = c * hvx - s * hvy, s * hvx + c * hvy
+            hwx, hwy = c * hwx - s * hwy, s * hwx + c * hwy
+        urx, ury, urz = contact_point_velocity(
+            vel[i, 0] - hvx, vel[i, 1] - hvy, vel[i, 2] - vel[j, 2], ri * omg[i, 0] + rj * hwx,
+            ri * omg[i, 1] + rj * hwy, ri * omg[i, 2] + rj * omg[j, 2], nx, ny, nz)
         fx, fy, fz, tqx, tqy, tqz, hx, hy, hz, fn = contact_force(
             normal_model, nx, ny, nz, overlap,
             vxi - vxj, vyi - vyj, vzi - vzj,
             ri * wxi + rj * wxj, ri * wyi + rj * wyj, ri * wzi + rj * wzj,
             ystar, gstar, rstar, mstar, beta, rest, vchar, mu,
-            pair_hist[p, 0], pair_hist[p, 1], pair_hist[p, 2], dt, hw)
+            pair_hist[p, 0], pair_hist[p, 1], pair_hist[p, 2], dt, hw, tangential, urx, ury, urz)
         if overlap <= 0.0 and fn == 0.0:
             if pair_flag[p]:
                 _clear_slot(p, pair_flag, pair_hist, pair_ft)
@@ -179,7 +200,7 @@ def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inerti
     :func:`~primer.dem.integrate.gather_and_integrate` sums the chunks in order (the same sums for any
     thread count) and clears them. Also writes, for slots with a force,
     ``pair_ft[p] = (F on i [N], tq [N])`` with tq = -n x F_t (outputs: stress, pair forces); updates the history [m]. Flags: 1 = in contact (overlap > 0),
-    2 = not touching but inside the damping window (a normal force only), 0 = no force (the slot's
+    2 = not touching but inside the damping window (the damping forces of the window; with the midpoint history update also the tangential force of a contact that starts or ended within the window, whose history it keeps), 0 = no force (the slot's
     history and forces are zero). Returns (number of contacts, number of contacts with overlap >
     overlap_limit (r_i + r_j) or coincident centres).
 
@@ -189,6 +210,7 @@ def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inerti
     ``pair_ft`` and the history are in the frame of i. Outside a sector ``nsec`` = 0 and ``nb_m`` is
     not read."""
     ystar, gstar, beta, rest, vchar, mu, mu_r = material_constants(mat)
+    tangential = tangential_update(mat)
     ncontact = 0
     nbad = 0
     nchunk = acc.shape[0]
@@ -200,7 +222,7 @@ def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inerti
                              force, torque, radius, mass, inv_mass, inv_inertia, hdt, pair_i, nb_j, pair_flag,
                              pair_hist, pair_ft, acc, ystar, gstar, beta, rest, vchar, mu, mu_r,
                              normal_model, rolling, dt, hw, margin, length, periodic, overlap_limit,
-                             nsec, rot, nb_m)
+                             nsec, rot, nb_m, tangential)
         ncontact += nc
         nbad += nb
     return ncontact, nbad

@@ -11,8 +11,8 @@
 # %% [markdown]
 # # Lesson 6 — Many particles
 #
-# The notebook of lesson 6: run it top to bottom (quick parameters, a few seconds
-# to minutes). The text of the lesson is on its page; here are the same library calls and the same figures.
+# The notebook of lesson 6: run it top to bottom (quick parameters, about a minute
+# on two cores). The text of the lesson is on its page; here are the same library calls and the same figures.
 
 # %%
 from pathlib import Path
@@ -22,13 +22,33 @@ from IPython.display import Image, display
 from primer import lesson6 as lesson
 
 # %% [markdown]
-# This lesson runs as one call (quick parameters); it writes its figures and `results.json` to `out`:
+# The parameters of the quick run (`primer.lesson6.PARAMETERS["full"]` is the full run: the paper's 15 mm plate, longer shearing):
+
+# %%
+params = lesson.PARAMETERS["quick"]
+params
+
+# %% [markdown]
+# `compute` runs the numerics and returns every number the lesson reports (the same dict that
+# `python -m primer.lesson6` writes to `results.json`); `report` prints its tables.
+
+# %%
+results = lesson.compute(params)
+lesson.report(results)
+
+# %% [markdown]
+# The paper-vs-primer rows of this lesson (figure, quantity, paper, primer, mesh, simulated time, status):
+
+# %%
+results["summary"]
+
+# %% [markdown]
+# `plot` draws the lesson's figures from those results alone:
 
 # %%
 out = Path("lesson6-output")
-results = lesson.run(["--quick", "--out", str(out)])
-
-# %%
+out.mkdir(exist_ok=True)
+lesson.plot(results, out)
 for png in sorted(out.glob("*.png")):
     display(Image(filename=str(png)))
 

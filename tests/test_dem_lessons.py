@@ -25,9 +25,19 @@ def test_lesson5_quick(tmp_path):
 @slow
 def test_lesson6_quick(tmp_path):
     from primer import lesson6
-    lesson6.main(["--out", str(tmp_path), "--quick"])
+    lesson6.run(["--out", str(tmp_path), "--quick"])
     res = json.loads((tmp_path / "results.json").read_text())
     for p in res["packing"]:
-        assert abs(p["phi"] - p["target"]) < 2e-3
-    assert res["slab_stress"]["rel_diff_balance"] < 0.15
+        assert abs(p["phi"] - p["target"]) < 2e-3 and abs(p["n"] - p["n_target"]) <= 1   # within one sphere
+    assert res["views"]["difference_in_sd"] < 3          # one packing's two counts: Poisson noise
+    nb = res["neighbours"]
+    assert abs(nb["pairs_per_particle"][0] / nb["shell_estimate"][0] - 1) < 0.05          # φ = 0.05: dilute shell
+    assert nb["pairs_per_particle"][-1] > nb["uniform_estimate"][-1]                       # φ = 0.55: pairs pile up
+    ym = res["youngs_modulus"]
+    assert ym["stress_max_deviation_in_se"] < 3          # no dependence on E beyond the statistical error
+    assert -0.55 < ym["overlap_exponent"] < -0.3         # Hertz: -2/5 at one impact speed; the largest of many
+    assert res["slab_stress"]["rel_diff_balance"] < lesson6.BALANCE_TOLERANCE
+    assert all(row["status"] == "ok" for row in res["summary"])
     assert (tmp_path / "packing_phi010.vtk").exists()
+    assert {p.name for p in tmp_path.glob("*.png")} == {"gap_views.png", "neighbour_search.png",
+                                                        "youngs_modulus.png", "slab_stress.png"}

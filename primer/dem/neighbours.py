@@ -28,8 +28,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
-__all__ = ["cell_grid", "build_verlet_list", "transfer_history", "pair_first_index", "spatial_order",
-           "build_sector_list", "transfer_history_sector", "sector_fold", "rotate_rows"]
+__all__ = ["cell_grid", "build_verlet_list", "list_build_seconds", "transfer_history", "pair_first_index",
+           "spatial_order", "build_sector_list", "transfer_history_sector", "sector_fold", "rotate_rows"]
 
 
 def cell_grid(lo, hi, cutoff: float, periodic) -> tuple[np.ndarray, np.ndarray]:
@@ -173,6 +173,31 @@ def build_verlet_list(pos, radius, skin, lo, cell, ncell, periodic, length):
     nb_j = np.empty(nb_start[n], np.int64)
     _scan_cells(pos, radius, skin, cid, cstart, order, ncell, periodic, length, nb_start, nb_j, True)
     return nb_start, nb_j
+
+
+def list_build_seconds(pos, radius, skin: float, lo, hi, periodic, repeats: int = 7, threads: int | None = 1) -> float:
+    """Wall-clock time [s] of one :func:`cell_grid` + :func:`build_verlet_list` build of ``pos`` [m] with
+    radii ``radius`` [m] and ``skin`` [m] in the box ``lo``-``hi`` [m]: the best of ``repeats`` builds
+    after one untimed build (compilation), on ``threads`` numba threads (``None``: as set). The best of
+    several is the cost of the code; the others include what else the machine was doing."""
+    import time
+
+    from .._threads import numba_threads
+    if int(repeats) < 1:
+        raise ValueError(f"repeats = {repeats!r} is not allowed: it must be an integer >= 1")
+    pos = np.ascontiguousarray(pos, float)
+    radius = np.broadcast_to(np.asarray(radius, float), (pos.shape[0],)).copy()
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    per = np.asarray(periodic, np.int64)
+    ncell, cell = cell_grid(lo, hi, 2 * float(radius.max()) + skin, per)
+    best = math.inf
+    with numba_threads(threads):
+        build_verlet_list(pos, radius, skin, lo, cell, ncell, per, hi - lo)
+        for _ in range(int(repeats)):
+            t0 = time.perf_counter()
+            build_verlet_list(pos, radius, skin, lo, cell, ncell, per, hi - lo)
+            best = min(best, time.perf_counter() - t0)
+    return best
 
 
 @njit(cache=True, parallel=True)

@@ -18,6 +18,7 @@ import numpy as np
 
 from ._lesson import figure, lesson_main, print_table, save, status
 from .convergence import batch_means
+from .trackers import History
 from .dem import Material, Recorder, Simulation, State, pack_gap, pack_slab, periodic_slab, write_vtk
 from .dem.neighbours import build_verlet_list, cell_grid, list_build_seconds
 
@@ -108,7 +109,7 @@ def _moduli(params):
         sim = sheared_slab(youngs, params["modulus_phi"], length, U, seed=3)
         nsteps = int(t_end / sim.dt)
         rec = Recorder(["wall_force", "max_overlap_ratio", "n_contacts", "n_wall_contacts"])
-        sim.run(nsteps, observers=[(max(1, nsteps // 200), rec)], progress=False)
+        sim.run(nsteps, trackers=[rec], interval=max(1, nsteps // 200), progress=False)
         late = rec.series("time") > 0.25 * t_end
         tau = -rec.series("wall_force")[late, 1, 0].mean() / length**2
         tau_se = batch_means(-rec.series("wall_force")[late, 1, 0] / length**2, 10).standard_error
@@ -136,12 +137,11 @@ def _slab(params, fd):
     sim = sheared_slab(youngs, phi, length, U, seed=4)
     nsteps = int(t_end / sim.dt)
     rec = Recorder(["stress", "wall_force", "kinetic_energy"])
-    moment = []      # G = sum_i m_i v_x,i z_i [kg m^2/s]: its rate closes the momentum balance exactly
-    grab = lambda s: moment.append(float((s.state.mass * s.state.vel[:, 0] * s.state.pos[:, 2]).sum()))
-    every = max(1, nsteps // 1000)
-    sim.run(nsteps, observers=[(every, rec), (every, grab)], progress=False)
+    # G = sum_i m_i v_x,i z_i [kg m^2/s]: its rate closes the momentum balance exactly
+    moment = History(lambda t, s: float((s.state.mass * s.state.vel[:, 0] * s.state.pos[:, 2]).sum()))
+    sim.run(nsteps, trackers=[rec, moment], interval=max(1, nsteps // 1000), progress=False)
     t = rec.series("time")
-    moment = np.array(moment)
+    moment = np.array(moment.values)
     sxz = rec.series("stress")[:, 0, 2]
     top = rec.series("wall_force")[:, 1, 0] / length**2
     bot = rec.series("wall_force")[:, 0, 0] / length**2

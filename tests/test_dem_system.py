@@ -10,6 +10,7 @@ import pytest
 from primer.dem import (Domain, Material, Recorder, Simulation, SimulationError, State, TimeStepWarning,
                         free_space, pack_gap, pack_slab, periodic_slab, rheometer_gap)
 from primer.dem.neighbours import build_verlet_list, cell_grid
+from primer.trackers import Every, Tracker
 
 slow = pytest.mark.skipif(os.environ.get("PRIMER_SLOW") != "1", reason="slow: set PRIMER_SLOW=1")
 R = 100e-6
@@ -147,16 +148,70 @@ def test_runaway_overlap_stops(tmp_path):
     assert "overlap" in exc.value.cause and exc.value.particle_id in (7, 8) and exc.value.step == 1
 
 
-def test_external_force_hook_and_observers():
+def test_external_force_hook_and_trackers():
     st = State.from_positions([[0, 0, 1e-3]], R, 1000.0)
     sim = Simulation(SOFT, st, free_space((-1e-2,) * 3, (1e-2,) * 3), dt=1e-6)
     f = np.array([[1e-9, -2e-9, 3e-9]])
     calls = []
     sim.step(1, external_force=f)
-    sim.run(99, observers=[(11, lambda s: calls.append(s.state.step))])
-    assert calls == [12, 23, 34, 45, 56, 67, 78, 89, 100]
+    sim.run(99, trackers=[lambda t, s: calls.append((s.state.step, t))], interval=11)
+    assert calls == [(k, k * 1e-6) for k in (12, 23, 34, 45, 56, 67, 78, 89, 100)]
     np.testing.assert_allclose(st.vel[0], f[0] / st.mass[0] * 100 * 1e-6, rtol=1e-12)
     np.testing.assert_allclose(st.pos[0], [0, 0, 1e-3] + 0.5 * f[0] / st.mass[0] * (1e-4) ** 2, rtol=1e-9)
+
+
+class _Log(Tracker):
+    def __init__(self):
+        self.calls = []
+
+    def initialize(self, t, sim):
+        self.calls.append(("initialize", sim.state.step, t))
+
+    def handle(self, t, sim):
+        self.calls.append(("handle", sim.state.step, t))
+
+    def finalize(self, t, sim):
+        self.calls.append(("finalize", sim.state.step, t))
+
+
+def test_run_tells_trackers_the_protocol_every_interval_and_every_k():
+    sim = dense_slab(seed=6)
+    log, every = _Log(), _Log()
+    sim.run(250, trackers=[log, Every(2, every)], interval=60)      # 4 whole intervals, then 10 steps
+    dt = sim.dt
+    assert log.calls == [("initialize", 0, 0.0), *[("handle", k, k * dt) for k in (60, 120, 180, 240)],
+                         ("finalize", 250, 250 * dt)]
+    assert every.calls == [("initialize", 0, 0.0), ("handle", 120, 120 * dt), ("handle", 240, 240 * dt),
+                           ("finalize", 250, 250 * dt)]
+    with pytest.raises(ValueError, match="interval = 0 is not allowed"):
+        sim.run(10, interval=0)
+
+
+def test_run_finalizes_trackers_when_the_run_stops(tmp_path):
+    st = State.from_positions([[1e-3, 1e-3, 2.5e-4], [1e-3 + 1.5 * R, 1e-3, 2.5e-4]], R, 1000.0)
+    sim = Simulation(SOFT, st, periodic_slab(2e-3, 2e-3, 0.5e-3), dt=1e-7, overlap_limit=0.2,
+                     failure_dir=tmp_path)
+    log = _Log()
+    with pytest.raises(SimulationError):
+        sim.run(10, trackers=[log], interval=5)
+    assert [c[0] for c in log.calls] == ["initialize", "finalize"]
+
+
+def test_run_with_trackers_is_bit_identical_to_stepping_by_hand():
+    """A Recorder told every 1,572 steps (one call of 1,572 steps) records what stepping in calls of
+    1,000 + 572 steps and reading the outputs gives, to the bit: the calls' length does not change results."""
+    a, b = dense_slab(seed=7), dense_slab(seed=7)
+    rec = Recorder(["stress", "wall_force", "kinetic_energy"])
+    a.run(2 * 1572 + 100, trackers=[rec], interval=1572)
+    by_hand = []
+    for _ in range(2):
+        b.step(1000)
+        b.step(572)
+        by_hand.append(b.outputs())
+    b.step(100)
+    assert same(snapshot(a), snapshot(b))
+    for key in ("time", "step", "stress", "wall_force", "kinetic_energy"):
+        assert np.array_equal(rec.series(key), np.array([o[key] for o in by_hand]))
 
 
 def test_stress_of_static_pair_and_wall_forces():
@@ -241,7 +296,7 @@ def test_time_step_checked_against_rayleigh_time():
 def test_contacts_and_shear_in_a_sheared_slab():
     sim = dense_slab(seed=6, speed=0.5)
     rec = Recorder(["n_contacts", "kinetic_energy", "stress", "wall_force"])
-    sim.run(400, observers=[(100, rec)])
+    sim.run(400, trackers=[rec], interval=100)
     assert len(rec.records) == 4
     assert rec.series("n_contacts").min() > 0
     # the particles resist the top wall moving in +x: the force on the wall points to -x

@@ -3,7 +3,7 @@
 Physics (pure ``@njit`` laws): :mod:`.contact` (normal Hertz/Hooke, damping, tangential history,
 rolling resistance), :mod:`.walls` (plates, rim, slab). Numerics: :mod:`.neighbours` (cell + Verlet
 lists), :mod:`.forces` (pair kernel), :mod:`.integrate` (velocity Verlet). Composition:
-:mod:`.simulation` (driver, observers, outputs), :mod:`.impact` (two-body impacts),
+:mod:`.simulation` (driver, trackers, outputs), :mod:`.impact` (two-body impacts),
 :mod:`.packing` (random packings), :mod:`.state` (arrays, checkpoints, VTK).
 
 Stable interface:

@@ -1,12 +1,13 @@
 """The DEM driver: composes material, contact laws, walls, neighbour list and integrator.
 
 >>> sim = Simulation(material, state, periodic_slab(L, L, H, U), dt=1e-7)      # doctest: +SKIP
->>> sim.run(10_000, observers=[(100, recorder)])                                # doctest: +SKIP
+>>> sim.run(10_000, trackers=[recorder], interval=100)                          # doctest: +SKIP
 
 * :meth:`Simulation.step` advances N steps with an optional extra per-particle force [N] and torque
   [N m] held constant over the N steps (the hook for the fluid coupling).
-* :meth:`Simulation.run` calls observers ``(every_k_steps, callable(sim))``; :class:`Recorder` is an
-  observer that stores :meth:`Simulation.outputs`. No prints inside the solver: the progress bar
+* :meth:`Simulation.run` tells trackers (:mod:`primer.trackers`: ``initialize / handle / finalize``,
+  as the coupled driver and the swirl solver do) after every ``interval`` steps; :class:`Recorder` is
+  a tracker that stores :meth:`Simulation.outputs`. No prints inside the solver: the progress bar
   (tqdm) is the only output, and only when asked for (or for runs of >= 20,000 steps).
 * NaN, a particle leaving the domain or a runaway overlap stop the run with :class:`SimulationError`
   naming the step, the particle id and the cause, after writing a checkpoint.
@@ -17,7 +18,7 @@ from __future__ import annotations
 import math
 import warnings
 from pathlib import Path
-from typing import Callable, Iterable
+from typing import Iterable
 
 import numpy as np
 
@@ -29,6 +30,7 @@ from .material import Material, check_time_step
 from .neighbours import cell_grid, spatial_order
 from .state import State, write_vtk
 from .._threads import numba_threads
+from ..trackers import ProgressBar, Tracker, TrackerCollection
 from .walls import WALL_BOTTOM, WALL_RIM, WALL_TOP, Domain
 
 __all__ = ["Simulation", "SimulationError", "Recorder"]
@@ -259,27 +261,34 @@ class Simulation:
         pid = int(s.ids[particle]) if 0 <= particle < s.n else -1
         raise SimulationError(s.step, pid, STATUS_NAMES[status], ck)
 
-    def run(self, nsteps: int, observers: Iterable[tuple[int, Callable]] = (), progress: bool | None = None,
-            chunk: int = 1000) -> None:
-        """Advance ``nsteps`` steps calling each observer ``(k, f)`` as ``f(self)`` every k steps."""
-        from tqdm.auto import tqdm
-        observers = [(int(k), f) for k, f in observers]
-        if progress is None:
-            progress = nsteps >= 20_000
-        step0 = self.state.step
-        done = 0
-        with tqdm(total=nsteps, disable=not progress, unit="step", desc="DEM") as bar:
+    def run(self, nsteps: int, trackers=(), interval: int = 1000, progress: bool | None = None) -> None:
+        """Advance ``nsteps`` steps in calls of ``interval`` steps, telling the ``trackers`` (the protocol of
+        :mod:`primer.trackers`: :class:`~primer.trackers.Tracker` objects or plain callables ``f(t, sim)``).
+
+        Each tracker is told ``initialize(t, sim)`` before the first step, ``handle(t, sim)`` after every
+        ``interval`` steps counted from the start of this call, and ``finalize(t, sim)`` at the end — also
+        when the run stops with an error; ``t`` is ``sim.state.time`` [s]. A last call shorter than
+        ``interval`` is not handled (only finalized). :class:`~primer.trackers.Every` ``(k, tracker)`` tells
+        a tracker every k-th time, i.e. every k x ``interval`` steps. ``progress``: a progress bar over
+        simulated time (default: for runs of >= 20,000 steps, when stderr is a terminal)."""
+        if isinstance(interval, (bool, np.bool_)) or not isinstance(interval, (int, np.integer)) or interval < 1:
+            raise ValueError(f"interval = {interval!r} is not allowed: it must be an integer >= 1 (steps)")
+        nsteps, interval = int(nsteps), int(interval)
+        told = TrackerCollection(trackers)
+        if progress or (progress is None and nsteps >= 20_000):    # asked for, or a long run on a terminal
+            told.trackers.append(ProgressBar(self.state.time + nsteps * self.dt, "DEM",
+                                             disable=None if progress is None else False))
+        told.initialize(self.state.time, self)
+        try:
+            done = 0
             while done < nsteps:
-                cur = self.state.step
-                n = min(chunk, nsteps - done)
-                for k, _ in observers:
-                    n = min(n, k - (cur - step0) % k)
+                n = min(interval, nsteps - done)
                 self.step(n)
                 done += n
-                bar.update(n)
-                for k, f in observers:
-                    if (self.state.step - step0) % k == 0:
-                        f(self)
+                if n == interval:
+                    told.handle(self.state.time, self)
+        finally:
+            told.finalize(self.state.time, self)
 
     # ------------------------------------------------------------------ outputs
     def pair_overlaps(self):
@@ -428,18 +437,20 @@ class Simulation:
         return write_vtk(self.state, path)
 
 
-class Recorder:
-    """Observer storing :meth:`Simulation.outputs` (or selected keys) at each call."""
+class Recorder(Tracker):
+    """Tracker storing :meth:`Simulation.outputs` (or the selected ``keys``, with ``time`` and ``step``)
+    each time it is handled."""
 
     def __init__(self, keys: Iterable[str] | None = None):
         self.keys = None if keys is None else list(keys)
         self.records: list[dict] = []
 
-    def __call__(self, sim: Simulation) -> None:
+    def handle(self, t, sim: Simulation) -> None:
         out = sim.outputs()
         if self.keys is not None:
             out = {k: out[k] for k in ["time", "step", *self.keys]}
         self.records.append(out)
 
     def series(self, key: str) -> np.ndarray:
+        """The recorded values of ``key`` as an array (first axis: the records)."""
         return np.array([r[key] for r in self.records])

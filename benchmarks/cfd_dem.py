@@ -11,6 +11,12 @@ the machine's own two-thread speed-up of a compute-only loop (``host``) measured
 ``--baseline REV`` times the same cases (full disk, one thread, the case's defaults) with the code of
 git revision REV too, in fresh processes interleaved with the working tree's (A B A B ...), and prints
 the ratio per case: on a noisy machine only ratios measured in one run mean much.
+
+``--json FILE`` writes the rows and ratios as a measurement file (format: ``benchmarks/page.py``) with the
+date, the machine, the commit and the settings, named ``--label`` (default: the commit), with ``--note``
+(what changed, what it bought) and ``--host`` (how busy the machine was). Committed as
+``benchmarks/results/cfd_dem-DATE.json``, it becomes a table and a figure of the site's benchmarks page
+(``lessons/benchmarks.md``).
 """
 from __future__ import annotations
 
@@ -21,12 +27,12 @@ import statistics
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
+import page  # noqa: E402  (benchmarks/page.py: the measurement file format)
 
 # one coupled measurement; runs against whichever primer is first on sys.path (also an old revision's)
 WORKER = r"""
@@ -98,8 +104,14 @@ def main(argv=None):
     p.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     p.add_argument("--baseline", help="git revision to compare against (full disk, one thread)")
     p.add_argument("--repeats", type=int, default=3, help="interleaved repeats for --baseline (default 3)")
-    p.add_argument("--json", help="write the figures to this JSON file")
+    p.add_argument("--json", help="write a measurement file for the benchmarks page "
+                                  "(benchmarks/results/cfd_dem-DATE.json)")
+    p.add_argument("--label", default=None, help="the set's name on the page (default: the git commit)")
+    p.add_argument("--note", default="", help="what changed since the last measurement, what it bought")
+    p.add_argument("--host", default=None, help="how busy the machine was (default: its load average at start)")
     args = p.parse_args(argv)
+    from dem import load_average
+    host_at_start = args.host or load_average()
     from primer.lesson8 import DEFAULT_SECTOR
     sectors = args.sector or sorted({DEFAULT_SECTOR, 1}, reverse=True)
     rows = []
@@ -131,11 +143,20 @@ def main(argv=None):
             print(f"φ = {phi:.2f}: {args.baseline} {statistics.median(old):8.1f} s, now {statistics.median(new):8.1f} s, "
                   f"ratio now/then median {statistics.median(ratios):.3f} (range {min(ratios):.3f}-{max(ratios):.3f})")
     if args.json:
-        with open(args.json, "w") as f:
-            json.dump({"machine": os.uname()._asdict() if hasattr(os.uname(), "_asdict") else str(os.uname()),
-                       "cpus": os.cpu_count(), "date": time.strftime("%Y-%m-%d %H:%M"), "rows": rows, "ab": ab},
-                      f, indent=2)
+        settings = dict(steps=args.steps, phi=args.phi, sector=sectors, threads=args.threads,
+                        baseline=args.baseline, repeats=args.repeats)
+        page.write(args.json, document(rows, ab, settings, label=args.label, note=args.note, host=host_at_start))
     return rows, ab
+
+
+def document(rows: list[dict], ab: list[dict], settings: dict, label: str | None = None, note: str = "",
+             host: str | None = None) -> dict:
+    """The measurement file of a run (``rows`` and ``ab`` as :func:`main` collects them)."""
+    doc = page.new_file("cfd_dem", settings=settings, host=host or "not recorded",
+                        method=f"{settings['steps']} coupling steps per case after two warm-up steps, "
+                               f"each case in a fresh process")
+    doc.update(label=label or doc["commit"] or "unlabelled", note=note, rows=rows, ab=ab)
+    return doc
 
 
 if __name__ == "__main__":

@@ -10,140 +10,39 @@ Cases (all r = 100 µm, ρ = 1000 kg/m³, ν = 0.33, e = 0.9, μ = 0.3, skin 0.3
 
 Each case: ``--warmup`` steps (default 2,000), then ``--steps`` timed steps (default 10,000), for 1 and 2
 threads (``numba.set_num_threads``). The timed loop is ``Simulation.step`` in chunks of 1,000 steps
-(Python overhead per chunk is negligible). ``--json FILE`` writes one record per case and thread count.
-The ``host`` column is the speed-up of a compute-only parallel loop measured just before and just
-after each multi-thread run (the lower of the two): about 2.0 when the machine gives this process
-both cores, lower when another job or the hypervisor takes one. Read a two-thread result against it.
-The last column gives the fastest, median and slowest chunk of 1,000 steps of the timed run: a wide
-spread is the host, not the code (the figure that counts is still the whole run, ``ns/p-step``).
+(Python overhead per chunk is negligible). The ``host`` column is the speed-up of a compute-only parallel
+loop measured just before and just after each multi-thread run (the lower of the two): about 2.0 when the
+machine gives this process both cores, lower when another job or the hypervisor takes one. Read a
+two-thread result against it (two threads need an idle machine; ``OMP_WAIT_POLICY=PASSIVE`` keeps them
+from being slower than one on a busy one). The last column gives the fastest, median and slowest chunk
+of 1,000 steps of the timed run: a wide spread is the host, not the code (the figure that counts is
+still the whole run, ``ns/p-step``).
+
+``--kernels`` times ``forces.pair_forces`` and ``integrate.gather_and_integrate`` separately on the
+benchmark states (minimum of 7 repetitions of 50 calls, ns per particle). ``--startup`` times a fresh
+process from launch to the end of its first step, in fresh processes one after the other with a new,
+empty numba cache: the first compiles (cold), the later ones load the cache (warm; the issue's target is
+a warm start within 2 s).
 
 Usage::
 
     python benchmarks/dem.py                          # full benchmark (several minutes)
     python benchmarks/dem.py --steps 1000 --warmup 200 --cases slab_phi010
-    python benchmarks/dem.py --json dem.json
-    python benchmarks/dem.py --startup                # launch to first step, fresh processes (<= 2 s warm)
+    python benchmarks/dem.py --json benchmarks/results/dem-DATE.json --label v13 --note "what changed"
+    python benchmarks/dem.py --startup [--json benchmarks/results/dem_startup-DATE.json]
+    python benchmarks/dem.py --kernels
 
-``--startup`` (issue target: a second start begins stepping within 2 s): with a fresh numba cache,
-cold 30-35 s (compiling), warm 0.71-0.81 s (import 0.25, packing and list 0.30, first step 0.02).
-It found that under ``NUMBA_CACHE_DIR`` the second process threw the first one's cache away (the
-stale-cache guard had no stamp there yet) and compiled again: 37 s; fixed in ``_cacheguard``.
-
-What each optimisation bought — measured, one thread, ns per particle-step. The machine is shared with
-another developer's jobs (load average 1.5–4.6 during these runs), so single numbers scatter by up to
-±30 %; kernel times are the minimum of 7 repetitions of 50 calls (``--kernels``: times
-``forces.pair_forces`` and ``integrate.gather_and_integrate`` separately on the benchmark states).
-
-==========================================================  ==========  ==========  ===========
-change                                                       φ=0.10      φ=0.30      dense 0.58
-==========================================================  ==========  ==========  ===========
-v0: one @njit loop over steps, sorted half Verlet list,        26.5        46.4        242.7
-    per-pair forces + reverse-CSR gather (race-free), gather
-    fused with both half kicks, drift and skin check, spatial
-    sort; LIGGGHTS half-step damping velocity (1,000 steps)
-v1: + full-step velocity prediction stored in two extra        ~38 (load)    –         ~340 (load)
-    (N,3) arrays (accuracy, see lesson 5): gather 18.5 ns
-v2: contact law arithmetic: gamma_t = gamma_n sqrt(4G*/Y*)       –           –     pair kernel
-    (one sqrt fewer), Coulomb test on squares, history                                205 -> 121
-    re-projection with one sqrt (results equal to ~1e-16,                             (partly load)
-    golden files unchanged)
-v3: prediction computed on the fly from F_old (no extra       gather 18.2      –     gather 88 -> 88
-    arrays), force+torque of a pair in one (P,6) row,           -> 16.7
-    external force / gravity read only when present
-v4: wall contact only after a cheap distance test (inlined;   gather 16.7      –     unchanged
-    an out-of-line call cost +32 ns in the dense gather and      -> 13.2
-    was reverted)
-tried: serial (non-prange) copies of the kernels for one       -2 ns         –       < 1 %
-    thread — not kept (doubles compile time)
-session 1 final (10,000 timed steps after 2,000 warm-up)      23.6        45.7        249.5
----- session 2, on an idle machine; kernel figures from ``--kernels`` (pair / gather) ----------------
-baseline re-measured (TBB threading layer, the default here)    25.3        46.2        241.5
-                                                               (2 thr 33.5) (2 thr 31.9) (2 thr 129.8)
-v5: pair kernel as a flat loop over pair slots instead of      pair 4.0    pair 14.2   pair 122
-    rows of particles (no inner loop of varying length: its      -> 1.4      -> 5.4      -> 114
-    exit mispredicted once per particle)
-v6: gather: one loop over a "member slot" list (p as first     gather 13.6 gather 24.5  gather ~88
-    member, ~p as second, sign decoded without a branch)         -> 11.5     -> 19.1     (unchanged)
-    instead of a forward and a reverse loop; wall tests in a
-    bit mask (one predictable branch when no wall is near)
-v7: numba threading layer OpenMP first (primer._threads):      17.5        29.3        236.5
-    a parallel region starts in ~6 µs (TBB: 18 µs on one      (2 thr 9.0)  (2 thr 15.5) (2 thr 127.3)
-    thread, 160 µs on two)
-v8: dense gather sums every slot without testing its flag     unchanged   unchanged   196.6
-    (slots out of contact hold zeros; used when >= 1/4 of                              (2 thr 109.1)
-    slots touch): the flag test, true for ~60 %, mispredicted:
-    gather 91 -> 57
-v9: rebuild trigger sum(dt max|v|) > skin/2 instead of a        14.8        25.1        see final
-    per-particle check against stored build positions;        (2 thr 7.9)  (2 thr 14.5)
-    32-bit slot indices (no measurable change alone)
-final, idle machine (2,000 + 10,000 steps; two threads in     15.6        24.8        192.7
-    brackets). All full runs of this code scatter:          (2 thr 8.7)  (2 thr 14.0) (2 thr 104.3)
-    φ = 0.10 one thread 14.8-16.2, speed-up 1.18-2.02x (8
-    runs); φ = 0.30 24.8-25.7, 1.72-1.90x (5); dense one
-    thread 192.7-235.5 (7), two 102.0-129.8 (5 of 10 <= 105)
-tried, no gain: the four per-particle constants of a pair in one (N, 4) row (dense pair kernel 116 ->
-    114, noise); branch-free Coulomb cap with selects (132 -> 132); history re-projection with
-    |h_proj|^2 = |h|^2 - (h.n)^2 (-2 %, not bit-identical: not kept)
----- session 3; the host is noisy again, so the figures for a change are an in-process A/B: ----------
-     both versions imported side by side, 12 alternating rounds of 100 steps, minimum of each
-v10: normal damping averaged over the step (accuracy: the     unchanged   unchanged   pair kernel
-    restitution error becomes second order, lesson 5)                                 +2 (~+1 %)
-v11: pair forces summed per particle in the pair pass: the      15.8        26.7        194.7
-    rows are cut into 2 fixed blocks of particles, each        -> 15.1     -> 21.0     -> 189.0
-    adding into its own (N, 6) array, which the integrator   (2 thr 9.1   (2 thr 13.7  (2 thr 99.8
-    sums in block order (no member-slot list): gather           -> 8.3)     -> 11.0)    -> 97.1)
-    dense 60 -> 31, phi 0.30 18.3 -> 10.8; the pair kernel
-    pays ~17 for the scattered adds into the second member
-v12: history rotation without the square root when the       unchanged   unchanged   190.7
-    tilt is below 1e-4 rad (1 + x/2, within half an ulp)                              -> 185.6
-                                                                                    (2 thr 98.4
-                                                                                     -> 94.7)
-final, 7 full runs (2,000 + 10,000 steps) on the noisy      14.8-17.3   20.8-29.7   185.8-195.6
-    host (two threads in brackets). Speed-ups: φ = 0.10       (8.0-15.1)  (10.8-13.8) (95.5-108.9)
-    1.00-2.06 (>= 1.8 in 5 of 7), φ = 0.30 1.56-2.39 (6 of
-    7), dense <= 105 in 6 of 7. The host column (added for
-    runs 6-7) shows why: 1.92-1.99 in every run that met
-    all targets, 1.25 in the one that did not; a probe run
-    alone every few seconds gave 1.15-2.02 on the "idle" VM
----- session 4, a fresh machine, code as v12 (the chunk column added): eight full runs ---------------
-eight full runs (2,000 + 10,000 steps), one thread         15.0-21.6   20.1-22.7   181.0-186.1
-    (two threads in brackets); φ = 0.10 one thread <= 18     (8.1-11.2)  (10.5-12.1) (92.9-101.5)
-    in 6 of 8 (15.0-15.6; the two misses, 18.3 and 21.6,
-    came before the chunk column); speed-ups φ = 0.10
-    1.53-2.09 (>= 1.8 in 6 of 8, the misses with host 1.51
-    and 1.47), φ = 0.30 1.83-1.95 (8 of 8), dense 1.83-1.97
-    with two threads <= 105 in 8 of 8
-tried, no gain: register sums for the first member of a run of slots (a flush per particle: phi 0.30
-    pair kernel 7 -> 16); the accumulators padded to a 64-byte row; clearing them only where nonzero;
-    writing the per-pair force array (kept for outputs) on the last step of a call only (-1 ns);
-    numba error_model="numpy" on the kernels (no change; the Python model also caught a 0/0 in a test)
-==========================================================  ==========  ==========  ===========
-
-What limits two threads in the dilute cases: a fixed ~10 µs per step (two parallel regions, each
-~3-6 µs to start and join with OpenMP on two threads; measured with 48-191 particles), against a
-step of ~75 µs at φ = 0.10. One region per step would need the pair forces and the gather fused,
-which a race-free half list does not allow without double-buffering the whole state.
-
-Where the dense case spends its time (one thread, per particle-step, after v9): pair kernel ~130 ns
-(the tangential model ~65 of it, the Coulomb cap with its square root and two divisions ~37, the
-history re-projection ~14), gather + integrate ~64 ns, list rebuilds ~1 %. All results of v5-v9 are
-bit-identical to v4 (checked on 300 steps of the dense and φ = 0.30 cases). After v12: pair kernel
-~135 ns (of it ~17 the adds into the accumulators, ~4 the step-averaged damping, ~5 the history
-rotation), gather + integrate ~31 ns. v11 and v12 change results at round-off (sums in another order,
-1 + x/2 for the square root); they remain bit-identical between one and two threads and between
-any two skins (tests).
-
-Two threads need an idle machine: with the second core busy, every parallel region waits for a
-descheduled thread (in session 1, under load, two threads were 5-7x *slower* with TBB);
-``OMP_WAIT_POLICY=PASSIVE`` keeps two threads from being slower than one on a busy machine. Repeated
-two-thread runs on the idle machine scatter by ~10 % (φ = 0.30: 1.73-1.89x); the ``host`` column
-tells a slow run from a busy host.
+``--json FILE`` writes the run as a measurement file (format: ``benchmarks/page.py``): the date, the
+machine, the commit, the settings and one record per case and thread count, as one set named
+``--label`` (default: the commit) with ``--note`` (what changed since the last measurement, what it
+bought) and ``--host`` (how busy the machine was). Committed into ``benchmarks/results/``, it becomes a
+row of the site's benchmarks page (``lessons/benchmarks.md``): the measurements of past sessions, and
+what each optimisation bought, are there, not here.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 import time
@@ -151,6 +50,9 @@ import warnings
 from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import page  # noqa: E402  (benchmarks/page.py: the measurement file format)
 
 CASES = {
     "slab_phi010": dict(phi=0.10, n=8440),
@@ -345,17 +247,51 @@ def startup(runs: int = 2) -> list[dict]:
     return out
 
 
+def load_average() -> str:
+    """The machine's 1, 5 and 15-minute load averages now, as the ``host`` of a measurement file."""
+    import os
+    try:
+        return "load average at start " + ", ".join(f"{x:.2f}" for x in os.getloadavg())
+    except (AttributeError, OSError):
+        return "not recorded"
+
+
+def document(records: list[dict], settings: dict, label: str | None = None, note: str = "",
+             host: str | None = None) -> dict:
+    """The measurement file of a run (``records`` as :func:`bench_case` returns them): one set."""
+    doc = page.new_file("dem", settings=settings,
+                        method=f"full runs: {settings['warmup']:,} warm-up + {settings['steps']:,} timed steps")
+    doc["host"] = host or load_average()
+    doc["entries"] = [{"label": label or doc["commit"] or "unlabelled", "note": note, "records": records}]
+    return doc
+
+
+def startup_document(runs: list[dict], host: str | None = None, note: str = "") -> dict:
+    """The measurement file of ``--startup`` (``runs`` as :func:`startup` returns them)."""
+    doc = page.new_file("dem_startup", method="benchmarks/dem.py --startup: fresh processes with a new, empty "
+                        "numba cache, launch to the end of the first step of the φ = 0.10 slab")
+    doc.update(host=host or load_average(), note=note, runs=runs)
+    return doc
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--steps", type=int, default=10_000)
     ap.add_argument("--warmup", type=int, default=2_000)
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--cases", nargs="+", default=list(CASES))
-    ap.add_argument("--json", type=Path, default=None)
+    ap.add_argument("--json", type=Path, default=None,
+                    help="write a measurement file for the benchmarks page (benchmarks/results/dem-DATE.json)")
+    ap.add_argument("--label", default=None, help="the set's name on the page (default: the git commit)")
+    ap.add_argument("--note", default="", help="what changed since the last measurement, what it bought")
+    ap.add_argument("--host", default=None, help="how busy the machine was (default: its load average at start)")
     ap.add_argument("--kernels", action="store_true", help="time the two kernels separately instead")
     ap.add_argument("--startup", action="store_true",
                     help="time a fresh process from launch to its first DEM step instead (target <= 2 s warm)")
     args = ap.parse_args(argv)
+    if args.json and args.kernels:
+        ap.error("--json writes the timed runs or --startup, not --kernels")
+    host = args.host or load_average()
     if args.startup:
         recs = startup(3)
         print(f"{'run':>3s} {'cache':>5s} {'to first step [s]':>18s} {'import':>7s} {'set-up':>7s} {'1st step':>9s}")
@@ -363,7 +299,7 @@ def main(argv=None):
             print(f"{r['run']:3d} {r['cache']:>5s} {r['seconds_to_first_step']:18.2f} {r['import_seconds']:7.2f} "
                   f"{r['setup_seconds']:7.2f} {r['first_step_seconds']:9.3f}")
         if args.json:
-            args.json.write_text(json.dumps(recs, indent=2))
+            page.write(args.json, startup_document(recs, host=host, note=args.note))
         return recs
     if args.kernels:
         for case in args.cases:
@@ -391,7 +327,8 @@ def main(argv=None):
                   f"{rec['host_speedup']:5.2f}  {'/'.join(f'{v:.1f}' for v in rec['ns_per_particle_step_chunks']):>21s}",
                   flush=True)
     if args.json:
-        args.json.write_text(json.dumps(records, indent=2))
+        settings = dict(steps=args.steps, warmup=args.warmup, threads=args.threads, cases=args.cases)
+        page.write(args.json, document(records, settings, label=args.label, note=args.note, host=host))
     return records
 
 

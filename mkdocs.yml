@@ -61,3 +61,4 @@ nav:                     # the lessons, their notebooks and teacher's notes are 
       - "Coupling": api/coupling.md
       - "Drivers and outputs": api/tools.md
   - Verification: verification.md
+  - Benchmarks: benchmarks.md

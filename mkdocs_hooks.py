@@ -15,11 +15,18 @@
   listed in ``primer-numbers.json`` of the built site for ``.ci/check_site.py``, which fails on a number
   in a page with ``check_numbers: true`` (front matter) that neither a run nor the page's ``constants``
   produced.
+* The benchmarks page (``lessons/benchmarks.md``): ``{{ benchmarks/dem_table }}`` and the other names of
+  ``benchmarks/page.py``'s ``MAKERS`` are tables made from the committed measurement files
+  ``benchmarks/results/*.json``, and its figures are drawn from them into ``lessons/img/generated/benchmarks/``
+  (again only when those files or ``page.py`` changed). The build never runs a benchmark. The tables are
+  listed in ``primer-numbers.json`` too, with their names, so that ``.ci/check_site.py`` can remake them
+  from the files.
 * MathJax 3 (tex-chtml + its fonts) is copied from the installed package into the built site, so
   pages render maths with no network at view time.
 """
 from __future__ import annotations
 
+import importlib.util
 import json
 import logging
 import os
@@ -33,6 +40,7 @@ from primer import registry  # noqa: E402
 
 log = logging.getLogger("mkdocs.hooks.primer")
 GENERATED = Path("img") / "generated"
+BENCHMARKS = Path(__file__).resolve().parent / "benchmarks" / "page.py"
 _MANIFEST: dict = {}
 _PLACEHOLDER = re.compile(r"\{\{\s*([A-Za-z0-9_./+=\-]+?)\s*(?::\s*([^}\s]*)\s*)?\}\}")
 
@@ -72,7 +80,36 @@ def on_pre_build(config, **kwargs):
         ran = registry.run_cached(lesson, target, quick=True, use_cache=use_cache)
         log.info(f"primer: lesson {n} {'ran' if ran else 'cached (code unchanged)'}")
     _write_notebooks(docs)
+    _benchmark_figures(docs, use_cache)
     _MANIFEST.clear()
+
+
+def benchmarks_page():
+    """``benchmarks/page.py`` of this checkout (loaded from its file: ``benchmarks/`` is not a package)."""
+    name = "primer_benchmarks_page"
+    if name not in sys.modules:
+        spec = importlib.util.spec_from_file_location(name, BENCHMARKS)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[name] = module
+        spec.loader.exec_module(module)
+    return sys.modules[name]
+
+
+def _benchmark_figures(docs: Path, use_cache: bool = True) -> None:
+    """The benchmarks page's figures from the committed measurement files, redrawn only when those files or
+    ``benchmarks/page.py`` changed (a stamp beside the figures). Reads files; never runs a benchmark."""
+    bench = benchmarks_page()
+    target = docs / bench.FIGURES
+    stamp_file = target / "stamp.json"
+    stamp = bench.stamp()
+    if use_cache and stamp_file.exists():
+        old = json.loads(stamp_file.read_text())
+        if old.get("stamp") == stamp and all((target / name).exists() for name in old.get("figures", ["dem.png"])):
+            log.info("primer: benchmark figures cached (measurement files unchanged)")
+            return
+    written = bench.plot(target)
+    stamp_file.write_text(json.dumps({"stamp": stamp, "figures": [p.name for p in written]}) + "\n")
+    log.info(f"primer: benchmark figures drawn from benchmarks/results ({', '.join(p.name for p in written)})")
 
 
 def _write_notebooks(docs: Path) -> None:
@@ -146,7 +183,7 @@ def _exercise_table(lesson: str) -> str:
 
 def on_page_markdown(markdown, page, config, files, **kwargs):
     docs = Path(config["docs_dir"])
-    used = []
+    used, benchmarks = [], {}
 
     def replace(m):
         path, spec = m.group(1).split("/"), m.group(2)
@@ -154,6 +191,15 @@ def on_page_markdown(markdown, page, config, files, **kwargs):
             table = _exercise_table(path[1])
             used.append(table)
             return table
+        if path[0] == "benchmarks" and len(path) == 2:
+            try:
+                text = benchmarks_page().markdown(path[1])
+            except ValueError as e:
+                log.warning(f"{page.file.src_uri}: {{{{ {m.group(1)} }}}}: {e}")
+                return "(missing)"
+            used.append(text)
+            benchmarks[path[1]] = text
+            return text
         data = _results(docs, path[0])
         if data is None:
             log.warning(f"{page.file.src_uri}: {{{{ {m.group(1)} }}}} needs {path[0]}'s results, which this build "
@@ -171,6 +217,8 @@ def on_page_markdown(markdown, page, config, files, **kwargs):
     meta = page.meta or {}
     _MANIFEST[page.url or "index.html"] = {"source": page.file.src_uri, "check": bool(meta.get("check_numbers")),
                                            "values": used, "constants": [str(c) for c in meta.get("constants", [])]}
+    if benchmarks:
+        _MANIFEST[page.url or "index.html"]["benchmarks"] = benchmarks
     return out
 
 

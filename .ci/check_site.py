@@ -4,7 +4,10 @@
    (a decimal with two or more significant digits, a power of ten, a per cent) only where the build put
    a value from a run (``{{ lessonN/... }}``, listed in the site's ``primer-numbers.json``) or where the
    page's front matter lists it under ``constants`` (inputs, the paper's values, equation constants).
-   Code and code blocks are not read. Lessons 1–7 opt in now; a page opts in with one line.
+   Code and code blocks are not read. Lessons 1–7 opt in now; a page opts in with one line. The tables
+   of the benchmarks page (``{{ benchmarks/NAME }}``) come from the committed measurement files: they
+   are made again here from ``benchmarks/results/*.json`` and must equal what the build put in the page
+   (a page built from other or older files fails).
 2. Browser: fail if maths does not render, if any page requests a host other than this machine, or if
    an API-reference directive (``::: module``) was left as text instead of being rendered by mkdocstrings.
 
@@ -25,6 +28,8 @@ import tempfile
 import threading
 from pathlib import Path
 from urllib.parse import urlparse
+
+ROOT = Path(__file__).resolve().parents[1]
 
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
          "--disable-background-networking", "--disable-component-update", "--disable-sync",
@@ -87,8 +92,29 @@ def page_text(html: str) -> str:
     return htmllib.unescape(body)
 
 
-def check_numbers(site: Path) -> list:
-    """Pages that hold a result-like number no run produced (and that the page does not declare)."""
+def benchmark_tables_differ(tables: dict, folder: Path | None = None) -> list:
+    """The names of the benchmark tables (``{{ benchmarks/NAME }}`` → the markdown the build put in the page)
+    that ``benchmarks/page.py`` does not make again, identically, from the measurement files in ``folder``
+    (default: this checkout's ``benchmarks/results``)."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("primer_benchmarks_page_check", ROOT / "benchmarks" / "page.py")
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    folder = folder or bench.RESULTS
+    differ = []
+    for name, text in tables.items():
+        try:
+            same = bench.markdown(name, folder) == text
+        except ValueError:
+            same = False
+        if not same:
+            differ.append(name)
+    return differ
+
+
+def check_numbers(site: Path, results: Path | None = None) -> list:
+    """Pages that hold a result-like number no run produced (and that the page does not declare), and pages
+    whose benchmark tables are not those of the measurement files (``results``: default, this checkout's)."""
     manifest_path = site / "primer-numbers.json"
     if not manifest_path.exists():
         return ["primer-numbers.json missing: the site was not built with mkdocs_hooks.py"]
@@ -104,9 +130,12 @@ def check_numbers(site: Path) -> list:
         for c in entry["constants"]:
             allowed.update({t: 10**6 for t in number_tokens(c)})    # a constant may recur
         stray = found - allowed
-        status = "ok" if not stray else "typed by hand: " + ", ".join(sorted(stray))
+        stale = benchmark_tables_differ(entry["benchmarks"], results) if entry.get("benchmarks") else []
+        problems = (["typed by hand: " + ", ".join(sorted(stray))] if stray else []) + \
+                   (["not made from benchmarks/results: " + ", ".join(stale)] if stale else [])
+        status = "; ".join(problems) or "ok"
         print(f"  {entry['source']:30s} {sum(found.values()):3d} numbers, {len(entry['values']):3d} from runs  {status}")
-        if stray:
+        if stray or stale:
             failures.append(entry["source"])
     return failures
 

@@ -105,8 +105,8 @@ def test_missigning_grad_eps_dot_tau_fails_the_viscous_study(monkeypatch):
 
 def test_dropping_p_grad_eps_fails_the_pressure_study_only(monkeypatch):
     """−∫ p (ε div v + v·∇ε) → −∫ p ε div v in the momentum residual; ρ = 0, p = 0 studies never see it."""
-    mutate(monkeypatch, VolumeAveragedFluid, "_fast", "- div_eps * p[:, None]",
-           "- eps[:, None] * F.div[:, :, 0] * p[:, None]")
+    mutate(monkeypatch, VolumeAveragedFluid, "_fast", "(div_eps * p[:, None]",
+           "(eps[:, None] * F.div[:, :, 0] * p[:, None]")
     # the operator becomes ∇(εp): the pressure absorbs the gradient part, and its error stalls at ≈ 0.017
     assert _fails(coupled_mms.vans_study("pressure"), "L2(p")
     assert coupled_mms.vans_study("viscous").passed

@@ -24,6 +24,7 @@ from scipy.sparse import csr_matrix
 from skfem import Basis, BilinearForm, ElementTriP1, LinearForm
 from skfem.helpers import ddot
 
+from ..fem.fast import weak_sum
 from ..fem.forms import TINY_RATE, convection, divergence, strain_rate
 
 
@@ -79,6 +80,7 @@ class VolumeAveragedFluid:
         mesh = ns_discretisation.mesh
         self.p1 = Basis(mesh, ElementTriP1(), intorder=ns_discretisation.intorder)
         nv = mesh.p.shape[1]
+        self._at_points = {}      # the inputs' fields at the quadrature points, fixed during a solve
         self.eps = np.ones(nv)
         self.deps_dt = np.zeros(nv)
         self.u_old = np.zeros(ns_discretisation.basis.N)
@@ -95,16 +97,38 @@ class VolumeAveragedFluid:
             self.vertex_dofs.append(np.array([key[tuple(np.round(c, 14))] for c in mesh.p.T]))
             self.edge_dofs.append(np.array([key[tuple(np.round(c, 14))] for c in mid.T]))
 
+    # the inputs the driver sets before each solve; their fields at the quadrature points are
+    # interpolated once per solve (a Newton solve evaluates the residual ~8 times)
+    def _input(name):
+        def get(self):
+            return self.__dict__["_" + name]
+
+        def set(self, value):
+            self.__dict__["_" + name] = value
+            self._at_points.pop(name, None)
+        return property(get, set)
+
+    eps = _input("eps")            # void fraction at the mesh vertices
+    deps_dt = _input("deps_dt")    # its rate [1/s] at the mesh vertices
+    u_old = _input("u_old")        # the DOF vector of the previous time level
+    del _input
+
+    def _interpolated(self, name):
+        if name not in self._at_points:
+            value = getattr(self, name)
+            self._at_points[name] = (self.d.features.interpolate(value)[0] if name == "u_old"
+                                     else self.p1.interpolate(value))
+        return self._at_points[name]
+
     def _fields(self, x):
         F = self.d.features
         u, p = F.interpolate(x)
-        u_old = F.interpolate(self.u_old)[0]
         D = strain_rate(u, F.r)
         rate = np.sqrt(2.0 * ddot(D, D))
-        return {"u_h": u, "p_h": p, "u_old": u_old,
+        return {"u_h": u, "p_h": p, "u_old": self._interpolated("u_old"), "D": D,
                 "eta": self.law.viscosity(rate),
                 "deta": self.law.viscosity_derivative(rate) / np.maximum(rate, TINY_RATE),
-                "eps": self.p1.interpolate(self.eps), "deps_dt": self.p1.interpolate(self.deps_dt),
+                "eps": self._interpolated("eps"), "deps_dt": self._interpolated("deps_dt"),
                 "density": self.density, "inv_dt": 0.0 if not np.isfinite(self.dt) else 1.0 / self.dt}
 
     assembly = "fast"   # or "forms": the decorated forms above, the readable reference
@@ -112,12 +136,16 @@ class VolumeAveragedFluid:
     def residual(self, x):
         C, load = self.drag
         if self.assembly == "forms":
-            return vans_residual.assemble(self.d.basis, **self._fields(x)) + C @ x - load
+            f = self._fields(x)
+            del f["D"]
+            return vans_residual.assemble(self.d.basis, **f) + C @ x - load
         return self._fast(x, jacobian=False) + C @ x - load
 
     def jacobian(self, x):
         if self.assembly == "forms":
-            return vans_jacobian.assemble(self.d.basis, **self._fields(x)) + self.drag[0]
+            f = self._fields(x)
+            del f["D"]
+            return vans_jacobian.assemble(self.d.basis, **f) + self.drag[0]
         return self._fast(x, jacobian=True) + self.drag[0]
 
     def _fast(self, x, jacobian):
@@ -136,17 +164,16 @@ class VolumeAveragedFluid:
         # test features: v·∇ε and ε div v + v·∇ε
         v_grad_eps = V[:, :, 0] * er[:, None] + V[:, :, 2] * ez[:, None]             # (e, N, q)
         div_eps = eps[:, None] * F.div[:, :, 0] + v_grad_eps                           # (e, N, q)
-        D0 = strain_rate(u, r)                                                        # (3, 3, e, q)
+        D0 = f["D"]                                                                   # (3, 3, e, q)
         g0 = np.array([D0[k, 0] * er + D0[k, 2] * ez for k in range(3)])             # D(u)·∇ε, (3, e, q)
         if not jacobian:
             p = np.asarray(f["p_h"])
             div_u_eps = eps * divergence(u, r) + u[0] * er + u[2] * ez + np.asarray(f["deps_dt"])
             inertia = rho * eps * (np.asarray(convection(u, u, r)) + (np.asarray(u) - np.asarray(f["u_old"])) * f["inv_dt"])
             force = inertia + 2.0 * eta * g0                                          # (3, e, q)
-            local = (np.einsum("encq,ceq->enq", V, force)
-                     + 2.0 * np.einsum("enabq,abeq->enq", D6, D0 * (eta * eps))
-                     - div_eps * p[:, None] - F.psi[:, :, 0] * div_u_eps[:, None])
-            return F._vector((local * w[:, None]).sum(axis=2))
+            local = (weak_sum(V, force, w) + weak_sum(F.D, (2.0 * D0 * (eta * eps)).reshape(9, e, -1), w)
+                     - ((div_eps * p[:, None] + F.psi[:, :, 0] * div_u_eps[:, None]) * w[:, None]).sum(axis=2))
+            return F._vector(local)
         pair = F._pair
         K = pair(F.D, F.D, (2.0 * eta * eps * w)[:, None, None, :])
         G = D6[:, :, :, 0] * er[:, None, None] + D6[:, :, :, 2] * ez[:, None, None]   # (e, N, 3, q) trial D(φ)·∇ε

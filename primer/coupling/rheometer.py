@@ -40,6 +40,10 @@ __all__ = ["SuspensionCase", "CouplingRecord", "CoupledRheometer", "run_to_stead
            "FORCE_UPDATES"]
 
 
+CHORD_CONTRACTION = 0.05
+"""A reused fluid Jacobian is refactorised when a chord update is not below this fraction of the last."""
+
+
 @dataclass
 class CouplingRecord:
     """What one coupling step of :class:`CoupledRheometer` records (SI units; times in s of wall clock)."""
@@ -176,8 +180,10 @@ class CoupledRheometer:
         base = self.d.lifting(self.omega)
         x0 = base.copy()
         x0[self.d.free] = self.x[self.d.free]
+        # chord steps on the LU of an earlier coupling step; refactorised when an update shrinks by less
+        # than 1/20 (at 1/4 the stale factors were kept for good and each solve took ~7 residuals)
         self.x, report = newton(x0, self.d.free, self.fluid.residual, self.fluid.jacobian, tol=1e-10,
-                                reuse_jacobian=True, factorisation=self._lu)
+                                reuse_jacobian=True, factorisation=self._lu, contraction=CHORD_CONTRACTION)
         self._lu = report.lu
         t2 = time.perf_counter()
         imbalance = 0.0

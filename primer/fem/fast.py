@@ -9,11 +9,45 @@ same matrix and vector to round-off; ``benchmarks/single_phase.py`` reports the 
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 from scipy.sparse import coo_matrix, csr_matrix
 from skfem.element import DiscreteField
 from skfem.helpers import ddot
 
 from .forms import TINY_RATE, convection, divergence, strain_rate
+
+
+@njit(cache=True)
+def gather_sum(X, A):
+    """out[c, e, q] = Σ_n X[n, e] A[c, n, e, q]: a field at the quadrature points from its local DOF
+    values X (N, e) and the basis features A (C, N, e, q). Loops instead of ``np.einsum`` (which does not
+    use BLAS for this shape and costs ~10x more on the small meshes of the coupled runs)."""
+    C, N, E, Q = A.shape
+    out = np.zeros((C, E, Q))
+    for c in range(C):
+        for n in range(N):
+            for e in range(E):
+                x = X[n, e]
+                if x != 0.0:
+                    for q in range(Q):
+                        out[c, e, q] += x * A[c, n, e, q]
+    return out
+
+
+@njit(cache=True)
+def weak_sum(A, B, w):
+    """out[e, n] = Σ_{c,q} A[e, n, c, q] B[c, e, q] w[e, q]: a field tested with every local basis
+    function's features A (e, N, C, q) and integrated with the weights w (e, q)."""
+    E, N, C, Q = A.shape
+    out = np.zeros((E, N))
+    for e in range(E):
+        for n in range(N):
+            s = 0.0
+            for c in range(C):
+                for q in range(Q):
+                    s += A[e, n, c, q] * B[c, e, q] * w[e, q]
+            out[e, n] = s
+    return out
 
 
 class TaylorHoodFeatures:
@@ -32,11 +66,14 @@ class TaylorHoodFeatures:
         self.phi = DiscreteField(value=np.stack([np.asarray(f) for f in u_fields], axis=1),   # (3, N, e, q)
                                  grad=np.stack([f.grad for f in u_fields], axis=2))          # (3, 2, N, e, q)
         self._phi_value, self._phi_grad = np.asarray(self.phi), self.phi.grad
+        self._phi_all = np.ascontiguousarray(np.concatenate(
+            [self._phi_value, self._phi_grad.reshape(6, *self._phi_grad.shape[2:])]))     # (9, N, e, q)
         D = strain_rate(self.phi, self.r)                      # (3, 3, N, e, q)
         self.D = self._element_major(D.reshape(9, *D.shape[2:]))            # (e, N, 9, q)
         self.V = self._element_major(np.asarray(self.phi))                   # (e, N, 3, q)
         self.div = self._element_major(divergence(self.phi, self.r)[None])   # (e, N, 1, q)
         self.psi = self._element_major(np.stack([np.asarray(f) for f in p_fields])[None])
+        self._psi_cneq = np.ascontiguousarray(np.transpose(self.psi, (2, 1, 0, 3)))      # (1, N, e, q)
         dofs = basis.element_dofs                              # (N, e)
         rows = np.broadcast_to(dofs.T[:, :, None], (dofs.shape[1], dofs.shape[0], dofs.shape[0]))
         cols = np.broadcast_to(dofs.T[:, None, :], rows.shape)
@@ -75,10 +112,10 @@ class TaylorHoodFeatures:
         """(u, p) of the DOF vector ``x`` at the quadrature points: u a DiscreteField (value (3, e, q),
         grad (3, 2, e, q)), p (e, q); the same sums as skfem's ``Basis.interpolate`` from the stored
         basis-function features (one contraction per quantity instead of a loop over local functions)."""
-        X = x[self.dofs]                                                   # (N, e)
-        u = DiscreteField(value=np.einsum("ne,cneq->ceq", X, self._phi_value),
-                          grad=np.einsum("ne,ckneq->ckeq", X, self._phi_grad))
-        return u, np.einsum("ne,enq->eq", X, self.psi[:, :, 0, :])
+        X = np.ascontiguousarray(x[self.dofs])                             # (N, e)
+        a = gather_sum(X, self._phi_all)
+        u = DiscreteField(value=a[:3], grad=a[3:].reshape(3, 2, *a.shape[1:]))
+        return u, gather_sum(X, self._psi_cneq)[0]
 
     def state(self, law, x):
         u, p = self.interpolate(x)

@@ -1,0 +1,38 @@
+"""Lesson 8's bookkeeping on runs far too short to be steady: nothing unsteady is reported as a result."""
+import json
+
+import pytest
+
+from primer import lesson8
+
+
+@pytest.fixture(scope="module")
+def short():
+    params = dict(phis=[0.0, 0.10], rates=[50.0, 100.0], sector=8, t_end=0.002, workers=2,
+                  fig8=dict(phi=0.10, rate=100.0, times=[0.001, 0.002], seeds=[0, 1]), checks=False,
+                  sector_study=dict(case=lesson8.SECTOR_STUDY["case"] | dict(t_end=0.001), sectors=[1, 4]))
+    return lesson8.compute(params)
+
+
+def test_unsteady_cases_are_not_results(short, tmp_path):
+    assert all(not r["steady"] for r in short["cases"])          # 2 ms: far below the physics minimum time
+    assert all(not x["steady"] for x in short["increase"])
+    assert all(f is None for f in short["fits"].values())
+    assert [row["primer"] for row in short["summary"]] == ["not steady"]
+    assert short["summary"][0]["status"] == "NOT STEADY"
+    assert short["page"]["increase"]["0.10"] == "not steady"
+    lesson8.plot(short, tmp_path)
+    for name in ("fig7_torque.png", "fig8_particles.png", "fig8_profiles.png", "lesson8_sector.png"):
+        assert (tmp_path / name).stat().st_size > 10_000
+    json.dumps(short["page"])                                    # the page's values are plain JSON
+
+
+def test_fig8_profiles_count_the_whole_disk(short):
+    """Profiles are normalised (mean 1 over the bins) and the plate layers count k copies per particle."""
+    import numpy as np
+    case = lesson8.SuspensionCase(**short["fig8_case"])
+    pos = short["figure_data"]["positions_0.002"]
+    p = lesson8.profiles(pos, case)
+    assert np.mean(p["n_z"]) == pytest.approx(1.0, abs=0.02)     # a few centres sit just outside [a, H - a]
+    below = int((pos[:, 2] < lesson8.LAYER * case.particle_radius).sum())
+    assert p["below"] == below * case.sector

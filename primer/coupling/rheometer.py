@@ -111,6 +111,9 @@ class CoupledRheometer:
         self.eps_prev = None
         self.forces = np.zeros((self.n, 3))
         self._lu = None     # LU factors of the fluid Jacobian, reused across coupling steps while they serve
+        # the fluid-particle exchange of the last coupling step, at its start (local components at the
+        # angles ``theta``; forces [N], velocities [m/s], positions [m]); read by .budgets
+        self.exchange = None
 
     # -- pieces of a coupling step ---------------------------------------------------------------
     def _kernel(self):
@@ -190,8 +193,13 @@ class CoupledRheometer:
             lost_local = np.array([lost[dofs].sum() for dofs in self.fluid.vertex_dofs]) * 2 * math.pi
             gained = m * f_drag_local.sum(axis=0)
             imbalance = float(np.abs(lost_local - gained).max() / max(m * np.abs(f_drag_local).sum(), 1e-300))
-            local = f_drag_local + self._pressure_and_stress_forces(k, self.x)
+            pressure_viscous = self._pressure_and_stress_forces(k, self.x)
+            local = f_drag_local + pressure_viscous
             self.forces = to_cartesian(local, th) + fp.buoyancy(self.volume, c.fluid_density, c.gravity)
+            # what the budgets (primer.coupling.budgets) read after the step; nothing here feeds back
+            self.exchange = {"beta": beta, "fluid_velocity": u_new, "particle_velocity": v_local,
+                             "drag": f_drag_local, "pressure_viscous": pressure_viscous, "theta": th,
+                             "position": self.state.pos.copy(), "held_force": self.forces, "kernel": k}
         t3 = time.perf_counter()
         # hold the DEM's thread count over the substeps (changing it per one-step call costs a new
         # thread team each time)

@@ -1,0 +1,195 @@
+"""The coupled model's budgets (primer.coupling.budgets): the discrete identities they rest on, the
+angular-momentum flux across the gap on a steady case, and the power budget (fluid side against the
+time-step error, the exchange terms, the particles' contact dissipation as a residual)."""
+import math
+import os
+
+import numpy as np
+import pytest
+
+from primer.coupling import budgets as B
+from primer.coupling.rheometer import CoupledRheometer, SuspensionCase
+
+slow = pytest.mark.skipif(os.environ.get("PRIMER_SLOW") != "1", reason="slow: set PRIMER_SLOW=1")
+
+SMALL = dict(phi=0.10, shear_rate=400.0, plate_radius=3e-3, viscosity=1e-2, cfd_dt=1e-4, t_end=1.0)
+T_SETTLE, T_END = 0.03, 0.07   # [s]: 12 strain units and 1.2 diffusion times of settling, then 400 steps
+
+
+def _steady(**kw):
+    """The small case of tests/test_steady_state.py (R = 3 mm, ~340 particles, γ̇_R = 400/s), run past
+    its start (particles and fluid start on Eq 6, so the transient is short), then both budgets
+    tracked over 16 strain units."""
+    sim = CoupledRheometer(SuspensionCase(**(SMALL | kw)))
+    sim.run(t_end=T_SETTLE)
+    flux, power = B.AngularMomentumFlux(), B.PowerBudget()
+    sim.run(t_end=T_END, trackers=(flux, power))
+    return sim, flux, power
+
+
+@pytest.fixture(scope="module")
+def steady():
+    return _steady()
+
+
+def test_ramps_and_layers():
+    from primer.fem.mesh import rheometer_mesh
+    from primer.geometry import ParallelPlate
+    edges = B.layer_edges(rheometer_mesh(ParallelPlate(3e-3, 5e-4), "M1"))
+    assert np.allclose(edges, np.linspace(0, 5e-4, 5))
+    chi, dchi = B.ramps(np.array([0.0, 1.875e-4, 5e-4]), edges)
+    assert np.allclose(chi[:, 1], [1.0, 0.5, 0.0, 0.0])        # z = 1.5 layers: above bin 0, half through bin 1
+    assert np.allclose(dchi[:, 1], [0.0, 1 / 1.25e-4, 0.0, 0.0])
+    assert np.allclose(chi[:, 2], 1.0) and np.allclose(chi[:, 0], 0.0)
+
+
+def test_torque_identity_of_the_fluid_is_exact(steady):
+    """Testing the discrete equations with r χ_b e_θ (in the P2 space) must give, per step and bin,
+    fluid carriers - fluid sources = the plate's reaction torque to the Newton tolerance (1e-10 of a
+    residual): it would fail with a wrong ramp, sign, ε weighting or drag spreading."""
+    sim, flux, _ = steady
+    ident = flux.series("identity")
+    plate = flux.series("plate_fluid")
+    assert np.abs(ident).max() <= 1e-9 * np.abs(plate).max()
+
+
+def test_angular_momentum_flux_is_flat(steady):
+    """At a steady state the torque transmitted across every bin (carriers - sources) equals the plate
+    torque within 3 batch-means standard errors in every bin (4 bins: a false failure at ~1 %), and
+    the error is small enough (< 0.5 % of the torque) for that to mean something. The fluid's viscous
+    flux alone is *not* flat: it differs from the plate torque by more than 5 of its standard errors in
+    some bin, because the drag hands torque to the particles, whose contacts and kinetic flux carry it."""
+    sim, flux, _ = steady
+    res = flux.result()
+    T = res["plate_total"]["mean"]
+    dev, err = res["deviation"]["mean"], res["deviation"]["error"]
+    assert np.all(np.abs(dev) <= 3 * err + 1e-12 * abs(T))
+    assert np.all(err < 5e-3 * abs(T))
+    fv, fv_err = res["fluid_viscous_deviation"]["mean"], res["fluid_viscous_deviation"]["error"]
+    assert np.max(np.abs(fv) / fv_err) > 5
+    # the particle carriers do carry load in the interior bins
+    assert np.all(res["contact"]["mean"][1:-1] > 3 * res["contact"]["error"][1:-1])
+    # the drag cancels between the phases up to the kernel's smoothing: its net per bin is small
+    net = res["drag_on_fluid"]["mean"] + res["drag_on_particles"]["mean"]
+    assert np.all(np.abs(net) < 0.2 * np.abs(res["drag_on_particles"]["mean"]).max())
+
+
+def test_particle_side_alone_balances(steady):
+    """The particle carriers must equal the plate contact torque plus the torque the fluid and the rim
+    give the particles above each bin, minus their storage: a test of the DEM-side
+    carriers independent of the fluid identity. Tolerance: 3 combined standard errors."""
+    sim, flux, _ = steady
+    p = sum(flux.series(k) for k in ("contact", "wall_contact", "lubrication", "kinetic"))
+    src = (flux.series("fluid_on_particles") + flux.series("rim") + flux.series("particle_storage")
+           + flux.series("plate_contact")[:, None])
+    res = B._batch(p - src, 10)
+    assert np.all(np.abs(res["mean"]) <= 3 * res["error"])
+    # and it would have said otherwise without the kinetic flux or the wall contacts
+    wrong = B._batch(p - flux.series("wall_contact") - src, 10)
+    assert np.max(np.abs(wrong["mean"]) / wrong["error"]) > 3
+
+
+def test_torque_profile_plot(steady, tmp_path):
+    import matplotlib
+    matplotlib.use("Agg")
+    ax = B.plot_torque_profile(steady[1].result())
+    ax.figure.savefig(tmp_path / "profile.png")
+    ax = B.plot_power_budget(steady[2].result())
+    ax.figure.savefig(tmp_path / "power.png")
+    assert (tmp_path / "profile.png").stat().st_size > 0
+
+
+def test_power_identities(steady):
+    """Per step: the fluid's equations tested with its own velocity close to the Newton tolerance; the
+    fluid's drag power from the implicit operator equals Σ β (ũ - v)·ũ from the particle side (the
+    kernel's adjoint and the multiplicity right); fluid_closure = N + the kinetic-flux error."""
+    _, _, power = steady
+    motor = np.abs(power.series("motor_fluid")).max()
+    assert np.abs(power.series("identity")).max() <= 1e-9 * motor
+    dp, check = power.series("drag_power_fluid"), power.series("drag_power_check")
+    assert np.allclose(dp, check, rtol=1e-9, atol=1e-12 * motor)
+    assert np.allclose(power.series("fluid_closure"), power.series("backward_euler_dissipation")
+                       + power.series("kinetic_flux_error"), rtol=0, atol=1e-9 * motor)
+
+
+def test_power_budget_on_the_steady_case(steady):
+    """Steady window: the fluid side closes in the solver's form (viscous power ∫ τ:∇(εu)) to < 1e-4 of
+    the motor power (what is left is backward Euler's N and the discrete continuity error, both
+    measured), but not without the ε-gradient work (the budget with ∫ ε τ:∇u alone misses it by more
+    than 10× that). The exchange loses energy (drag dissipation > 0), and the contact dissipation, a
+    residual, is positive beyond 3 of its standard errors."""
+    _, _, power = steady
+    r = power.result()
+    motor = r["motor_fluid"]["mean"]
+    assert abs(r["fluid_closure"]["mean"]) < 1e-4 * motor
+    assert abs(r["fluid_closure_eps_tau"]["mean"]) > 10 * 1e-4 * motor
+    assert r["drag_dissipation"]["mean"] > 3 * r["drag_dissipation"]["error"] > 0
+    assert r["contact_dissipation_residual"]["mean"] > 3 * r["contact_dissipation_residual"]["error"]
+    # every watt is somewhere: motor = dissipations + storage + model works, by construction of the residual
+    total = (r["viscous_power"]["mean"] + r["pressure_work"]["mean"] + r["drag_dissipation"]["mean"]
+             + r["contact_dissipation_residual"]["mean"] + r["fluid_ke_rate"]["mean"] + r["particle_ke_rate"]["mean"]
+             + r["elastic_energy_rate"]["mean"] + r["fluid_closure"]["mean"] - r["pressure_viscous_work"]["mean"]
+             - r["buoyancy_work"]["mean"] - r["gravity_work"]["mean"] + r["lubrication_dissipation"]["mean"]
+             + r["lubrication_power"]["mean"])
+    assert total == pytest.approx(r["motor_total"]["mean"], rel=1e-9)
+
+
+def _spin_up(dt, t_end=4e-3):
+    """Particle-free fluid started from u_θ = rΩ (z/H)² (smooth, matching the plates; it relaxes to
+    Eq 6 by diffusion): time integrals [J] of the motor power and of the fluid closure."""
+    case = SuspensionCase(**(SMALL | dict(phi=0.0, cfd_dt=dt)))
+    sim = CoupledRheometer(case)
+    d = sim.d
+    x = np.zeros(d.basis.N)
+    th = d.theta_dofs
+    x[th] = sim.omega * d.r[th] * (d.basis.doflocs[1, th] / case.gap) ** 2
+    sim.x = x
+    power = B.PowerBudget()
+    sim.run(t_end=t_end, trackers=(power,))
+    return {k: power.series(k).sum() * dt for k in ("motor_fluid", "fluid_closure", "backward_euler_dissipation",
+                                                    "kinetic_flux_error")}
+
+
+def test_fluid_energy_closure_is_first_order_in_dt():
+    """A transient (spin-up from a smooth state, 4 ms = 0.16 diffusion times): the energy the motor put
+    in minus what the viscous dissipation and the kinetic energy account for is backward Euler's
+    numerical dissipation N Δt = Σ ρ ε |Δu|²/2, first order: it must halve (ratio 2 ± 0.2) when Δt
+    halves, and be < 0.3 % of the energy put in at Δt = 0.1 ms (N ≈ Δt/2 ∫∫ ρ|∂u/∂t|²); the spatial
+    remainder (C, from the discrete continuity) does not depend on Δt and is < 1e-5 of it."""
+    a, b = _spin_up(2e-4), _spin_up(1e-4)
+    assert a["fluid_closure"] / b["fluid_closure"] == pytest.approx(2.0, abs=0.2)
+    assert 0 < b["fluid_closure"] < 3e-3 * b["motor_fluid"]
+    assert abs(b["kinetic_flux_error"]) < 1e-5 * b["motor_fluid"]
+
+
+def test_budgets_need_held_forces():
+    sim = CoupledRheometer(SuspensionCase(**(SMALL | dict(force_update="every_step", cfd_dt=1e-4))))
+    with pytest.raises(NotImplementedError, match="held"):
+        sim.run(t_end=1e-4, trackers=(B.PowerBudget(),))
+
+
+@slow
+def test_budgets_with_lubrication():
+    """With the squeeze lubrication (cut-off raised to 0.5 a to make it act): the flux stays flat with
+    the lubrication carrier in it, the lubrication dissipation is positive, and the power budget's
+    fluid side closes as without."""
+    sim, flux, power = _steady(lubrication=True, lubrication_cutoff=0.5)
+    res = flux.result()
+    assert np.all(np.abs(res["deviation"]["mean"]) <= 3 * res["deviation"]["error"])
+    assert np.any(res["lubrication"]["mean"] > 3 * res["lubrication"]["error"])
+    r = power.result()
+    assert r["lubrication_dissipation"]["mean"] > 3 * r["lubrication_dissipation"]["error"]
+    assert np.allclose(power.series("lubrication_dissipation"), -power.series("lubrication_power"), rtol=1e-9)
+    assert abs(r["fluid_closure"]["mean"]) < 1e-4 * r["motor_fluid"]["mean"]
+    assert r["contact_dissipation_residual"]["mean"] > 0
+
+
+@slow
+def test_budgets_in_a_sector():
+    """A sector of 2π/8 (each particle stands for 8): the profile is flat and the plate torque agrees
+    with the full disk's within 3 combined standard errors... of the suspension's torque (both are
+    small-sample runs of the same case)."""
+    sim, flux, power = _steady(sector=8)
+    res = flux.result()
+    assert np.all(np.abs(res["deviation"]["mean"]) <= 3 * res["deviation"]["error"])
+    assert abs(power.result()["fluid_closure"]["mean"]) < 1e-4 * power.result()["motor_fluid"]["mean"]

@@ -69,9 +69,10 @@ def test_angular_momentum_flux_is_flat(steady):
     assert np.max(np.abs(fv) / fv_err) > 5
     # the particle carriers do carry load in the interior bins
     assert np.all(res["contact"]["mean"][1:-1] > 3 * res["contact"]["error"][1:-1])
-    # the drag cancels between the phases up to the kernel's smoothing: its net per bin is small
-    net = res["drag_on_fluid"]["mean"] + res["drag_on_particles"]["mean"]
-    assert np.all(np.abs(net) < 0.2 * np.abs(res["drag_on_particles"]["mean"]).max())
+    # without the particle storage (the particles still migrate slowly) the budget would not close
+    nostore = B._batch(flux.series("transmitted") + flux.series("particle_storage")
+                       - flux.series("plate_total")[:, None], 10)
+    assert np.max(np.abs(nostore["mean"]) / nostore["error"]) > 3
 
 
 def test_particle_side_alone_balances(steady):

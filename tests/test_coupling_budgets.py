@@ -187,9 +187,8 @@ def test_budgets_with_lubrication():
 
 @slow
 def test_budgets_in_a_sector():
-    """A sector of 2π/8 (each particle stands for 8): the profile is flat and the plate torque agrees
-    with the full disk's within 3 combined standard errors... of the suspension's torque (both are
-    small-sample runs of the same case)."""
+    """A sector of 2π/8 (each particle stands for 8, the particle sums carry the multiplicity): the
+    profile is flat within 3 standard errors and the fluid side of the power budget closes."""
     sim, flux, power = _steady(sector=8)
     res = flux.result()
     assert np.all(np.abs(res["deviation"]["mean"]) <= 3 * res["deviation"]["error"])

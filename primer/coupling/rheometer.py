@@ -61,6 +61,26 @@ class CouplingRecord:
     coupling_seconds: float
 
 
+def follow_folds(pos, th, k, *vectors):
+    """The Cartesian ``vectors`` (each (N, 3) or None) of particles at azimuths ``th`` [rad], turned with
+    the particles of a sector of 2π/k that a list rebuild has since folded back into the wedge (positions
+    ``pos`` now; a fold turns a particle by a multiple of 2π/k, far more than it moves in a step)."""
+    alpha = 2.0 * math.pi / k
+    turn = np.rint((np.arctan2(pos[:, 1], pos[:, 0]) - th) / alpha) * alpha
+    folded = np.flatnonzero(turn != 0.0)
+    if not folded.size:
+        return vectors if len(vectors) != 1 else vectors[0]
+    cs, sn = np.cos(turn[folded]), np.sin(turn[folded])
+    out = []
+    for v in vectors:
+        if v is not None:
+            v = v.copy()
+            x, y = v[folded, 0].copy(), v[folded, 1].copy()
+            v[folded, 0], v[folded, 1] = cs * x - sn * y, sn * x + cs * y
+        out.append(v)
+    return tuple(out) if len(out) != 1 else out[0]
+
+
 class CoupledRheometer:
     """A coupled run of a :class:`SuspensionCase`. ``run()`` advances to t_end; ``step()`` one coupling step.
 
@@ -138,7 +158,11 @@ class CoupledRheometer:
         return fp.pressure_gradient_force(self.volume, grad_p) + fp.viscous_force(self.volume, k.interpolate(divtau))
 
     def _dem_substeps(self, beta, u_new, f_drag_local, th) -> None:
-        """The DEM steps of one coupling step, with the fluid forces held or updated every step."""
+        """The DEM steps of one coupling step, with the fluid forces held or updated every step.
+
+        The one-step loops (lubrication, ``every_step``) hand the DEM Cartesian vectors made at the
+        start of the coupling step; in a sector a particle folded back into the wedge at a list rebuild
+        has turned by a multiple of 2π/k since, and its vectors are turned with it (:func:`follow_folds`)."""
         c = self.case
         if c.lubrication:
             a = c.particle_radius
@@ -147,6 +171,10 @@ class CoupledRheometer:
             other = self.forces - to_cartesian(f_drag_local, th)
             s = self.state
             for _ in range(c.coupling_interval):
+                if self.multiplicity > 1:
+                    held, u_cart, other = follow_folds(s.pos, th, self.multiplicity,
+                                                       *(v for v in (held, u_cart, other)))
+                    th = np.arctan2(s.pos[:, 1], s.pos[:, 0])
                 f = held.copy() if held is not None else beta[:, None] * (u_cart - s.vel) + other
                 lubrication_forces(s.pos, s.vel, s.radius, s.nb_start, s.nb_j, c.viscosity,
                                    c.lubrication_min_gap * a, c.lubrication_cutoff * a, f,
@@ -158,6 +186,9 @@ class CoupledRheometer:
             other = self.forces - to_cartesian(f_drag_local, th)
             u_cart = to_cartesian(u_new, th)
             for _ in range(c.coupling_interval):
+                if self.multiplicity > 1:
+                    u_cart, other = follow_folds(self.state.pos, th, self.multiplicity, u_cart, other)
+                    th = np.arctan2(self.state.pos[:, 1], self.state.pos[:, 0])
                 f = beta[:, None] * (u_cart - self.state.vel) + other
                 self.sim.step(1, external_force=f)
 

@@ -6,7 +6,9 @@
   (ignored by git): figures, ``results.json``. A lesson runs only when the code it ran last time (the
   primer modules it imported), its settings or the numerical libraries changed, so a warm build with
   unchanged code runs nothing (:func:`primer.registry.run_cached`). ``PRIMER_SITE_LESSONS="1 2 3"``
-  chooses the lessons (default: all); ``PRIMER_SITE_CACHE=0`` runs them even when cached.
+  chooses the lessons (default: all); ``PRIMER_SITE_CACHE=0`` runs them even when cached;
+  ``PRIMER_SITE_FROM=DIR`` takes a lesson's outputs from ``DIR/lessonN`` of a quick ``primer reproduce``
+  when that run's stamp matches the code as it is now (:func:`primer.registry.adopt`).
 * Numbers from runs: in a page, ``{{ lesson2/gci_p1_at_100/reaction/observed_order :.3f }}`` is the
   value at that path of lesson 2's ``results.json`` (keys and list indices, ``/``-separated), formatted
   by a Python format spec or by ``P`` (per cent with a space: ``:.1P`` → ``4.6 %``) or ``L`` (TeX powers
@@ -74,9 +76,14 @@ def on_config(config, **kwargs):
 def on_pre_build(config, **kwargs):
     docs = Path(config["docs_dir"])
     use_cache = os.environ.get("PRIMER_SITE_CACHE", "1") != "0"
+    source = Path(os.environ["PRIMER_SITE_FROM"]) if os.environ.get("PRIMER_SITE_FROM") else None
     for n in _chosen():
         lesson = registry.get(n)
         target = docs / GENERATED / lesson.name
+        if use_cache and source and not registry.cached(lesson, target) and registry.adopt(
+                lesson, source / lesson.name, target):
+            log.info(f"primer: lesson {n} taken from {source} (made by the same code)")
+            continue
         ran = registry.run_cached(lesson, target, quick=True, use_cache=use_cache)
         log.info(f"primer: lesson {n} {'ran' if ran else 'cached (code unchanged)'}")
     _write_notebooks(docs)

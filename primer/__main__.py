@@ -37,6 +37,7 @@ def reproduce(out: Path, full: bool, lessons=None, seed: int = 0) -> int:
     for lesson in chosen:
         print(f"\n=== lesson {lesson.number}: {lesson.title}")
         lesson.run(out / lesson.name, quick=not full, seed=seed)
+        registry.write_stamp(lesson.number, out / lesson.name, quick=not full, seed=seed)
     rows = _summary(out, [l.number for l in chosen])
     print_table(f"primer reproduce ({'full' if full else 'quick'}) — {time.perf_counter() - t0:.0f} s, output in {out}",
                 COLUMNS, rows)

@@ -244,13 +244,33 @@ def run_recorded(number: int, out, quick: bool = True, seed: int = 0) -> None:
     stamp.unlink(missing_ok=True)
     with open(os.devnull, "w") as quiet, contextlib.redirect_stdout(quiet):
         get(number).run(out, quick=quick, seed=seed)
+    write_stamp(number, out, quick, seed)
+
+
+def write_stamp(number: int, out, quick: bool = True, seed: int = 0) -> None:
+    """Record in ``out`` that lesson ``number`` made it with the code as it is now: the primer source files
+    imported in this process (all of them the lesson's, or more when several lessons ran in one process:
+    a superset only makes the stamp more careful) and their key (:func:`code_key`)."""
+    import sys
     files = set()
     for mod in list(sys.modules.values()):
         f = getattr(mod, "__file__", None)
         if f and Path(f).resolve().is_relative_to(PACKAGE) and Path(f).suffix == ".py":
             files.add(Path(f).resolve().relative_to(ROOT).as_posix())
-    stamp.write_text(json.dumps({"lesson": number, "files": sorted(files), "key": code_key(files, quick, seed)},
-                                indent=1) + "\n")
+    (Path(out) / STAMP).write_text(json.dumps({"lesson": number, "files": sorted(files),
+                                               "key": code_key(files, quick, seed)}, indent=1) + "\n")
+
+
+def adopt(lesson: Lesson, source, out, quick: bool = True, seed: int = 0) -> bool:
+    """Copy the outputs of ``lesson`` from ``source`` (a folder a run stamped, e.g. ``primer reproduce``'s
+    ``lessonN``) into ``out`` when they are :func:`cached` there — made by the code as it is now with the
+    same settings; returns True when copied. Nothing is copied from a stale or unstamped folder."""
+    import shutil
+    if not cached(lesson, source, quick, seed):
+        return False
+    shutil.rmtree(out, ignore_errors=True)
+    shutil.copytree(source, out)
+    return True
 
 
 def run_cached(lesson: Lesson, out, quick: bool = True, seed: int = 0, use_cache: bool = True) -> bool:

@@ -73,3 +73,26 @@ def test_check_numbers_fails_on_a_hand_typed_result(tmp_path):
 def test_home_page_lists_the_registry_lessons():
     listed = re.findall(r"^\| \[(\d+) · [^]]+\]\(lesson(\d+)\.md\)", (ROOT / "lessons" / "index.md").read_text(), re.M)
     assert [int(a) for a, _ in listed] == [l.number for l in registry.lessons()]
+
+
+def test_site_adopts_only_outputs_stamped_by_the_same_code(tmp_path):
+    """PRIMER_SITE_FROM: a stamped lesson folder (as `primer reproduce` leaves it) is copied; one whose
+    stamp no longer matches the code (here: a wrong key) or has no stamp is not."""
+    import json
+
+    from primer import registry
+    lesson = registry.get(1)
+    src = tmp_path / "run" / lesson.name
+    src.mkdir(parents=True)
+    (src / "results.json").write_text("{}")
+    (src / "figure.png").write_bytes(b"png")
+    registry.write_stamp(1, src)
+    assert registry.adopt(lesson, src, tmp_path / "site" / lesson.name)
+    assert (tmp_path / "site" / lesson.name / "figure.png").read_bytes() == b"png"
+    stamp = src / registry.STAMP
+    data = json.loads(stamp.read_text())
+    stamp.write_text(json.dumps(data | {"key": "0" * 64}))
+    assert not registry.adopt(lesson, src, tmp_path / "stale")
+    assert not (tmp_path / "stale").exists()
+    stamp.unlink()
+    assert not registry.adopt(lesson, src, tmp_path / "unstamped")

@@ -4,7 +4,7 @@ Run: ``python -m primer.lesson8 [--out DIR] [--quick]``. Every case (φ, γ̇_R)
 :mod:`primer.coupling.rheometer` until its total torque is steady by the physics rule of
 :func:`~primer.coupling.rheometer.run_to_steady_state` (at least one diffusion time H²ρ/η and 20 rim strain
 units, then no drift against the run so far and a standard error ≤ 0.5 %), on the rotationally periodic
-sector of :data:`DEFAULT_SECTOR` (verified against the full disk in lesson 8's sector study); a case that
+sector of :data:`DEFAULT_SECTOR` (compared with the full disk in the full run's sector study); a case that
 is not steady by ``t_end`` is reported as *not steady*, never as a result. Fig 8 follows φ = 10 % to the
 paper's 4 s (quick: 0.5 s) with independent seeds.
 """
@@ -31,9 +31,9 @@ SECTOR_STUDY = dict(case=dict(phi=0.30, shear_rate=400.0, plate_radius=3e-3, vis
 viscous fluid (diffusion time 50 ms; CFD step within the slip relaxation time) make the full disk
 affordable; the rule and code are the lesson's."""
 PARAMETERS = {
-    "quick": dict(phis=[0.0, 0.10, 0.30], rates=[20.0, 100.0], sector=DEFAULT_SECTOR, t_end=1.5, workers=2,
+    "quick": dict(phis=[0.0, 0.10, 0.30], rates=[50.0, 100.0], sector=DEFAULT_SECTOR, t_end=1.0, workers=2,
                   fig8=dict(phi=0.10, rate=100.0, times=[0.25, 0.5], seeds=[0]), checks=False,
-                  sector_study=SECTOR_STUDY),
+                  sector_study=None),
     "full": dict(phis=[0.0, 0.10, 0.30], rates=[10.0, 30.0, 50.0, 70.0, 100.0], sector=DEFAULT_SECTOR, t_end=4.0,
                  workers=2, fig8=dict(phi=0.10, rate=100.0, times=list(PAPER_FIG8_TIMES), seeds=[0, 1, 2]),
                  checks=True, sector_study=SECTOR_STUDY),

@@ -143,8 +143,15 @@ class SteadyState(Tracker):
     * the standard error of its mean is at most ``rtol`` × |mean| (the result is as precise as asked),
 
     with every standard error from batch means (:func:`primer.convergence.batch_means`), not std/√n of
-    correlated samples. The test runs every ``check_every`` samples; ``steady`` stays True once set.
-    :meth:`result` gives the window's mean, standard error and statistical inefficiency."""
+    correlated samples. A drift below ``rtol`` / 50 of the mean counts as none: a noiseless signal
+    (a particle-free fluid approaching its steady state) has batch-means errors that shrink with its
+    drift, and the one-error test alone would wait for round-off. :attr:`drift_abs` keeps the last
+    |window − quarter| difference, a systematic error to quote beside the standard error. The test runs
+    every ``check_every`` samples; ``steady`` stays True once set. :meth:`result` gives the window's
+    mean, standard error and statistical inefficiency."""
+
+    DRIFT_FLOOR = 1.0 / 50.0
+    """The drift that counts as none, as a fraction of ``rtol`` × |mean|."""
 
     def __init__(self, value, min_time: float, rtol: float = 5e-3, n_batches: int = 10, check_every: int = 25):
         for name, v in (("min_time", min_time), ("rtol", rtol)):
@@ -159,6 +166,7 @@ class SteadyState(Tracker):
         self.steady = False
         self.at_time = None
         self.drift = None         # (mean of the window - mean of the quarter before) / combined SE
+        self.drift_abs = None     # |mean of the window - mean of the quarter before|, in the signal's units
 
     def handle(self, t, state):
         self.times.append(float(t))
@@ -184,7 +192,9 @@ class SteadyState(Tracker):
         a, b = batch_means(before, self.n_batches // 2), batch_means(w, self.n_batches)
         combined = math.hypot(a.standard_error, b.standard_error)
         self.drift = (b.mean - a.mean) / combined if combined > 0 else (0.0 if b.mean == a.mean else math.inf)
-        return abs(self.drift) <= 1.0 and b.standard_error <= self.rtol * abs(b.mean)
+        self.drift_abs = abs(b.mean - a.mean)
+        no_drift = abs(self.drift) <= 1.0 or self.drift_abs <= self.DRIFT_FLOOR * self.rtol * abs(b.mean)
+        return no_drift and b.standard_error <= self.rtol * abs(b.mean)
 
     def result(self) -> SeriesMean:
         """Mean of the window and its batch-means standard error."""

@@ -67,6 +67,13 @@ def test_steady_state_verdicts():
     # steady but not precise enough for the asked rtol
     st = _run(t, 1.0 + 30 * noise, min_time=1.0, rtol=1e-5)
     assert not st.steady
+    # a noiseless exponential approach (a particle-free fluid): its batch-means errors shrink with its
+    # drift, so the one-error test alone fails for ever (drift ~ 3 errors at any t); steady once the
+    # drift between the window and the quarter before is below rtol/50 of the mean, not before
+    signal = 1.0 + 0.1 * np.exp(-5.0 * t)
+    st = _run(t, signal, min_time=1.0, rtol=5e-3)
+    assert st.steady and st.drift_abs <= 1e-4 and abs(st.drift) > 1.0     # by the floor, not by one error
+    assert 4.0 < st.at_time < 4.5          # ~ where 0.1 e^{-5t/4} (the quarter's excess) falls to ~1e-4
     with pytest.raises(ValueError, match="n_batches"):
         SteadyState(lambda t, s: 0.0, min_time=1.0, n_batches=3)
     with pytest.raises(ValueError, match="min_time"):

@@ -429,6 +429,11 @@ def _summary(case, sim, steady, t_min, wall_seconds) -> dict:
         else:
             res[key], res[key + "_error"] = float(h[key][-1]), float("nan")
     res["drift_standard_errors"] = steady.drift
+    res["total_torque_drift"] = steady.drift_abs
+    if steady.steady and steady.drift is not None and abs(steady.drift) > 1.0 and window.sum() >= 2:
+        # steady by the drift floor (a nearly noiseless signal): its error is the drift, not the
+        # batch-means error that shrank with it
+        res["total_torque_error"] = max(res["total_torque_error"], steady.drift_abs)
     recs = sim.records
     res["max_overlap"] = float(max(r.max_overlap for r in recs))
     res["max_momentum_imbalance"] = float(max(r.momentum_imbalance for r in recs))

@@ -15,7 +15,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .contact import TANGENTIAL_MIDPOINT, contact_force, contact_point_velocity, rolling_cdt
+from .contact import TANGENTIAL_MIDPOINT, contact_force, contact_point_velocity, no_window_force, rolling_cdt
 from .material import Material
 from .neighbours import _min_image
 
@@ -116,6 +116,13 @@ def _pair_chunk(ch, p0, p1, pos, vel, omg, force, torque, radius, mass, inv_mass
         if image:
             vxj, vyj = c * vxj - s * vyj, s * vxj + c * vyj
             wxj, wyj = c * wxj - s * wyj, s * wxj + c * wyj
+        if overlap <= 0.0 and no_window_force(overlap, (vxi - vxj) * nx + (vyi - vyj) * ny + (vzi - vzj) * nz,
+                                              hw):
+            # not touching and the damping window does not reach the contact: no force (the test of
+            # contact_force, made before the rest of its inputs are gathered)
+            if pair_flag[p]:
+                _clear_slot(p, pair_flag, pair_hist, pair_ft)
+            continue
         rstar = ri * rj / rsum
         mstar = mi * mj / (mi + mj)
         # relative velocity of the contact points at t - dt/2 (for the history's increment); the

@@ -39,7 +39,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .contact import contact_force, contact_point_velocity, rolling_cdt
+from .contact import contact_force, contact_point_velocity, no_window_force, rolling_cdt
 from .forces import material_constants, pair_forces, predicted_velocity, tangential_update
 from .neighbours import (build_sector_list, build_verlet_list, pair_first_index, rotate_rows, sector_fold,
                          transfer_history, transfer_history_sector)
@@ -129,6 +129,10 @@ def _wall_contact(w, i, pos, vel, omg, force, torque, radius, mass, inv_mass, in
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0
     vxi, vyi, vzi, wxi, wyi, wzi = predicted_velocity(i, vel, omg, force, torque, inv_mass, inv_inertia,
                                                       hdt)
+    if ov <= 0.0 and no_window_force(ov, (vxi - wvx) * nx + (vyi - wvy) * ny + (vzi - wvz) * nz, hw):
+        # not touching, outside the damping window's reach: no force (contact_force's own test, early)
+        _clear_wall(i, w, wall_flag, wall_hist, wall_force)
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0
     urx, ury, urz = contact_point_velocity(vel[i, 0] - wvx, vel[i, 1] - wvy, vel[i, 2] - wvz, ri * omg[i, 0],
                                            ri * omg[i, 1], ri * omg[i, 2], nx, ny, nz)   # at t - dt/2
     fx, fy, fz, tqx, tqy, tqz, hx, hy, hz, fn = contact_force(

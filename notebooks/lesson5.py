@@ -11,8 +11,8 @@
 # %% [markdown]
 # # Lesson 5 — Contact mechanics
 #
-# The notebook of lesson 5: run it top to bottom (quick parameters, a few seconds
-# to minutes). The text of the lesson is on its page; here are the same library calls and the same figures.
+# The notebook of lesson 5: run it top to bottom (quick parameters, under a minute
+# on two cores). The text of the lesson is on its page; here are the same library calls and the same figures.
 
 # %%
 from pathlib import Path
@@ -22,13 +22,34 @@ from IPython.display import Image, display
 from primer import lesson5 as lesson
 
 # %% [markdown]
-# This lesson runs as one call (quick parameters); it writes its figures and `results.json` to `out`:
+# The parameters of the quick run (`primer.lesson5.PARAMETERS["full"]` is the full run: more speeds,
+# restitutions, time steps and angles, and e = 0.5 in the stick–slip study):
+
+# %%
+params = lesson.PARAMETERS["quick"]
+params
+
+# %% [markdown]
+# `compute` runs the impacts and returns every number the lesson reports (the same dict that
+# `python -m primer.lesson5` writes to `results.json`); `report` prints its tables.
+
+# %%
+results = lesson.compute(params)
+lesson.report(results)
+
+# %% [markdown]
+# The paper-vs-primer rows of this lesson (figure, quantity, paper, primer, mesh, simulated time, status):
+
+# %%
+results["summary"]
+
+# %% [markdown]
+# `plot` draws the lesson's figures from those results alone:
 
 # %%
 out = Path("lesson5-output")
-results = lesson.run(["--quick", "--out", str(out)])
-
-# %%
+out.mkdir(exist_ok=True)
+lesson.plot(results, out)
 for png in sorted(out.glob("*.png")):
     display(Image(filename=str(png)))
 

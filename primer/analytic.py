@@ -148,3 +148,17 @@ def relative_viscosity_krieger_dougherty(phi, max_packing=0.64, intrinsic_viscos
     if np.any(phi < 0) or np.any(phi >= max_packing):
         raise ValueError(f"phi = {phi!r} is not allowed: it must lie in [0, max_packing = {max_packing})")
     return (1.0 - phi / max_packing) ** (-intrinsic_viscosity * max_packing)
+
+
+# --- rigid-body impacts (the reference of the DEM contact laws, lesson 5) ---------------------------
+
+def rigid_coulomb_rebound(tan_theta, mu, e):
+    """Rigid sphere hitting a wall at angle θ from the normal, Coulomb friction μ, restitution e, no
+    tangential compliance (Maw, Barber & Fawcett's rigid-body limit): the rebound tangential velocity and
+    r ω, both divided by the incoming tangential velocity. Gross sliding when tan θ > 7/2 μ (1 + e):
+    Δv_t = μ (1 + e) v_n and Δω = 5 Δv_t / (2 r); below, rolling at 5/7."""
+    tan_theta = np.asarray(tan_theta, float)
+    sliding = tan_theta > 3.5 * mu * (1 + e)
+    vt = np.where(sliding, 1 - mu * (1 + e) / tan_theta, 5.0 / 7.0)
+    rw = np.where(sliding, 2.5 * mu * (1 + e) / tan_theta, 5.0 / 7.0)
+    return vt, rw

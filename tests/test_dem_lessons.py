@@ -9,17 +9,26 @@ slow = pytest.mark.skipif(os.environ.get("PRIMER_SLOW") != "1", reason="slow: se
 
 def test_lesson5_quick(tmp_path):
     from primer import lesson5
-    lesson5.main(["--out", str(tmp_path), "--quick"])
+    lesson5.run(["--out", str(tmp_path), "--quick"])
     res = json.loads((tmp_path / "results.json").read_text())
-    for name in ("overlap_history", "hertz_scaling", "restitution", "oblique"):
+    assert {p.name for p in tmp_path.glob("*.png")} == {"overlap_history.png", "hertz_scaling.png", "restitution.png",
+                                                        "oblique.png", "stick_slip.png"}
+    for name in ("overlap_history", "hertz_scaling", "restitution", "oblique", "stick_slip"):
         assert (tmp_path / f"{name}.png").stat().st_size > 10_000
     assert res["hertz"]["max_rel_error_contact_time"] < 5e-3
     assert res["hertz"]["max_rel_error_max_overlap"] < 5e-3
     assert res["hertz"]["max_energy_error"] < 1e-6
-    assert res["restitution"]["max_error_tc50"] < 5e-3            # every e and phase at t_c/50
+    assert res["restitution"]["max_error_tc50"] < lesson5.RESTITUTION_TARGET      # every e and phase at t_c/50
     assert res["restitution"]["max_error_tc50_point"] > 1e-2      # what the averaging removes
     assert abs(res["restitution"]["observed_order"] - 2) < 0.3
+    assert res["restitution"]["continuous_max_error"] < 1e-7       # the damped Hertz law itself returns e
     assert res["oblique"]["mu=0.3"]["max_dev_sliding"] < 2e-3
+    assert res["oblique"]["max_dev_sliding_e=0.99"] < res["oblique"]["max_dev_sliding"]
+    assert res["oblique"]["max_dev_sliding_e=0.5"] > 1e-2          # the documented limit of strong damping
+    st = res["stick_slip"]["e=0.9"]
+    assert st["max_err_midpoint"] < 1e-2 < st["max_err_endpoint"]
+    assert res["rolling"]["rel_error"] < 5e-3
+    assert all(row["status"] == "ok" for row in res["summary"])
 
 
 @slow

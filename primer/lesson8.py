@@ -37,6 +37,11 @@ PARAMETERS = {
     "full": dict(phis=[0.0, 0.10, 0.30], rates=[10.0, 30.0, 50.0, 70.0, 100.0], sector=DEFAULT_SECTOR, t_end=4.0,
                  workers=2, fig8=dict(phi=0.10, rate=100.0, times=list(PAPER_FIG8_TIMES), seeds=[0, 1, 2]),
                  checks=True, sector_study=SECTOR_STUDY),
+    # the notebook's run (notebooks/lesson8.py): one φ against the pure fluid at one rate, 0.05 s on a wedge
+    # of 2π/32 — about a minute, and far from steady (the lesson reports it so); never the lesson's result
+    "notebook": dict(phis=[0.0, 0.10], rates=[100.0], sector=32, t_end=0.05, workers=2,
+                     fig8=dict(phi=0.10, rate=100.0, times=[0.025, 0.05], seeds=[0]), checks=False,
+                     sector_study=None),
 }
 SUMMARY = "summary"
 LAYER = 1.5   # a particle is "seen" from a plate when its centre is within LAYER radii of it (half a radius of touching)

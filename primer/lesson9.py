@@ -19,7 +19,10 @@ from .reference import PAPER_INCREASE_AT_100
 
 TITLE = "Beyond the paper: relative viscosity"
 PARAMETERS = {"quick": dict(rate=100.0, phis=[0.10, 0.30], sector=8, t_end=1.5, workers=2),
-              "full": dict(rate=100.0, phis=[0.05, 0.10, 0.20, 0.30], sector=8, t_end=4.0, workers=2)}
+              "full": dict(rate=100.0, phis=[0.05, 0.10, 0.20, 0.30], sector=8, t_end=4.0, workers=2),
+              # the notebook's run (notebooks/lesson9.py): one φ with and without lubrication against the pure
+              # fluid, 0.05 s on a wedge of 2π/32 — about a minute, far from steady; never the lesson's result
+              "notebook": dict(rate=100.0, phis=[0.10], sector=32, t_end=0.05, workers=2)}
 SUMMARY = "summary"
 
 

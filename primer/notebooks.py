@@ -3,8 +3,10 @@ becomes an executed ``.ipynb`` — for the site, or for a student: ``python -m p
 writes ``lesson3.ipynb`` to open in Jupyter (``jupytext --to ipynb notebooks/lesson3.py`` does the same
 without running it).
 
-A notebook runs its lesson's own calls at the quick parameters — ``compute``, ``report``, ``plot`` — and
-ends with an exercise cell graded by :func:`primer.exercises.check`.
+A notebook runs its lesson's own calls — ``compute``, ``report``, ``plot`` — at the quick parameters, or at
+the lesson's declared ``PARAMETERS["notebook"]`` when its quick run is minutes long (lessons 8 and 9: a short
+run that is not steady, and says so), and ends with an exercise cell graded by :func:`primer.exercises.check`
+when the lesson has exercises.
 """
 from __future__ import annotations
 

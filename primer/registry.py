@@ -7,7 +7,9 @@ found by name, without importing them (``primer --help`` stays fast).
 A lesson module in the *lesson shape* declares
 
 * ``TITLE`` — the short title (navigation, report, ``primer --help``);
-* ``PARAMETERS = {"quick": {...}, "full": {...}}`` — its parameters;
+* ``PARAMETERS = {"quick": {...}, "full": {...}}`` — its parameters (``primer``, ``primer reproduce`` and
+  the site run "quick" or "full" only; a lesson whose quick run is too long for a notebook adds a
+  ``"notebook"`` set, smaller and declared, that its notebook runs — lessons 8 and 9);
 * ``compute(params, seed=0) -> dict`` — runs the numerics and returns the results (JSON-able; arrays that
   only figures need under ``results["figure_data"]``, a flat dict of arrays written to
   ``figure_data.npz``);

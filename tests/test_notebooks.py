@@ -34,6 +34,11 @@ def test_notebook_parameters_of_the_coupled_lessons_are_a_declared_short_run(num
     quick, nbp = mod.PARAMETERS["quick"], mod.PARAMETERS["notebook"]
     assert set(nbp) == set(quick)
     assert nbp["t_end"] < quick["t_end"] and len(nbp["phis"]) <= len(quick["phis"])
+    from primer.coupling.case import SuspensionCase
+    from primer.coupling.rheometer import steady_min_time
+    case = SuspensionCase(phi=max(nbp["phis"]), shear_rate=max(nbp.get("rates", [nbp.get("rate")])),
+                          sector=nbp["sector"], t_end=nbp["t_end"])
+    assert nbp["t_end"] < steady_min_time(case)      # shorter than the rule's minimum: it cannot be called steady
     text = registry.get(number).notebook.read_text()
     assert "not steady" in text and "python -m primer.lesson%d --quick" % number in text
 

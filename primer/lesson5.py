@@ -204,14 +204,14 @@ def compute(params: dict, seed: int = 0) -> dict:
     stick = _stick_slip(params)
     rolling = _rolling()
     summary = [
-        dict(figure="§2.3", quantity="elastic impact vs Hertz: contact time, max overlap (worst)", paper="(theory)",
+        dict(figure="Eq 24", quantity="elastic impact vs Hertz: contact time, max overlap (worst)", paper="(theory)",
              primer=f"{max(hertz['max_rel_error_contact_time'], hertz['max_rel_error_max_overlap']):.1e}",
              mesh="(DEM, dt = t_c/100)", time="one contact",
              status=status(max(hertz["max_rel_error_contact_time"], hertz["max_rel_error_max_overlap"]) < 5e-3)),
-        dict(figure="§2.3", quantity="restitution at dt = t_c/50, every e and phase (worst)", paper="(input e)",
+        dict(figure="Eq 24", quantity="restitution at dt = t_c/50, every e and phase (worst)", paper="(input e)",
              primer=f"{100 * rest['max_error_tc50']:.2f} %", mesh="(DEM, dt = t_c/50)", time="one contact",
              status=status(rest["max_error_tc50"] < RESTITUTION_TARGET)),
-        dict(figure="§2.3", quantity="oblique impact in gross sliding vs rigid-body Coulomb, e = 0.9",
+        dict(figure="Eqs 18–23", quantity="oblique impact in gross sliding vs rigid-body Coulomb, e = 0.9",
              paper="(theory)", primer=f"{oblique['max_dev_sliding']:.1e}", mesh="(DEM, dt = t_c/200)",
              time="one contact", status=status(oblique["max_dev_sliding"] < 2e-3))]
     return {"overlap_history": histories, "hertz": hertz, "restitution": rest, "oblique": oblique,

@@ -63,7 +63,7 @@ def compute(params: dict, seed: int = 0) -> dict:
             "theory": theory, "paper": {f"{p:.2f}": 1 + v for p, v in PAPER_INCREASE_AT_100.items()}}
     summary = [dict(figure="beyond", quantity=f"η_r at φ = {r['phi']:.2f}{' + lub.' if r['lubrication'] else ''}",
                     paper=f"K–D {theory[format(r['phi'], '.2f')]['krieger_dougherty']:.2f}",
-                    primer=f"{r['relative_viscosity']:.3f} ± {2 * r['error']:.3f}" if r["steady"] else ns,
+                    primer=f"{r['relative_viscosity']:.4f} ± {2 * r['error']:.4f}" if r["steady"] else ns,
                     mesh=f"M1, sector 2π/{params['sector']}",
                     time=f"{r['t_end']:.2f} s = {r['strain_units']:.0f} strain units",
                     status="note" if r["steady"] else "NOT STEADY") for r in rows]

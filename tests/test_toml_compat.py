@@ -18,7 +18,7 @@ def test_python_310_path_uses_tomli_and_parses_alike(monkeypatch):
         monkeypatch.undo()
         importlib.reload(compat)
     if sys.version_info >= (3, 11):
-        import tomllib
+        import tomllib  # novermin (only on 3.11+, guarded above)
         assert compat.tomllib is tomllib
 
 

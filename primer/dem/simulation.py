@@ -83,6 +83,8 @@ class Simulation:
         LIGGGHTS do (with the default predicted velocity this history is half a step ahead of the
         positions: first order). See :func:`~primer.dem.contact.contact_force`.
 
+    Notes
+    -----
     In a rotationally periodic sector (:func:`~primer.dem.walls.rheometer_sector`) the particles are
     folded into the wedge at every list rebuild (so between :meth:`step` calls a particle's position,
     velocity, spin, external force and histories may come back rotated by a multiple of 2 pi / k: the

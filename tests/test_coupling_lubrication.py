@@ -77,7 +77,8 @@ def test_follow_folds_turns_the_vectors_of_folded_particles_only():
     r = 1e-3
     pos = np.column_stack([r * np.cos(th_now), r * np.sin(th_now), np.full(3, 2e-4)])
     f = np.array([[1.0, 2.0, 3.0]] * 3)
-    g, none = follow_folds(pos, th0, k, f, None)
+    th, (g, none) = follow_folds(pos, th0, k, f, None)
+    np.testing.assert_allclose(th, np.arctan2(pos[:, 1], pos[:, 0]))
     assert none is None
     for i, turn in enumerate([a, -a, 0.0]):
         c, s = math.cos(turn), math.sin(turn)

@@ -98,7 +98,7 @@ class VolumeAveragedFluid:
             self.edge_dofs.append(np.array([key[tuple(np.round(c, 14))] for c in mid.T]))
 
     # the inputs the driver sets before each solve; their fields at the quadrature points are
-    # interpolated once per solve (a Newton solve evaluates the residual ~8 times)
+    # interpolated once per solve, not once per residual
     def _input(name):
         def get(self):
             return self.__dict__["_" + name]

@@ -62,14 +62,16 @@ class CouplingRecord:
 
 
 def follow_folds(pos, th, k, *vectors):
-    """The Cartesian ``vectors`` (each (N, 3) or None) of particles at azimuths ``th`` [rad], turned with
-    the particles of a sector of 2π/k that a list rebuild has since folded back into the wedge (positions
-    ``pos`` now; a fold turns a particle by a multiple of 2π/k, far more than it moves in a step)."""
+    """``(th_now, vectors)``: the azimuths [rad] of the particles at ``pos`` now, and the Cartesian
+    ``vectors`` (each (N, 3) or None) made when they were at ``th``, turned with the particles of a sector
+    of 2π/k that a list rebuild has since folded back into the wedge (a fold turns a particle by a
+    multiple of 2π/k, far more than it moves in a step)."""
     alpha = 2.0 * math.pi / k
-    turn = np.rint((np.arctan2(pos[:, 1], pos[:, 0]) - th) / alpha) * alpha
+    th_now = np.arctan2(pos[:, 1], pos[:, 0])
+    turn = np.rint((th_now - th) / alpha) * alpha
     folded = np.flatnonzero(turn != 0.0)
     if not folded.size:
-        return vectors if len(vectors) != 1 else vectors[0]
+        return th_now, vectors
     cs, sn = np.cos(turn[folded]), np.sin(turn[folded])
     out = []
     for v in vectors:
@@ -78,7 +80,7 @@ def follow_folds(pos, th, k, *vectors):
             x, y = v[folded, 0].copy(), v[folded, 1].copy()
             v[folded, 0], v[folded, 1] = cs * x - sn * y, sn * x + cs * y
         out.append(v)
-    return tuple(out) if len(out) != 1 else out[0]
+    return th_now, tuple(out)
 
 
 class CoupledRheometer:
@@ -170,11 +172,11 @@ class CoupledRheometer:
             u_cart = to_cartesian(u_new, th)
             other = self.forces - to_cartesian(f_drag_local, th)
             s = self.state
+            rebuilds = self.sim.rebuilds
             for _ in range(c.coupling_interval):
-                if self.multiplicity > 1:
-                    held, u_cart, other = follow_folds(s.pos, th, self.multiplicity,
-                                                       *(v for v in (held, u_cart, other)))
-                    th = np.arctan2(s.pos[:, 1], s.pos[:, 0])
+                if self.multiplicity > 1 and self.sim.rebuilds != rebuilds:     # folds happen at rebuilds only
+                    th, (held, u_cart, other) = follow_folds(s.pos, th, self.multiplicity, held, u_cart, other)
+                    rebuilds = self.sim.rebuilds
                 f = held.copy() if held is not None else beta[:, None] * (u_cart - s.vel) + other
                 lubrication_forces(s.pos, s.vel, s.radius, s.nb_start, s.nb_j, c.viscosity,
                                    c.lubrication_min_gap * a, c.lubrication_cutoff * a, f,
@@ -185,10 +187,11 @@ class CoupledRheometer:
         else:
             other = self.forces - to_cartesian(f_drag_local, th)
             u_cart = to_cartesian(u_new, th)
+            rebuilds = self.sim.rebuilds
             for _ in range(c.coupling_interval):
-                if self.multiplicity > 1:
-                    u_cart, other = follow_folds(self.state.pos, th, self.multiplicity, u_cart, other)
-                    th = np.arctan2(self.state.pos[:, 1], self.state.pos[:, 0])
+                if self.multiplicity > 1 and self.sim.rebuilds != rebuilds:
+                    th, (u_cart, other) = follow_folds(self.state.pos, th, self.multiplicity, u_cart, other)
+                    rebuilds = self.sim.rebuilds
                 f = beta[:, None] * (u_cart - self.state.vel) + other
                 self.sim.step(1, external_force=f)
 
@@ -214,8 +217,7 @@ class CoupledRheometer:
         base = self.d.lifting(self.omega)
         x0 = base.copy()
         x0[self.d.free] = self.x[self.d.free]
-        # chord steps on the LU of an earlier coupling step; refactorised when an update shrinks by less
-        # than 1/20 (at 1/4 the stale factors were kept for good and each solve took ~7 residuals)
+        # chord steps on the LU of an earlier coupling step, refactorised when they contract poorly
         self.x, report = newton(x0, self.d.free, self.fluid.residual, self.fluid.jacobian, tol=1e-10,
                                 reuse_jacobian=True, factorisation=self._lu, contraction=CHORD_CONTRACTION)
         self._lu = report.lu

@@ -20,8 +20,8 @@ from .forms import TINY_RATE, convection, divergence, strain_rate
 @njit(cache=True)
 def gather_sum(X, A):
     """out[c, e, q] = Σ_n X[n, e] A[c, n, e, q]: a field at the quadrature points from its local DOF
-    values X (N, e) and the basis features A (C, N, e, q). Loops instead of ``np.einsum`` (which does not
-    use BLAS for this shape and costs ~10x more on the small meshes of the coupled runs)."""
+    values X (N, e) and the basis features A (C, N, e, q). Loops instead of ``np.einsum``, which does not
+    use BLAS for these shapes (``benchmarks/cfd_dem.py`` measures the fluid step)."""
     C, N, E, Q = A.shape
     out = np.zeros((C, E, Q))
     for c in range(C):

@@ -65,10 +65,12 @@ def drag_operator(fluid, kernel, beta, v_local):
 def pressure_and_stress_forces(fluid, kernel, x, r_, theta, z_, volume, law, plate):
     """The driver's −V∇p − V∇·τ on particles at (r, θ, z) [m] with volumes ``volume`` [m³] for the
     fluid DOF vector x: Cartesian (n, 3) [N], the driver's own method on a minimal host object."""
+    from primer.coupling import forces
     D = _driver()
     iu, ip = fluid.d.basis.split_indices()
     host = SimpleNamespace(d=fluid.d, n=len(r_), fluid=fluid, volume=np.asarray(volume, float), law=law,
-                           _pressure_vertex_dofs=ip[fluid.d.pbasis.nodal_dofs[0]])
+                           _pressure_vertex_dofs=ip[fluid.d.pbasis.nodal_dofs[0]],
+                           _viscous_operator=forces.viscous_operator(fluid.d, law))
     return _to_cartesian(D._pressure_and_stress_forces(host, kernel, x), np.asarray(theta, float))
 
 

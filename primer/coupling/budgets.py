@@ -149,8 +149,8 @@ def plate_reaction_torque(rheo) -> float:
 
 
 def _drag_residual(rheo):
-    C, load = rheo.fluid.drag
-    return C @ rheo.x - load
+    drag = rheo.fluid.drag
+    return drag.apply(rheo.x) - drag.load
 
 
 def fluid_torque_terms(rheo, edges) -> dict:

@@ -32,12 +32,12 @@ from functools import cached_property
 
 import numpy as np
 from numba import njit
-from scipy.sparse import csr_matrix
 from skfem import Basis, BilinearForm, ElementTriP1, LinearForm
 from skfem.element import DiscreteField
 from skfem.helpers import ddot
 
 from ..fem.forms import TINY_RATE, convection, divergence, strain_rate
+from .forces import DragOperator
 
 
 def _eps_terms(w):
@@ -277,7 +277,8 @@ class VolumeAveragedFluid:
     """The VANS residual and Jacobian on a :class:`primer.fem.NavierStokesDiscretisation`.
 
     ``eps`` (vertex values), ``deps_dt`` (vertex values, 1/s), ``u_old`` (DOF vector) and ``dt``
-    are set by the coupled driver before each solve; ``drag`` is (C, load) on the full DOF vector.
+    are set by the coupled driver before each solve; ``drag`` is a :class:`~.forces.DragOperator`
+    (C, load) on the full DOF vector.
     """
 
     def __init__(self, ns_discretisation, law, density):
@@ -291,7 +292,6 @@ class VolumeAveragedFluid:
         self.deps_dt = np.zeros(nv)
         self.u_old = np.zeros(ns_discretisation.basis.N)
         self.dt = np.inf
-        self.drag = (csr_matrix((ns_discretisation.basis.N, ns_discretisation.basis.N)), np.zeros(ns_discretisation.basis.N))
         b = ns_discretisation.basis
         # the DOFs of each velocity component on the mesh vertices (ordered by vertex) and on the
         # midpoints of the mesh edges (ordered by edge, mesh.facets)
@@ -302,6 +302,7 @@ class VolumeAveragedFluid:
             key = {tuple(np.round(c, 14)): k for k, c in zip(dofs, b.doflocs[:, dofs].T)}
             self.vertex_dofs.append(np.array([key[tuple(np.round(c, 14))] for c in mesh.p.T]))
             self.edge_dofs.append(np.array([key[tuple(np.round(c, 14))] for c in mid.T]))
+        self.drag = DragOperator.none(nv, self.vertex_dofs, b.N)
 
     # the inputs the driver sets before each solve; their fields at the quadrature points are
     # interpolated once per solve, not once per residual
@@ -312,6 +313,7 @@ class VolumeAveragedFluid:
         def set(self, value):
             self.__dict__["_" + name] = value
             self._at_points.pop(name, None)
+            self._at_points.pop("kernel_inputs", None)
         return property(get, set)
 
     eps = _input("eps")            # void fraction at the mesh vertices
@@ -358,31 +360,39 @@ class VolumeAveragedFluid:
     assembly = "fast"   # or "forms": the decorated forms above, the readable reference
 
     def residual(self, x):
-        C, load = self.drag
+        drag = self.drag
         if self.assembly == "forms":
-            return vans_residual.assemble(self.d.basis, **self._fields(x)) + C @ x - load
-        return self._fast(x, jacobian=False) + C @ x - load
+            return vans_residual.assemble(self.d.basis, **self._fields(x)) + drag.matrix @ x - drag.load
+        return self._fast(x, jacobian=False) + drag.apply(x) - drag.load
 
     def jacobian(self, x):
         if self.assembly == "forms":
-            return vans_jacobian.assemble(self.d.basis, **self._fields(x)) + self.drag[0]
-        return self._fast(x, jacobian=True) + self.drag[0]
+            return vans_jacobian.assemble(self.d.basis, **self._fields(x)) + self.drag.matrix
+        return self._fast(x, jacobian=True) + self.drag.matrix
 
     def _fast(self, x, jacobian):
         """The forms by the kernels: fields at the points, the law's η (and η'/γ̇), then the integrals."""
         T = self._tables
         u, g, p, rate = _vans_points(np.asarray(x, dtype=float), T.dofs, T.comp, T.val, T.dr, T.dz, T.r)
         eta = np.ascontiguousarray(self.law.viscosity(rate), dtype=float)
-        eps, deps_dt = self._void_fraction_fields()
-        at_points = lambda a: np.ascontiguousarray(np.broadcast_to(a, T.r.shape), dtype=float)
-        e, er, ez = (at_points(a) for a in (np.asarray(eps), eps.grad[0], eps.grad[1]))
+        e, er, ez, de = self._kernel_inputs()
         rho, inv_dt = float(self.density), self._inv_dt()
         if not jacobian:
             return _vans_residual(T.dofs, T.comp, T.val, T.dr, T.dz, T.r, T.w, u, g, p, eta, e, er, ez,
-                                  at_points(np.asarray(deps_dt)), self._interpolated("u_old"), rho, inv_dt, T.n_dofs)
+                                  de, self._interpolated("u_old"), rho, inv_dt, T.n_dofs)
         deta = np.ascontiguousarray(self.law.viscosity_derivative(rate) / np.maximum(rate, TINY_RATE), dtype=float)
         K = _vans_jacobian(T.dofs, T.comp, T.val, T.dr, T.dz, T.r, T.w, u, g, eta, deta, e, er, ez, rho, inv_dt)
         return self.d.features._matrix(K)
+
+    def _kernel_inputs(self):
+        """ε, ∂ε/∂r, ∂ε/∂z and ∂ε/∂t at the quadrature points as contiguous (e, q) arrays, made once per solve."""
+        if "kernel_inputs" not in self._at_points:
+            shape = self._tables.r.shape
+            at_points = lambda a: np.ascontiguousarray(np.broadcast_to(a, shape), dtype=float)
+            eps, deps_dt = self._void_fraction_fields()
+            self._at_points["kernel_inputs"] = tuple(at_points(a) for a in (np.asarray(eps), eps.grad[0], eps.grad[1],
+                                                                         np.asarray(deps_dt)))
+        return self._at_points["kernel_inputs"]
 
     def vertex_velocity(self, x):
         """(n_vertices, 3) fluid velocity (u_r, u_θ, u_z) at the mesh vertices [m/s]."""

@@ -12,9 +12,14 @@ Cartesian; the fluid fields are axisymmetric, so ∂/∂θ = 0.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
+from numba import njit
 from scipy.sparse import csr_matrix
+
+from ..rheology import Newtonian
 
 
 def drag_coefficients(law, fluid_velocity, particle_velocity, void_fraction, diameter, viscosity, density):
@@ -28,23 +33,82 @@ def drag_force(beta, fluid_velocity, particle_velocity):
     return beta[:, None] * (fluid_velocity - particle_velocity)
 
 
-def drag_operator(weights, beta, particle_velocity, vertex_dofs, n_dofs, multiplicity=1):
-    """The implicit drag of the fluid: C = m Σ_i β_i s_i s_iᵀ on every velocity component's vertex DOFs
-    and the load m Σ_i β_i v_i s_i, both divided by 2π (the weak forms drop 2π). ``weights`` (n, n_v)
-    are the coupling weights s_i, ``vertex_dofs`` the three components' DOF numbers per vertex, ``m``
-    (``multiplicity``) the number of copies each particle stands for (k in a sector of 2π/k).
-    Returns (C (n_dofs, n_dofs) csr, load (n_dofs,))."""
-    n = beta.size
-    SB = weights.T @ csr_matrix((beta, (np.arange(n), np.arange(n))), shape=(n, n))
-    block = (SB @ weights).tocoo()
+@dataclass
+class DragOperator:
+    """The implicit drag of the fluid, ``C u - load`` with C = m Σ_i β_i s_i s_iᵀ on every velocity
+    component's vertex DOFs and load = m Σ_i β_i v_i s_i, both times ``scale`` = m/2π (the weak forms drop
+    2π); see :func:`drag_operator`. :meth:`apply` gives C x from the weights (two sparse products per
+    component, what a residual needs); :attr:`matrix` assembles C (what a Jacobian needs) on first use.
+    Unpacks as ``C, load = operator``."""
+
+    weights: csr_matrix          # (n_particles, n_vertices) coupling weights s_i
+    beta: np.ndarray             # (n_particles,) drag coefficients [kg/s]
+    scale: float                 # m / 2π
+    vertex_dofs: tuple           # the three components' DOF numbers per vertex
+    n_dofs: int
+    load: np.ndarray             # (n_dofs,)
+
+    def apply(self, x):
+        """C x (n_dofs,) without forming C: m/2π Σ_i β_i s_i (s_i · x) per velocity component."""
+        out = np.zeros(self.n_dofs)
+        if not self.beta.size:
+            return out
+        W, dofs = self.weights, self._dofs_by_vertex
+        out[dofs] = _weighted_projection(W.indptr, W.indices, W.data, self.beta * self.scale, x[dofs])
+        return out
+
+    @cached_property
+    def _dofs_by_vertex(self):
+        return np.column_stack(self.vertex_dofs)          # (n_v, 3): each vertex's DOFs, once each
+
+    @cached_property
+    def matrix(self):
+        """C (n_dofs, n_dofs) csr."""
+        n, W = self.beta.size, self.weights
+        block = ((W.T @ csr_matrix((self.beta, (np.arange(n), np.arange(n))), shape=(n, n))) @ W).tocoo()
+        rows = np.concatenate([dofs[block.row] for dofs in self.vertex_dofs])
+        cols = np.concatenate([dofs[block.col] for dofs in self.vertex_dofs])
+        vals = np.tile(block.data * self.scale, len(self.vertex_dofs))
+        return csr_matrix((vals, (rows, cols)), shape=(self.n_dofs, self.n_dofs))
+
+    def __iter__(self):
+        return iter((self.matrix, self.load))
+
+    @classmethod
+    def none(cls, n_vertices, vertex_dofs, n_dofs):
+        """No particles: C = 0, load = 0."""
+        return cls(csr_matrix((0, n_vertices)), np.zeros(0), 0.0, tuple(vertex_dofs), n_dofs, np.zeros(n_dofs))
+
+
+@njit(cache=True)
+def _weighted_projection(indptr, indices, data, coefficient, vertex_values):
+    """Σ_i c_i s_i (s_i · f) (n_v, k) for CSR weights s_i (rows), c_i and vertex values f (n_v, k)."""
+    out = np.zeros_like(vertex_values)
+    k = vertex_values.shape[1]
+    dot = np.empty(k)
+    for i in range(indptr.size - 1):
+        dot[:] = 0.0
+        for m in range(indptr[i], indptr[i + 1]):
+            for c in range(k):
+                dot[c] += data[m] * vertex_values[indices[m], c]
+        for m in range(indptr[i], indptr[i + 1]):
+            w = data[m] * coefficient[i]
+            for c in range(k):
+                out[indices[m], c] += w * dot[c]
+    return out
+
+
+def drag_operator(weights, beta, particle_velocity, vertex_dofs, n_dofs, multiplicity=1) -> DragOperator:
+    """The implicit drag of the fluid (a :class:`DragOperator`): C = m Σ_i β_i s_i s_iᵀ on every velocity
+    component's vertex DOFs and the load m Σ_i β_i v_i s_i, both divided by 2π (the weak forms drop 2π).
+    ``weights`` (n, n_v) are the coupling weights s_i, ``vertex_dofs`` the three components' DOF numbers
+    per vertex, ``m`` (``multiplicity``) the number of copies each particle stands for (k in a sector of
+    2π/k)."""
     scale = multiplicity / (2 * math.pi)
     load = np.zeros(n_dofs)
-    rows = np.concatenate([dofs[block.row] for dofs in vertex_dofs])
-    cols = np.concatenate([dofs[block.col] for dofs in vertex_dofs])
-    vals = np.tile(block.data * scale, len(vertex_dofs))
     for comp, dofs in enumerate(vertex_dofs):
-        load[dofs] += (SB @ particle_velocity[:, comp]) * scale
-    return csr_matrix((vals, (rows, cols)), shape=(n_dofs, n_dofs)), load
+        load[dofs] += (weights.T @ (beta * particle_velocity[:, comp])) * scale
+    return DragOperator(weights, np.asarray(beta, float), scale, tuple(vertex_dofs), n_dofs, load)
 
 
 def pressure_gradient_force(volume, pressure_gradient_rz):
@@ -53,7 +117,16 @@ def pressure_gradient_force(volume, pressure_gradient_rz):
                                                pressure_gradient_rz[:, 1]])
 
 
-def vertex_stress_divergence(discretisation, law, x, vertex_volume, vertex_dofs, edge_dofs):
+def viscous_operator(discretisation, law):
+    """For a Newtonian ``law``, the matrix A of the viscous residual at ρ = 0, p = 0, R = A x (linear in
+    x then: the Jacobian of that residual, assembled once); None for a law whose viscosity depends on
+    the rate."""
+    if not isinstance(law, Newtonian):
+        return None
+    return discretisation.features.jacobian(law, 0.0, np.zeros(discretisation.basis.N)).tocsr()
+
+
+def vertex_stress_divergence(discretisation, law, x, vertex_volume, vertex_dofs, edge_dofs, operator=None):
     """∇·τ (n_v, 3) [Pa/m] at the mesh vertices, local components, from the lumped weak divergence:
     the viscous residual (ρ = 0, p = 0), R(w) = ∫ τ:∇w r = -∫ (∇·τ)·w r + boundary terms, tested with
     the P1 hat of each vertex — in the P2 basis, φⱼ^P1 = φⱼ^P2 + ½ Σ (the P2 functions of the midpoints
@@ -61,12 +134,13 @@ def vertex_stress_divergence(discretisation, law, x, vertex_volume, vertex_dofs,
     (verification: coupled-force-stress). The P2 vertex function alone integrates to zero over every
     triangle and gives ≈ 0. Where a component is held by a Dirichlet condition (plates, axis) the
     residual is the wall's reaction, not ∇·τ: there the value is the mean of the vertex's neighbours
-    along mesh edges where that component is free."""
+    along mesh edges where that component is free. ``operator``: :func:`viscous_operator` of a Newtonian
+    law (the residual is then one product)."""
     mesh = discretisation.mesh
     iu, ip = discretisation.basis.split_indices()
     xv = x.copy()
     xv[ip] = 0.0
-    residual = discretisation.features.residual(law, 0.0, xv)
+    residual = discretisation.features.residual(law, 0.0, xv) if operator is None else operator @ xv
     lumped = vertex_volume / (2 * math.pi)
     nv = mesh.p.shape[1]
     a, b = mesh.facets

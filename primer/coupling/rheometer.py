@@ -138,6 +138,7 @@ class CoupledRheometer:
         self._pressure_vertex_dofs = ip[self.d.pbasis.nodal_dofs[0]]
         self.x = self.d.torsional_guess(self.omega)
         self.drag_law = drag_laws.drag_law(c.drag)
+        self._viscous_operator = fp.viscous_operator(self.d, self.law)   # None for a power law
         self.time = 0.0
         self.records: list[CouplingRecord] = []
         self.eps_prev = None
@@ -162,7 +163,7 @@ class CoupledRheometer:
         """−V∇p and −V∇·τ at the particles [N], local components (see :mod:`.forces`)."""
         grad_p = k.gradient_at_particles(self.d.mesh, x[self._pressure_vertex_dofs])
         divtau = fp.vertex_stress_divergence(self.d, self.law, x, k.vertex_volume, self.fluid.vertex_dofs,
-                                             self.fluid.edge_dofs)
+                                             self.fluid.edge_dofs, self._viscous_operator)
         return fp.pressure_gradient_force(self.volume, grad_p) + fp.viscous_force(self.volume, k.interpolate(divtau))
 
     def _dem_substeps(self, beta, u_new, f_drag_local, th) -> None:
@@ -233,8 +234,8 @@ class CoupledRheometer:
             u_new = self._fluid_at_particles(k, self.x)
             f_drag_local = fp.drag_force(beta, u_new, v_local)
             # action = reaction: what the fluid lost (its drag term at the new field) vs what the particles gain
-            C, load = self.fluid.drag
-            lost = C @ self.x - load
+            drag = self.fluid.drag
+            lost = drag.apply(self.x) - drag.load
             lost_local = np.array([lost[dofs].sum() for dofs in self.fluid.vertex_dofs]) * 2 * math.pi
             gained = m * f_drag_local.sum(axis=0)
             imbalance = float(np.abs(lost_local - gained).max() / max(m * np.abs(f_drag_local).sum(), 1e-300))

@@ -159,6 +159,13 @@ def ns_torque(w):
     return w.x[0] ** 2 * w.eta * w.u_h.grad[1][1]
 
 
+@LinearForm
+def ns_torque_weights(v, q, w):
+    """The vector g with g·x = :func:`ns_torque` at unit viscosity: ∫ r² ∂v_θ/∂z dr on a facet set
+    (Eq 7 is linear in u for a Newtonian fluid, T = 2π η g·x)."""
+    return w.x[0] ** 2 * v.grad[1][1]
+
+
 # --- data: body forces and boundary tractions (manufactured solutions, coupling sources) ----------
 
 @LinearForm

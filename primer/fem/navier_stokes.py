@@ -120,8 +120,16 @@ class NavierStokesDiscretisation:
         return x
 
     def plate_torque(self, law, x, plate="top"):
+        """Eq 7 on a plate [N m]: 2π ∫ r² τ_θz dr at the iterate x. For a Newtonian law T is linear in x,
+        2π η g·x with g from :func:`~.forms.ns_torque_weights` (assembled once per plate)."""
+        if isinstance(law, Newtonian):
+            return 2.0 * np.pi * law.viscosity_value * float(self._torque_weights(plate) @ x)
         fb, subs = self.facet[plate]
         return 2.0 * np.pi * forms.ns_torque.assemble(fb, **forms.ns_fields(fb, law, x, subs))
+
+    @lru_cache(maxsize=None)
+    def _torque_weights(self, plate):
+        return forms.ns_torque_weights.assemble(self.facet[plate][0])
 
     def reaction_torque(self, residual_vector, plate="top"):
         dofs = self.top_theta if plate == "top" else self.bottom_theta

@@ -4,8 +4,10 @@ Run: ``python -m primer.lesson8 [--out DIR] [--quick]``. Every case (φ, γ̇_R)
 :mod:`primer.coupling.rheometer` until its total torque is steady by the physics rule of
 :func:`~primer.coupling.rheometer.run_to_steady_state` (at least one diffusion time H²ρ/η and 20 rim strain
 units, then no drift against the run so far and a standard error ≤ 0.5 %), on the rotationally periodic
-sector of :data:`DEFAULT_SECTOR` (compared with the full disk in the full run's sector study); a case that
-is not steady by ``t_end`` is reported as *not steady*, never as a result. Fig 8 follows φ = 10 % to the
+sector of :data:`DEFAULT_SECTOR` (compared with the full disk in the full run's sector study). Every
+verdict is tested: a case declared steady runs on to twice its time and counts as steady only if its
+torque moved by at most two standard errors; a case that is not steady by ``t_end``, or whose verdict
+did not hold, is reported as *not steady*, never as a result. Fig 8 follows φ = 10 % to the
 paper's 4 s (quick: 0.5 s) with independent seeds.
 """
 from __future__ import annotations
@@ -120,8 +122,8 @@ def compute(params: dict, seed: int = 0) -> dict:
     with _pool(params["workers"]) as pool:
         sector_jobs = ({kk: pool.submit(_run_case, study["case"] | dict(sector=kk, seed=seed)) for kk in study["sectors"]}
                        if study else {})
-        jobs = [pool.submit(_run_case, c, params["checks"] and c["phi"] == top["phi"] and
-                            c["shear_rate"] == top["shear_rate"]) for c in cases]
+        # every verdict tested: a case declared steady runs on to twice its time (steady only if it held)
+        jobs = [pool.submit(_run_case, c, True) for c in cases]
         view_jobs = [pool.submit(_run_views, v, f8["times"]) for v in views]
         if params["checks"]:
             for name, kw in (("E x 10", dict(youngs_modulus=10 * ref.youngs_modulus)),
@@ -157,7 +159,7 @@ def compute(params: dict, seed: int = 0) -> dict:
                            "moved_by_standard_errors": abs(r["total_torque"] - ref_row["total_torque"]) / err,
                            "steady": r["steady"] and ref_row["steady"], "max_overlap": r["max_overlap"],
                            "reference_max_overlap": ref_row["max_overlap"]})
-    if ref_row is not None and "verdict" in ref_row:
+    if params["checks"] and ref_row is not None and "verdict" in ref_row:
         v = ref_row["verdict"]
         check_rows.append({"check": "continued to twice its time", "total_torque": v["mean_continued"],
                            "reference": v["mean_then"], "moved_by_standard_errors": v["moved_by_standard_errors"],
@@ -219,6 +221,10 @@ def compute(params: dict, seed: int = 0) -> dict:
             "intercept_2se_nNm": {p: (2 * f["intercept_error"] * 1e9 if f else ns) for p, f in fits.items()},
             "n_disk": {f"{r['phi']:.2f}": r["n_particles"] * k for r in rows},
             "steady_cases": sum(r["steady"] for r in rows), "cases": len(rows),
+            "declared_cases": sum(r.get("declared_steady", r["steady"]) for r in rows),
+            "moved_cases": sum(r.get("declared_steady", r["steady"]) and not r["steady"] for r in rows),
+            "verdict_worst_se": max((r["verdict"]["moved_by_standard_errors"] for r in rows if "verdict" in r),
+                                    default="no case declared steady"),
             "shortest_s": min(r["t_end"] for r in rows), "longest_s": max(r["t_end"] for r in rows),
             "least_strain": min(r["strain_units"] for r in rows), "max_overlap": max(r["max_overlap"] for r in rows),
             "fig8_first": times[0], "fig8_last": times[-1],
@@ -335,9 +341,10 @@ def plot(results: dict, out) -> None:
 def report(results: dict) -> None:
     print_table("Lesson 8: coupled torque (Fig 7 table)",
                 ["φ", "γ̇_R", "fluid T [N m]", "contact T [N m]", "total [N m]", "± (SE)", "steady", "t [s]",
-                 "γ̇t", "max overlap/d", "wall s"],
+                 "γ̇t", "at 2t: moved / SE", "max overlap/d", "wall s"],
                 [[r["phi"], r["shear_rate"], r["fluid_torque"], r["contact_torque"], r["total_torque"],
                   r["total_torque_error"], "yes" if r["steady"] else "NOT STEADY", r["t_end"], r["strain_units"],
+                  r["verdict"]["moved_by_standard_errors"] if "verdict" in r else "—",
                   r["max_overlap"], r["wall_seconds"]] for r in results["cases"]])
     print_table("Increase over φ = 0 (Eq 7 + contacts; the motor's torque)",
                 ["φ", "γ̇_R", "increase", "± (SE)", "motor's", "± (SE)", "steady"],

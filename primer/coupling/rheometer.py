@@ -360,6 +360,9 @@ def case_file(case: SuspensionCase, out, kind: str, suffix: str):
 STEADY_DIFFUSION_TIMES = 1.0
 """Default least run length in fluid diffusion times H²ρ/η before a steady state may be declared: the
 slowest viscous mode of the gap decays as exp(-π² t ν/H²), to e^-π² ≈ 5e-5 of its start in one."""
+VERDICT_STANDARD_ERRORS = 2.0
+"""A steady verdict holds when the case, continued to twice its time, moves by at most this many combined
+standard errors."""
 STEADY_STRAIN_UNITS = 20.0
 """Default least run length in rim strain units γ̇_R t: the particle microstructure (pair contacts,
 layering) is renewed on the scale of a few to tens of strain units."""
@@ -386,7 +389,9 @@ def run_to_steady_state(case: SuspensionCase, out=None, snapshot_times=(), *, di
 
     ``verify``: after a steady verdict, continue to twice the time and report in ``summary["verdict"]``
     how far the mean of the new second half moved, in combined standard errors (the claim "steady"
-    tested: it should stay within 2). With ``out`` (a folder) the torque history is written to
+    tested), and whether it ``held``: moved by at most :data:`VERDICT_STANDARD_ERRORS`, or by less than
+    the drift that :class:`~primer.trackers.SteadyState` counts as none. A verdict that did not hold makes
+    ``summary["steady"]`` False (``"declared_steady"`` stays True): the values are then not results. With ``out`` (a folder) the torque history is written to
     ``torque_phi{φ}_rate{γ̇}.csv`` and an interrupted run (Ctrl-C) leaves
     ``checkpoint_phi{φ}_rate{γ̇}.npz`` there for :meth:`CoupledRheometer.restart` (:func:`case_file`).
     ``sim``: continue this :class:`CoupledRheometer` instead of starting a new one."""
@@ -402,6 +407,7 @@ def run_to_steady_state(case: SuspensionCase, out=None, snapshot_times=(), *, di
     sim.run(trackers=(steady, bar, snaps), checkpoint=checkpoint,
             until=lambda s: steady.steady and not snaps.wanted)
     res = _summary(case, sim, steady, t_min, time.perf_counter() - t0)
+    res["declared_steady"] = bool(steady.steady)
     if verify and steady.steady:
         t_verdict, before = sim.time, res
         check = SteadyState(lambda t, s: s.records[-1].total_torque, min_time=0.0, rtol=rtol)
@@ -410,9 +416,14 @@ def run_to_steady_state(case: SuspensionCase, out=None, snapshot_times=(), *, di
         sim.run(t_end=2 * t_verdict, trackers=(check,))
         after = check.result()
         combined = math.hypot(after.standard_error, before["total_torque_error"])
+        moved = abs(after.mean - before["total_torque"])
+        held = (moved <= VERDICT_STANDARD_ERRORS * combined
+                or moved <= SteadyState.DRIFT_FLOOR * rtol * abs(before["total_torque"]))
         res["verdict"] = {"declared_at": t_verdict, "continued_to": sim.time, "mean_then": before["total_torque"],
                           "mean_continued": after.mean, "error_continued": after.standard_error,
-                          "moved_by_standard_errors": abs(after.mean - before["total_torque"]) / combined}
+                          "moved_by_standard_errors": moved / combined, "held": bool(held),
+                          "wall_seconds": time.perf_counter() - t0 - res["wall_seconds"]}
+        res["steady"] = bool(held)
     if out is not None:
         h = sim.torque_history()
         with open(case_file(case, out, "torque", ".csv"), "w", newline="") as f:

@@ -95,3 +95,48 @@ def test_a_steady_verdict_holds_when_the_run_is_continued():
     v = res["verdict"]
     assert v["continued_to"] == pytest.approx(2 * v["declared_at"], abs=2 * case.cfd_dt)
     assert v["moved_by_standard_errors"] <= 2.0
+
+
+class _StandIn:
+    """A stand-in for :class:`CoupledRheometer` with a torque whose answer is known: white noise of 1 %
+    about 1 N m, and, in the run that continues a declared case (the only call that names ``t_end``),
+    about ``1 + shift``."""
+
+    def __init__(self, case, shift):
+        from primer.coupling.rheometer import CouplingRecord
+        self.case, self.shift, self.n, self.time, self.records = case, shift, 1, 0.0, []
+        self._record, self._rng = CouplingRecord, np.random.default_rng(3)
+
+    def run(self, t_end=None, trackers=(), checkpoint=None, until=None):
+        from primer.trackers import TrackerCollection
+        level = 1.0 if t_end is None else 1.0 + self.shift
+        t_end = self.case.t_end if t_end is None else t_end
+        observers = TrackerCollection(trackers)
+        observers.initialize(self.time, self)
+        while self.time < t_end - 1e-12:
+            self.time += self.case.cfd_dt
+            T = level * (1.0 + 0.01 * self._rng.standard_normal())
+            self.records.append(self._record(self.time, T, 0.0, T, 1.0, 0, 0.0, 0.0, 0.0, 0.0, 0.0, T, T))
+            observers.handle(self.time, self)
+            if until is not None and until(self):
+                break
+        observers.finalize(self.time, self)
+        return self.records
+
+    def torque_history(self):
+        keys = ("time", "fluid_torque", "contact_torque", "total_torque", "motor_fluid_torque", "motor_torque")
+        return {k: np.array([getattr(r, k) for r in self.records]) for k in keys}
+
+
+@pytest.mark.parametrize("shift, held", [(0.0, True), (0.02, False)])
+def test_a_verdict_that_does_not_hold_is_not_steady(shift, held):
+    """run_to_steady_state(verify=True) on a signal whose answer is known: stationary noise is declared
+    steady and holds when continued; a torque that moves by 2 % (about 40 of its standard errors) after
+    the verdict makes the case not steady, with the verdict kept in the summary."""
+    from primer.coupling.rheometer import SuspensionCase, run_to_steady_state
+    case = SuspensionCase(phi=0.10, t_end=2.0, cfd_dt=1e-3)
+    res, _, _ = run_to_steady_state(case, verify=True, sim=_StandIn(case, shift))
+    v = res["verdict"]
+    assert res["declared_steady"] and v["held"] is held and res["steady"] is held
+    assert (v["moved_by_standard_errors"] <= 2.0) is held
+    assert v["continued_to"] == pytest.approx(2 * v["declared_at"], abs=2 * case.cfd_dt)

@@ -256,9 +256,9 @@ def plot(results: dict, out) -> None:
             gl = np.linspace(0, max(params["rates"]), 50)
             ax.plot(gl, (fit["slope"] * gl + fit["intercept"]) * 1e6, "-", color=f"C{i}", lw=0.8)
     if any(not r["steady"] for r in rows):
-        ax.plot([], [], "o", color="0.6", mfc="none", label="not steady by t_end (no result)")
+        ax.plot([], [], "o", color="0.6", mfc="none", label="not steady (no result)")
     ax.set(ylabel="torque on the top plate [µN m]",
-           title=f"Coupled CFD-DEM torque (paper Fig 7): fluid + contacts, steady, ±2 SE")
+           title="Coupled CFD-DEM torque (Fig 7): Eq 7 + contacts, ±2 SE")
     ax.legend(fontsize=8)
     for i, phi in enumerate(params["phis"]):
         inc = [x for x in results["increase"] if x["phi"] == phi and x["steady"]]

@@ -193,8 +193,12 @@ class SteadyState(Tracker):
         combined = math.hypot(a.standard_error, b.standard_error)
         self.drift = (b.mean - a.mean) / combined if combined > 0 else (0.0 if b.mean == a.mean else math.inf)
         self.drift_abs = abs(b.mean - a.mean)
-        no_drift = abs(self.drift) <= 1.0 or self.drift_abs <= self.DRIFT_FLOOR * self.rtol * abs(b.mean)
+        no_drift = abs(self.drift) <= 1.0 or self.negligible(self.drift_abs, b.mean)
         return no_drift and b.standard_error <= self.rtol * abs(b.mean)
+
+    def negligible(self, difference: float, mean: float) -> bool:
+        """Whether a change of the mean by ``difference`` is below the drift that counts as none."""
+        return abs(difference) <= self.DRIFT_FLOOR * self.rtol * abs(mean)
 
     def result(self) -> SeriesMean:
         """Mean of the window and its batch-means standard error."""

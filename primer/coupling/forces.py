@@ -37,8 +37,9 @@ def drag_force(beta, fluid_velocity, particle_velocity):
 class DragOperator:
     """The implicit drag of the fluid, ``C u - load`` with C = m Σ_i β_i s_i s_iᵀ on every velocity
     component's vertex DOFs and load = m Σ_i β_i v_i s_i, both times ``scale`` = m/2π (the weak forms drop
-    2π); see :func:`drag_operator`. :meth:`apply` gives C x from the weights (two sparse products per
-    component, what a residual needs); :attr:`matrix` assembles C (what a Jacobian needs) on first use.
+    2π); see :func:`drag_operator`. :meth:`apply` gives C x from the weights without forming C (a numba
+    pass over the weights, what a residual needs); :attr:`matrix` assembles C (what a Jacobian needs) on
+    first use.
     Unpacks as ``C, load = operator``."""
 
     weights: csr_matrix          # (n_particles, n_vertices) coupling weights s_i

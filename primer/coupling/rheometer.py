@@ -417,8 +417,7 @@ def run_to_steady_state(case: SuspensionCase, out=None, snapshot_times=(), *, di
         after = check.result()
         combined = math.hypot(after.standard_error, before["total_torque_error"])
         moved = abs(after.mean - before["total_torque"])
-        held = (moved <= VERDICT_STANDARD_ERRORS * combined
-                or moved <= SteadyState.DRIFT_FLOOR * rtol * abs(before["total_torque"]))
+        held = moved <= VERDICT_STANDARD_ERRORS * combined or check.negligible(moved, before["total_torque"])
         res["verdict"] = {"declared_at": t_verdict, "continued_to": sim.time, "mean_then": before["total_torque"],
                           "mean_continued": after.mean, "error_continued": after.standard_error,
                           "moved_by_standard_errors": moved / combined, "held": bool(held),

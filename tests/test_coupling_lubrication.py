@@ -61,26 +61,3 @@ def test_squeeze_force_across_a_sector_cut_equals_the_full_disk():
     out = out[np.argsort(st.ids)]                   # by particle id (a Simulation may reorder them)
     np.testing.assert_allclose(R.T @ out[0], full[0], rtol=1e-9, atol=1e-12 * np.abs(full).max())
     np.testing.assert_allclose(out[1], full[1], rtol=1e-9, atol=1e-12 * np.abs(full).max())
-
-
-def test_follow_folds_turns_the_vectors_of_folded_particles_only():
-    """A particle folded back into a 2π/8 wedge (turned by +α or −α) gets its held Cartesian vectors
-    turned by the same angle; one that moved a little in θ keeps them (the held forces stay held)."""
-    import math
-
-    import numpy as np
-
-    from primer.coupling.rheometer import follow_folds
-    k, a = 8, 2 * math.pi / 8
-    th0 = np.array([0.01, a - 0.02, 0.3])
-    th_now = np.array([0.01 + a, a - 0.02 - a, 0.3 + 1e-3])        # folded forward, folded back, moved
-    r = 1e-3
-    pos = np.column_stack([r * np.cos(th_now), r * np.sin(th_now), np.full(3, 2e-4)])
-    f = np.array([[1.0, 2.0, 3.0]] * 3)
-    th, (g, none) = follow_folds(pos, th0, k, f, None)
-    np.testing.assert_allclose(th, np.arctan2(pos[:, 1], pos[:, 0]))
-    assert none is None
-    for i, turn in enumerate([a, -a, 0.0]):
-        c, s = math.cos(turn), math.sin(turn)
-        np.testing.assert_allclose(g[i], [c * 1 - s * 2, s * 1 + c * 2, 3.0], rtol=0, atol=1e-15)
-    assert np.array_equal(f, np.array([[1.0, 2.0, 3.0]] * 3))         # the inputs are not changed

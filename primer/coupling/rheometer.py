@@ -28,13 +28,13 @@ from ..geometry import ParallelPlate
 from ..rheology import Newtonian, PowerLaw
 from .._threads import numba_threads
 from ..convergence import batch_means
+from ..dem.step_forces import StepForces
 from ..trackers import ProgressBar, SteadyState, Tracker, TrackerCollection
 from . import drag as drag_laws
 from . import forces as fp
 from .case import FORCE_UPDATES, SuspensionCase
 from .fluid import VolumeAveragedFluid
 from .kernel import build_kernel, cylindrical, to_cartesian, to_local
-from .lubrication import lubrication_forces
 
 __all__ = ["SuspensionCase", "CouplingRecord", "CoupledRheometer", "run_to_steady_state", "case_file",
            "FORCE_UPDATES"]
@@ -65,28 +65,6 @@ class CouplingRecord:
     # records written before it was kept
     motor_fluid_torque: float = math.nan
     motor_torque: float = math.nan
-
-
-def follow_folds(pos, th, k, *vectors):
-    """``(th_now, vectors)``: the azimuths [rad] of the particles at ``pos`` now, and the Cartesian
-    ``vectors`` (each (N, 3) or None) made when they were at ``th``, turned with the particles of a sector
-    of 2π/k that a list rebuild has since folded back into the wedge (a fold turns a particle by a
-    multiple of 2π/k, far more than it moves in a step)."""
-    alpha = 2.0 * math.pi / k
-    th_now = np.arctan2(pos[:, 1], pos[:, 0])
-    turn = np.rint((th_now - th) / alpha) * alpha
-    folded = np.flatnonzero(turn != 0.0)
-    if not folded.size:
-        return th_now, vectors
-    cs, sn = np.cos(turn[folded]), np.sin(turn[folded])
-    out = []
-    for v in vectors:
-        if v is not None:
-            v = v.copy()
-            x, y = v[folded, 0].copy(), v[folded, 1].copy()
-            v[folded, 0], v[folded, 1] = cs * x - sn * y, sn * x + cs * y
-        out.append(v)
-    return th_now, tuple(out)
 
 
 class CoupledRheometer:
@@ -167,40 +145,23 @@ class CoupledRheometer:
         return fp.pressure_gradient_force(self.volume, grad_p) + fp.viscous_force(self.volume, k.interpolate(divtau))
 
     def _dem_substeps(self, beta, u_new, f_drag_local, th) -> None:
-        """The DEM steps of one coupling step, with the fluid forces held or updated every step.
-
-        The one-step loops (lubrication, ``every_step``) hand the DEM Cartesian vectors made at the
-        start of the coupling step; in a sector a particle folded back into the wedge at a list rebuild
-        has turned by a multiple of 2π/k since, and its vectors are turned with it (:func:`follow_folds`)."""
+        """The DEM steps of one coupling step: the fluid forces held (``force_update="held"``, CFDEM's way),
+        or the drag re-evaluated at every DEM step against the held fluid velocity (``"every_step"``); with
+        ``lubrication`` the squeeze force is added at every step. The per-step forms run inside the DEM's
+        stepping kernel (:class:`primer.dem.StepForces`: one call per coupling step, not one per DEM step)."""
         c = self.case
-        if c.lubrication:
-            a = c.particle_radius
-            held = self.forces if c.force_update == "held" else None
-            u_cart = to_cartesian(u_new, th)
-            other = self.forces - to_cartesian(f_drag_local, th)
-            s = self.state
-            rebuilds = self.sim.rebuilds
-            for _ in range(c.coupling_interval):
-                if self.multiplicity > 1 and self.sim.rebuilds != rebuilds:     # folds happen at rebuilds only
-                    th, (held, u_cart, other) = follow_folds(s.pos, th, self.multiplicity, held, u_cart, other)
-                    rebuilds = self.sim.rebuilds
-                f = held.copy() if held is not None else beta[:, None] * (u_cart - s.vel) + other
-                lubrication_forces(s.pos, s.vel, s.radius, s.nb_start, s.nb_j, c.viscosity,
-                                   c.lubrication_min_gap * a, c.lubrication_cutoff * a, f,
-                                   self.sim.nsec, self.sim.rot, s.nb_m)
-                self.sim.step(1, external_force=f)
-        elif c.force_update == "held":
+        if not c.lubrication and c.force_update == "held":
             self.sim.step(c.coupling_interval, external_force=self.forces)
+            return
+        a = c.particle_radius
+        lub = (dict(viscosity=c.viscosity, h_min=c.lubrication_min_gap * a, h_max=c.lubrication_cutoff * a)
+               if c.lubrication else {})
+        if c.force_update == "held":
+            forces = StepForces.make(self.forces, **lub)
         else:
-            other = self.forces - to_cartesian(f_drag_local, th)
-            u_cart = to_cartesian(u_new, th)
-            rebuilds = self.sim.rebuilds
-            for _ in range(c.coupling_interval):
-                if self.multiplicity > 1 and self.sim.rebuilds != rebuilds:
-                    th, (u_cart, other) = follow_folds(self.state.pos, th, self.multiplicity, u_cart, other)
-                    rebuilds = self.sim.rebuilds
-                f = beta[:, None] * (u_cart - self.state.vel) + other
-                self.sim.step(1, external_force=f)
+            forces = StepForces.make(self.forces - to_cartesian(f_drag_local, th), beta, to_cartesian(u_new, th),
+                                         **lub)
+        self.sim.step(c.coupling_interval, step_forces=forces)
 
     def step(self):
         """One coupling step; returns its :class:`CouplingRecord`."""

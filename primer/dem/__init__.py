@@ -3,7 +3,8 @@
 Physics (pure ``@njit`` laws): :mod:`.contact` (normal Hertz/Hooke, damping, tangential history,
 rolling resistance), :mod:`.walls` (plates, rim, slab). Numerics: :mod:`.neighbours` (cell + Verlet
 lists), :mod:`.forces` (pair kernel), :mod:`.integrate` (velocity Verlet). Composition:
-:mod:`.simulation` (driver, trackers, outputs), :mod:`.impact` (two-body impacts),
+:mod:`.simulation` (driver, trackers, outputs), :mod:`.step_forces` (external forces re-evaluated
+every step: drag against a held fluid velocity, squeeze lubrication), :mod:`.impact` (two-body impacts),
 :mod:`.packing` (random packings), :mod:`.state` (arrays, checkpoints, VTK).
 
 Stable interface:
@@ -28,11 +29,12 @@ from .material import (Material, TimeStepWarning, check_time_step, damping_ratio
 from .packing import GROWTH_REACH, RSA_REACH, Packing, pack_gap, pack_slab
 from .simulation import Recorder, Simulation, SimulationError
 from .state import State, write_vtk
+from .step_forces import StepForces
 from .walls import Domain, free_space, periodic_slab, rheometer_gap, rheometer_sector
 
 __all__ = [
     "Material", "impact", "ImpactResult", "restitution_error", "TimeStepWarning", "check_time_step", "damping_ratio",
     "hertz_contact_time", "hertz_max_overlap", "rayleigh_time", "Packing", "pack_gap", "pack_slab",
-    "RSA_REACH", "GROWTH_REACH", "Simulation", "SimulationError", "Recorder", "State", "write_vtk",
+    "RSA_REACH", "GROWTH_REACH", "Simulation", "SimulationError", "Recorder", "State", "StepForces", "write_vtk",
     "Domain", "free_space", "periodic_slab", "rheometer_gap", "rheometer_sector",
 ]

@@ -43,6 +43,7 @@ from .contact import contact_force, contact_point_velocity, no_window_force, rol
 from .forces import material_constants, pair_forces, predicted_velocity, tangential_update
 from .neighbours import (build_sector_list, build_verlet_list, pair_first_index, rotate_rows, sector_fold,
                          transfer_history, transfer_history_sector)
+from .step_forces import apply_step_forces
 from .walls import N_WALLS, WALL_BOTTOM, WALL_RIM, WALL_TOP, wall_geometry
 
 STATUS_OK = 0
@@ -299,7 +300,7 @@ def rebuild_sector(pos, vel, omg, force, torque, ext_force, ext_torque, wall_his
     force and torque, the wall-contact histories and forces (``rotate_rows``); the pair histories and
     image codes follow in :func:`~primer.dem.neighbours.transfer_history_sector`. ``rot`` (k, 2), and
     ``reach`` [m] the largest cutoff. Returns (status, particle, nb_start, nb_j, nb_m, pair_i, flags,
-    history)."""
+    history, q) with q the fold of each particle (multiples of 2π/k)."""
     q = sector_fold(pos, rot)
     rotate_rows(vel, q, rot)
     rotate_rows(omg, q, rot)
@@ -316,7 +317,7 @@ def rebuild_sector(pos, vel, omg, force, torque, ext_force, ext_torque, wall_his
     new_hist = np.zeros((npairs, 3))
     transfer_history_sector(nb_start, nb_j, nb_m, pair_flag, pair_hist, new_start, new_j, new_m, new_flag,
                             new_hist, q, rot)
-    return status, bad, new_start, new_j, new_m, pair_first_index(new_start), new_flag, new_hist
+    return status, bad, new_start, new_j, new_m, pair_first_index(new_start), new_flag, new_hist, q
 
 
 @njit(cache=True, inline="always")
@@ -335,7 +336,7 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
               ext_force, ext_torque, has_ext, gravity, has_gravity, travel, nb_start, nb_j, pair_i,
               pair_flag, pair_hist, pair_ft, acc, wall_flag, wall_hist, wall_force, wp,
               wflags, mat, normal_model, rolling, dt, predict, average, wall_speed, skin, lo, hi, cell,
-              ncell, periodic, length, overlap_limit, nsec, rot, nb_m, reach):
+              ncell, periodic, length, overlap_limit, nsec, rot, nb_m, reach, step_forces):
     """Advance ``nsteps`` velocity-Verlet steps. Returns (info int64[6], travel, lists..., nb_m).
 
     ``info = [status, steps done, bad particle, contacts, wall contacts, rebuilds]``. ``travel`` [m]
@@ -349,8 +350,17 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
     largest cutoff): the rebuilds fold the particles into the wedge (:func:`rebuild_sector`); between
     rebuilds a particle may be outside it by less than skin/2, which changes nothing (the walls are
     symmetric about the axis and each pair slot keeps its image). Outside a sector ``nb_m`` is empty
-    and returned as it came."""
+    and returned as it came.
+
+    ``step_forces`` (:class:`~primer.dem.step_forces.StepForces`): if active, the external force is
+    re-evaluated at the start of every step (:func:`~primer.dem.step_forces.apply_step_forces`), and
+    in a sector its base and fluid velocity are turned with the folds."""
     info = np.zeros(6, np.int64)
+    per_step = step_forces.base.shape[0] > 0
+    n_scratch = pos.shape[0] if per_step else 0
+    scratch = np.empty((n_scratch, 3))
+    if per_step:
+        apply_step_forces(step_forces, scratch, pos, vel, radius, nb_start, nb_j, nb_m, nsec, rot, force, ext_force)
     vmax = math.sqrt(initial_integrate(pos, vel, omg, force, torque, inv_mass, inv_inertia, dt, lo,
                                        length, periodic))
     travel += vmax * dt
@@ -359,9 +369,13 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
         hw, margin = damping_window(dt, vmax, wall_speed, average)
         if not travel <= 0.5 * (skin - margin):
             if nsec:
-                status, bad, nb_start, nb_j, nb_m, pair_i, pair_flag, pair_hist = rebuild_sector(
+                status, bad, nb_start, nb_j, nb_m, pair_i, pair_flag, pair_hist, q = rebuild_sector(
                     pos, vel, omg, force, torque, ext_force, ext_torque, wall_hist, wall_force, radius, skin,
                     lo, hi, cell, ncell, periodic, nb_start, nb_j, nb_m, pair_flag, pair_hist, rot, reach)
+                if per_step:
+                    rotate_rows(step_forces.base, q, rot)
+                    if step_forces.fluid_velocity.shape[0] > 0:
+                        rotate_rows(step_forces.fluid_velocity, q, rot)
             else:
                 status, bad, nb_start, nb_j, pair_i, pair_flag, pair_hist = rebuild(
                     pos, vel, radius, skin, lo, hi, cell, ncell, periodic, length, nb_start, nb_j, pair_flag,
@@ -379,10 +393,11 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
                                      hdt, nb_start, pair_i, nb_j, pair_flag, pair_hist, pair_ft, acc,
                                      mat, normal_model, rolling, dt, hw, margin, length, periodic,
                                      overlap_limit, nsec, rot, nb_m)
+        fuse_next = s < nsteps - 1 and not per_step     # the next step's kick and drift in the same loop
         vmax2, nwall, nbadw = gather_and_integrate(
             pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, ext_force, ext_torque,
             has_ext, gravity, has_gravity, acc, rolling, wall_flag, wall_hist, wall_force, wp, wflags, mat,
-            normal_model, dt, hdt, hw, margin, s < nsteps - 1, lo, length, periodic, overlap_limit)
+            normal_model, dt, hdt, hw, margin, fuse_next, lo, length, periodic, overlap_limit)
         vmax = math.sqrt(vmax2)
         travel += vmax * dt
         info[1] = s + 1
@@ -391,4 +406,11 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
         if nbad + nbadw > 0:
             info[0] = STATUS_OVERLAP
             break
+        if per_step and s < nsteps - 1:
+            # the next step's external force at x(t), v(t), then its first half kick and drift
+            apply_step_forces(step_forces, scratch, pos, vel, radius, nb_start, nb_j, nb_m, nsec, rot, force,
+                              ext_force)
+            vmax = math.sqrt(initial_integrate(pos, vel, omg, force, torque, inv_mass, inv_inertia, dt, lo,
+                                               length, periodic))
+            travel += vmax * dt
     return info, travel, nb_start, nb_j, pair_i, pair_flag, pair_hist, pair_ft, nb_m

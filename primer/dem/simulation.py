@@ -4,7 +4,9 @@
 >>> sim.run(10_000, trackers=[recorder], interval=100)                          # doctest: +SKIP
 
 * :meth:`Simulation.step` advances N steps with an optional extra per-particle force [N] and torque
-  [N m] held constant over the N steps (the hook for the fluid coupling).
+  [N m] held constant over the N steps (the hook for the fluid coupling), or with a force re-evaluated
+  every step (:class:`~primer.dem.step_forces.StepForces`: drag against a held fluid velocity, squeeze
+  lubrication).
 * :meth:`Simulation.run` tells trackers (:mod:`primer.trackers`: ``initialize / handle / finalize``,
   as the coupled driver and the swirl solver do) after every ``interval`` steps; :class:`Recorder` is
   a tracker that stores :meth:`Simulation.outputs`. No prints inside the solver: the progress bar
@@ -29,6 +31,7 @@ from .integrate import (STATUS_NAMES, STATUS_OK, STATUS_OVERLAP, damping_window,
 from .material import Material, check_time_step
 from .neighbours import cell_grid, spatial_order
 from .state import State, write_vtk
+from .step_forces import StepForces
 from .._threads import numba_threads
 from ..trackers import ProgressBar, Tracker, TrackerCollection
 from .walls import WALL_BOTTOM, WALL_RIM, WALL_TOP, Domain
@@ -37,6 +40,7 @@ __all__ = ["Simulation", "SimulationError", "Recorder"]
 
 NORMAL_MODELS = {"hertz": NORMAL_HERTZ, "hooke": NORMAL_HOOKE}
 TANGENTIAL_QUADRATURES = {"midpoint": TANGENTIAL_MIDPOINT, "endpoint": TANGENTIAL_ENDPOINT}
+_NO_STEP_FORCES = StepForces.none()
 
 
 class SimulationError(RuntimeError):
@@ -172,7 +176,7 @@ class Simulation:
         """Build the list and compute the forces at t without advancing (dt = 0: no history update)."""
         s = self.state
         if self.nsec:
-            status, bad, *lists = rebuild_sector(
+            status, bad, *lists, _fold = rebuild_sector(
                 s.pos, s.vel, s.omg, s.force, s.torque, s.ext_force, s.ext_torque, s.wall_hist, s.wall_force,
                 s.radius, self.skin, self.lo, self.hi, self.cell, self.ncell, self.periodic, s.nb_start, s.nb_j,
                 s.nb_m, s.pair_flag, s.pair_hist, self.rot, self.reach)
@@ -212,13 +216,23 @@ class Simulation:
         return int(bool(self.gravity.any()))
 
     # ------------------------------------------------------------------ stepping
-    def step(self, nsteps: int = 1, external_force=None, external_torque=None) -> np.ndarray:
+    def step(self, nsteps: int = 1, external_force=None, external_torque=None, step_forces=None) -> np.ndarray:
         """Advance ``nsteps`` steps. ``external_force`` (N, 3) [N] / ``external_torque`` (N, 3) [N m]
         are added to every particle on every step (kept until replaced; ``None`` keeps the current
-        ones). Returns ``[status, steps, particle, contacts, wall contacts, rebuilds]``."""
+        ones). ``step_forces`` (:class:`~primer.dem.step_forces.StepForces`) instead re-evaluates the
+        external force at the start of every step (a drag against a held fluid velocity, squeeze
+        lubrication); the state's external force is then the last step's. Returns
+        ``[status, steps, particle, contacts, wall contacts, rebuilds]``."""
         s = self.state
         if nsteps < 1:
             return self.last_info
+        if step_forces is None:
+            step_forces = _NO_STEP_FORCES
+        elif external_force is not None:
+            raise ValueError("external_force and step_forces are exclusive: put the held part in step_forces.base")
+        elif step_forces.base.shape[0] != s.n:
+            raise ValueError(f"step_forces.base has {step_forces.base.shape[0]} rows: it must have one per "
+                             f"particle ({s.n})")
         if not hasattr(self, "_inv_mass"):
             self._inv_mass = 1.0 / s.mass
             self._inv_inertia = 1.0 / s.inertia
@@ -235,13 +249,13 @@ class Simulation:
         with numba_threads(1 if s.n < self.min_parallel_n else None):
             info, travel, *lists = run_steps(
                 int(nsteps), s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, self._inv_mass,
-                self._inv_inertia, s.ext_force, s.ext_torque, self._has_ext(), self.gravity,
+                self._inv_inertia, s.ext_force, s.ext_torque, int(step_forces.active) or self._has_ext(), self.gravity,
                 self._has_gravity(), s.list_travel, s.nb_start, s.nb_j, s.pair_i,
                 s.pair_flag, s.pair_hist, s.pair_ft, self._acc, s.wall_flag, s.wall_hist, s.wall_force,
                 self.wp, self.wflags, self.mat, self.normal_model, self.rolling, self.dt, self.predict,
                 self.average, self.wall_speed, self.skin,
                 self.lo, self.hi, self.cell, self.ncell, self.periodic, self.length, self.overlap_limit,
-                self.nsec, self.rot, s.nb_m, self.reach)
+                self.nsec, self.rot, s.nb_m, self.reach, step_forces)
         s.nb_start, s.nb_j, s.pair_i, s.pair_flag, s.pair_hist, s.pair_ft, s.nb_m = lists
         s.list_travel = float(travel)
         s.step += int(info[1])

@@ -1,0 +1,155 @@
+r"""External forces re-evaluated at every DEM step inside the stepping kernel.
+
+A fluid coupling hands the DEM a force per particle for a whole coupling interval. Two parts of it change
+faster than the interval and must follow the particles step by step: the drag against a held fluid
+field, and the squeeze lubrication between nearly touching particles (stiff: its relaxation time m/β
+can be shorter than a coupling interval). :class:`StepForces` carries what they need, and
+:func:`~primer.dem.integrate.run_steps` evaluates, at the start of every step (positions x(t),
+velocities v(t)),
+
+    F_ext,i = F_base,i + β_i (u_i − v_i) + Σ_j F^lub_ij,
+
+with F^lub the squeeze force of :func:`squeeze_lubrication_forces` (the law of
+:mod:`primer.coupling.lubrication`). Evaluating them here rather than from Python between one-step
+calls changes no arithmetic (the same operations in the same order: bit-identical on the full disk,
+``tests/test_dem_step_forces.py``) and removes one Python call per DEM step.
+
+SI units: forces [N], drag coefficients β [kg/s], velocities [m/s], viscosity [Pa s], gaps [m].
+"""
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+
+class StepForces(NamedTuple):
+    """What :func:`~primer.dem.integrate.run_steps` needs to re-evaluate the external force every step.
+
+    ``base`` (N, 3) [N]: held over the call (pressure, stress, buoyancy; or the whole held fluid force);
+    ``drag_coefficient`` (N,) [kg/s] and ``fluid_velocity`` (N, 3) [m/s] (Cartesian): the linear drag
+    β (u − v), absent if empty; ``lubrication`` [η (Pa s), h_min (m), h_max (m)]: the squeeze force,
+    absent if empty. In a sector the rows of ``base`` and ``fluid_velocity`` are turned with the
+    particles that a list rebuild folds back into the wedge (so, like the state, they may come back
+    rotated)."""
+
+    base: np.ndarray
+    drag_coefficient: np.ndarray
+    fluid_velocity: np.ndarray
+    lubrication: np.ndarray
+
+    @classmethod
+    def none(cls) -> "StepForces":
+        """No per-step force: the external force of the state is held (the default)."""
+        return cls(np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3)), np.zeros(0))
+
+    @classmethod
+    def make(cls, base, drag_coefficient=None, fluid_velocity=None, viscosity=0.0, h_min=0.0,
+             h_max=0.0) -> "StepForces":
+        """Checked record: ``base`` (N, 3) [N]; a drag needs both ``drag_coefficient`` (N,) [kg/s, ≥ 0]
+        and ``fluid_velocity`` (N, 3) [m/s]; lubrication is on for ``viscosity`` > 0 [Pa s] with
+        0 < ``h_min`` < ``h_max`` [m]."""
+        base = np.ascontiguousarray(base, float).copy()
+        if base.ndim != 2 or base.shape[1] != 3:
+            raise ValueError(f"base has shape {base.shape}: it must be (N, 3)")
+        n = base.shape[0]
+        if (drag_coefficient is None) != (fluid_velocity is None):
+            raise ValueError("drag_coefficient and fluid_velocity go together: give both or neither")
+        if drag_coefficient is None:
+            beta, u = np.zeros(0), np.zeros((0, 3))
+        else:
+            beta = np.ascontiguousarray(drag_coefficient, float).reshape(-1).copy()
+            u = np.ascontiguousarray(fluid_velocity, float).copy()
+            if beta.shape != (n,) or u.shape != (n, 3):
+                raise ValueError(f"drag_coefficient {beta.shape} and fluid_velocity {u.shape} must be ({n},) "
+                                 f"and ({n}, 3)")
+            if not np.all(beta >= 0):
+                raise ValueError(f"drag_coefficient = {float(beta[~(beta >= 0)][0])!r} kg/s is not allowed: it "
+                                 "must lie in [0, inf)")
+        if not viscosity >= 0:
+            raise ValueError(f"viscosity = {viscosity!r} Pa s is not allowed: it must lie in [0, inf)")
+        lub = np.zeros(0)
+        if viscosity > 0:
+            if not 0 < h_min < h_max:
+                raise ValueError(f"h_min = {h_min!r} m, h_max = {h_max!r} m are not allowed: 0 < h_min < h_max")
+            lub = np.array([float(viscosity), float(h_min), float(h_max)])
+        return cls(base, beta, u, lub)
+
+    @property
+    def active(self) -> bool:
+        return self.base.shape[0] > 0
+
+
+@njit(cache=True)
+def squeeze_lubrication_forces(pos, vel, radius, nb_start, nb_j, viscosity, h_min, h_max, out, nsec, rot, nb_m):
+    """Add the squeeze lubrication force of every listed pair to ``out`` (N, 3) [N]; returns the pair count.
+
+    F_i = −(6π η a*² / max(h, h_min)) ((v_i − v_j)·n) n for surface gaps h < ``h_max`` [m]
+    (:mod:`primer.coupling.lubrication`), j receiving the opposite force. In a sector (``nsec`` = k > 0)
+    slot s's partner is nb_j[s] rotated by (cos, sin) = ``rot[nb_m[s]]``."""
+    n = pos.shape[0]
+    count = 0
+    for i in range(n):
+        for s in range(nb_start[i], nb_start[i + 1]):
+            j = nb_j[s]
+            xj, yj = pos[j, 0], pos[j, 1]
+            vxj, vyj = vel[j, 0], vel[j, 1]
+            c, sn, m = 1.0, 0.0, 0
+            if nsec:
+                m = nb_m[s]
+                if m != 0:
+                    c, sn = rot[m, 0], rot[m, 1]
+                    xj, yj = c * xj - sn * yj, sn * xj + c * yj
+                    vxj, vyj = c * vxj - sn * vyj, sn * vxj + c * vyj
+            dx = pos[i, 0] - xj
+            dy = pos[i, 1] - yj
+            dz = pos[i, 2] - pos[j, 2]
+            dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+            h = dist - radius[i] - radius[j]
+            if h >= h_max or dist == 0.0:
+                continue
+            h = max(h, h_min)
+            nx, ny, nz = dx / dist, dy / dist, dz / dist
+            vn = (vel[i, 0] - vxj) * nx + (vel[i, 1] - vyj) * ny + (vel[i, 2] - vel[j, 2]) * nz
+            a = radius[i] * radius[j] / (radius[i] + radius[j])
+            f = -6.0 * math.pi * viscosity * a * a / h * vn
+            fx, fy, fz = f * nx, f * ny, f * nz
+            out[i, 0] += fx
+            out[i, 1] += fy
+            out[i, 2] += fz
+            if not (j == i and 2 * m == nsec):
+                # the image's force rotated back by -m α onto j
+                out[j, 0] -= c * fx + sn * fy
+                out[j, 1] -= c * fy - sn * fx
+                out[j, 2] -= fz
+            count += 1
+    return count
+
+
+@njit(cache=True)
+def apply_step_forces(sf, scratch, pos, vel, radius, nb_start, nb_j, nb_m, nsec, rot, force, ext_force):
+    """Set the external force of this step from ``sf`` (:class:`StepForces`) at the current positions and
+    velocities, updating the stored total force of t by the change (as
+    :meth:`~primer.dem.simulation.Simulation.step` does for a new external force): ``force += new −
+    ext_force``, ``ext_force = new``. ``scratch`` (N, 3) holds the new force."""
+    n = pos.shape[0]
+    drag = sf.drag_coefficient.shape[0] > 0
+    beta = sf.drag_coefficient
+    u = sf.fluid_velocity
+    base = sf.base
+    for i in range(n):
+        for k in range(3):
+            if drag:
+                scratch[i, k] = beta[i] * (u[i, k] - vel[i, k]) + base[i, k]
+            else:
+                scratch[i, k] = base[i, k]
+    lub = sf.lubrication
+    if lub.shape[0] > 0:
+        squeeze_lubrication_forces(pos, vel, radius, nb_start, nb_j, lub[0], lub[1], lub[2], scratch, nsec, rot,
+                                   nb_m)
+    for i in range(n):
+        for k in range(3):
+            force[i, k] += scratch[i, k] - ext_force[i, k]
+            ext_force[i, k] = scratch[i, k]

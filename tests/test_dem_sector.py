@@ -370,3 +370,27 @@ def test_sector_inputs_validated():
     dom = rheometer_sector(PR, H, 1.0, 6)
     assert dom.replicas == 6 and dom.sector_angle == pytest.approx(np.pi / 3)
     assert rheometer_gap(PR, H).replicas == 1
+
+
+def test_a_state_moved_to_another_domain_gets_a_new_list():
+    """A state whose list was built in a 2π/4 sector (slots with image codes), handed to a Simulation of
+    the full disk, would have its slots read as plain pairs (partners a quarter turn away taken as
+    neighbours, real neighbours missed): the list is rebuilt for the new domain, so the run behaves as a
+    fresh one. Without the rebuild the full disk stopped with a runaway overlap 2 steps later (measured
+    before the fix); a state handed to a Simulation of the domain it was built for keeps its list."""
+    sec = swirling_sector(4, full=False)
+    sec.step(20)
+    state = sec.state
+    assert state.nb_m.size > 0 and np.any(state.nb_m != 0)
+    fresh = State.from_positions(state.pos, state.radius, 1000.0, vel=state.vel, omg=state.omg)
+    disk = Simulation(MAT, state, rheometer_gap(PR, H, 1500.0), dt=DT, gravity=(0, 0, -9.81))
+    ref = Simulation(MAT, fresh, rheometer_gap(PR, H, 1500.0), dt=DT, gravity=(0, 0, -9.81))
+    assert state.nb_m.size == 0 and state.meta["list_for"]["sector"] == 0
+    np.testing.assert_array_equal(state.nb_j, ref.state.nb_j)
+    disk.step(200)
+    ref.step(200)
+    assert disk.max_overlap_ratio() < 0.05
+    assert disk.max_overlap_ratio() == pytest.approx(ref.max_overlap_ratio(), rel=0.5)
+    # a Simulation of the domain the list was built for keeps the list it finds
+    again = Simulation(MAT, ref.state, rheometer_gap(PR, H, 1500.0), dt=DT, gravity=(0, 0, -9.81))
+    assert again.state.nb_j is ref.state.nb_j

@@ -161,10 +161,27 @@ class Simulation:
         self.rebuilds = 0
         # per-particle pair force + torque of each chunk of the pair loop (zero between steps)
         self._acc = np.zeros((PAIR_CHUNKS, state.n, 6))
+        if state.list_built and not self._list_fits(state):
+            # a list built for another domain (another sector, box or skin): its slots and image codes
+            # mean nothing here; rebuild it (the contact history of the pairs it still holds is kept)
+            state.list_built = False
         if not state.list_built:
             self._setup()
 
     # ------------------------------------------------------------------ internals
+    def _list_key(self) -> dict:
+        """What the neighbour list depends on: the sector, the box, its periodicity and the skin."""
+        return {"sector": self.nsec, "lo": self.lo.tolist(), "hi": self.hi.tolist(),
+                "periodic": self.periodic.tolist(), "skin": self.skin}
+
+    def _list_fits(self, state: State) -> bool:
+        """Whether the state's list was built for this domain: by the key stored when it was built, or,
+        for a state saved before keys were kept, by whether its slots carry sector image codes."""
+        key = state.meta.get("list_for")
+        if key is not None:
+            return key == self._list_key()
+        return (state.nb_m.size > 0) == bool(self.nsec) or state.nb_j.size == 0
+
     def sort_spatially(self) -> None:
         """Reorder particles by cell (memory locality); only before the first step."""
         order = spatial_order(self.state.pos, self.lo, self.cell, self.ncell, self.periodic)
@@ -186,6 +203,7 @@ class Simulation:
                                           self.ncell, self.periodic, self.length, s.nb_start,
                                           s.nb_j, s.pair_flag, s.pair_hist)
             s.nb_start, s.nb_j, s.pair_i, s.pair_flag, s.pair_hist = lists
+            s.nb_m = np.zeros(0, np.int8)       # no image codes outside a sector (a list from one is gone)
         if status != STATUS_OK:
             raise ValueError(f"initial state: {STATUS_NAMES[status]} (particle id {s.ids[bad]})")
         s.list_travel = 0.0
@@ -205,6 +223,7 @@ class Simulation:
                              self.mat, self.normal_model, 0.0, 0.0, hw, margin, False, self.lo, self.length,
                              self.periodic, self.overlap_limit)
         s.list_built = True
+        s.meta["list_for"] = self._list_key()
         self._inv_mass = 1.0 / s.mass
         self._inv_inertia = 1.0 / s.inertia
 

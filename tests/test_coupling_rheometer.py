@@ -210,3 +210,21 @@ def test_motor_torque_is_the_plate_reaction_plus_contacts():
         ratio[phi] = rec.motor_fluid_torque / rec.fluid_torque
     assert abs(ratio[0.0] - 1) < 0.02
     assert ratio[0.30] < ratio[0.0] - 0.05
+
+
+def test_dem_threads_change_the_speed_not_the_answer():
+    """dem_threads = 2 runs the DEM on two threads even for a small system (the DEM's own default keeps
+    fewer than 4,096 particles on one), and the trajectory is the same bit for bit (the pair pass sums in
+    fixed chunks, whatever the thread count)."""
+    import numba
+    runs = {}
+    for threads in (1, 2):
+        run = CoupledRheometer(SuspensionCase(**(SHORT | dict(t_end=0.002, sector=8, dem_threads=threads))))
+        run.run()
+        runs[threads] = run
+    assert runs[2].sim.min_parallel_n == 0 and runs[1].sim.min_parallel_n > runs[1].n
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("numba has one thread here")
+    for name in ("pos", "vel", "omg"):
+        assert np.array_equal(getattr(runs[1].state, name), getattr(runs[2].state, name)), name
+    assert [r.total_torque for r in runs[1].records] == [r.total_torque for r in runs[2].records]

@@ -103,8 +103,12 @@ class CoupledRheometer:
         self.n = state.n
         domain = (dem.rheometer_gap(c.plate_radius, c.gap, self.omega) if k == 1 else
                   dem.rheometer_sector(c.plate_radius, c.gap, self.omega, k))
+        # dem_threads > 1 is the user's choice: the DEM runs on that many threads whatever its size (the
+        # DEM's own default keeps systems below 4,096 particles on one thread; a sector's 1-3 thousand
+        # particles gain from two)
         self.sim = None if not self.n else dem.Simulation(self.material, state, domain, c.dem_time_step,
-                                                          gravity=(0.0, 0.0, -c.gravity))
+                                                          gravity=(0.0, 0.0, -c.gravity),
+                                                          **({"min_parallel_n": 0} if c.dem_threads > 1 else {}))
         if fresh and self.n:
             # particles in cell order: neighbours close in memory
             self.sim.sort_spatially()

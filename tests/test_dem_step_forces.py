@@ -138,3 +138,136 @@ def test_a_step_forces_record_of_the_wrong_size_is_refused():
         sim.step(1, step_forces=dem.StepForces.make(np.zeros((3, 3))))
     with pytest.raises(ValueError, match="exclusive"):
         sim.step(1, external_force=np.zeros((2, 3)), step_forces=dem.StepForces.make(np.zeros((2, 3))))
+
+
+# --- the full lubrication (pairs and walls, forces and torques) -----------------------------------
+
+from primer.dem.lubrication import pair_lubrication, wall_lubrication   # noqa: E402
+from primer.dem.step_forces import full_lubrication                      # noqa: E402
+from primer.dem.walls import wall_geometry                               # noqa: E402
+
+A = 100e-6
+ETA, H_MIN, H_MAX = 1e-3, 0.01 * A, 0.5 * A
+MAT = dem.Material(youngs_modulus=1e5, poisson_ratio=0.33, restitution=0.9, friction=0.3, density=1000.0)
+
+
+def _crowd(domain, seed=0, omega_spin=300.0):
+    """A packing (φ = 0.35) of the 0.5 mm gap of a 2 mm disk (or its sector), random velocities and spins; the
+    Simulation's list (skin 0.3 a + h_max) holds every pair within the cut-off."""
+    rng = np.random.default_rng(seed)
+    pk = dem.pack_gap(0.35, 2e-3, 0.5e-3, A, seed=seed, sector=domain.sector or None)
+    pos = pk.pos
+    vel = rng.normal(0, 1e-3, (len(pos), 3))
+    omg = rng.normal(0, omega_spin, (len(pos), 3))
+    sim = dem.Simulation(MAT, dem.State.from_positions(pos, A, 1000.0, vel=vel, omg=omg), domain, 2e-6,
+                         skin=0.3 * A + H_MAX)
+    return sim
+
+
+def _full(sim):
+    s = sim.state
+    f, t, load = np.zeros((s.n, 3)), np.zeros((s.n, 3)), np.zeros((3, 4))
+    count = full_lubrication(s.pos, s.vel, s.omg, s.radius, s.nb_start, s.nb_j, s.nb_m, sim.nsec, sim.rot, sim.length,
+                             sim.periodic, sim.wp, sim.wflags, ETA, H_MIN, H_MAX, f, t, load)
+    return f, t, load, count
+
+
+def test_full_lubrication_is_the_law_summed_over_pairs_and_walls():
+    """The kernel against the laws called pair by pair and wall by wall from Python (all pairs by brute
+    force, not the list: so the list is shown to hold every pair within the cut-off)."""
+    sim = _crowd(dem.rheometer_gap(2e-3, 0.5e-3, 40.0))
+    s = sim.state
+    f, t, load, count = _full(sim)
+    rf, rt, rload, pairs = np.zeros_like(f), np.zeros_like(t), np.zeros((3, 4)), 0
+    for i in range(s.n):
+        for j in range(i + 1, s.n):
+            d = s.pos[i] - s.pos[j]
+            if np.linalg.norm(d) - 2 * A >= H_MAX:
+                continue
+            fi, ti, tj = pair_lubrication(tuple(d), tuple(s.vel[i] - s.vel[j]), tuple(s.omg[i]), tuple(s.omg[j]),
+                                          A, A, ETA, H_MIN, H_MAX)
+            rf[i] += fi
+            rf[j] -= fi
+            rt[i] += ti
+            rt[j] += tj
+            pairs += 1
+        for w in range(3):
+            ov, nx, ny, nz, cx, cy, cz, vx, vy, vz = wall_geometry(w, *s.pos[i], A, sim.wp)
+            if -ov >= H_MAX:
+                continue
+            fw, tw = wall_lubrication((nx, ny, nz), -ov, tuple(s.vel[i] - (vx, vy, vz)), tuple(s.omg[i]),
+                                      (0.0, 0.0, 40.0 if w == 1 else 0.0), A, ETA, H_MIN, H_MAX)
+            rf[i] += fw
+            rt[i] += tw
+            rload[w, :3] -= fw
+            rload[w, 3] -= np.cross(s.pos[i], fw)[2] + tw[2]
+    assert count == pairs > 10 and np.abs(rload[:, 3]).min() > 0
+    scale = np.abs(rf).max()
+    np.testing.assert_allclose(f, rf, rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(t, rt, rtol=0, atol=1e-12 * np.abs(rt).max())
+    np.testing.assert_allclose(load, rload, rtol=1e-12, atol=1e-12 * np.abs(rload).max())
+
+
+def test_full_lubrication_conserves_momentum_and_dissipates():
+    """Walls at rest: what the particles gain the walls lose (force, and torque about the axis, pairs
+    conserving angular momentum exactly), and the power Σ F·v + T·ω is ≤ 0 (the law's −Φ)."""
+    sim = _crowd(dem.rheometer_gap(2e-3, 0.5e-3, 0.0), seed=1)
+    s = sim.state
+    f, t, load, _ = _full(sim)
+    np.testing.assert_allclose(f.sum(0) + load[:, :3].sum(0), 0.0, atol=1e-12 * np.abs(f).sum())
+    lz = (np.cross(s.pos, f)[:, 2] + t[:, 2]).sum()
+    assert abs(lz + load[:, 3].sum()) <= 1e-12 * (np.abs(np.cross(s.pos, f)[:, 2]).sum() + np.abs(t[:, 2]).sum())
+    power = (f * s.vel).sum() + (t * s.omg).sum()
+    assert power < 0
+
+
+def test_full_lubrication_in_a_sector_equals_the_symmetric_full_disk():
+    """A 2π/4 sector and the full disk made of its four rotated copies: every particle of the wedge gets
+    the force and torque of its copy in the disk (pairs across the cuts through the rotated images, the
+    torques rotated back), and the walls receive a quarter of the disk's torque about the axis."""
+    import sys
+    sys.path.insert(0, str(__import__("pathlib").Path(__file__).parent))
+    from test_dem_sector import replicate
+    k = 4
+    sec = _crowd(dem.rheometer_sector(2e-3, 0.5e-3, 40.0, k), seed=2)
+    s = sec.state
+    disk = dem.Simulation(MAT, dem.State.from_positions(replicate(s.pos, k), A, 1000.0, vel=replicate(s.vel, k),
+                                                        omg=replicate(s.omg, k)),
+                          dem.rheometer_gap(2e-3, 0.5e-3, 40.0), 2e-6, skin=0.3 * A + H_MAX)
+    fs, ts, ls, _ = _full(sec)
+    fd, td, ld, _ = _full(disk)
+    first = np.argsort(disk.state.ids)[:s.n]           # the disk's first block, in the sector's order
+    by_id = np.argsort(s.ids)
+    np.testing.assert_allclose(fs[by_id], fd[first], rtol=0, atol=1e-9 * np.abs(fd).max())
+    np.testing.assert_allclose(ts[by_id], td[first], rtol=0, atol=1e-9 * np.abs(td).max())
+    np.testing.assert_allclose(k * ls[:, 3], ld[:, 3], rtol=1e-9)
+
+
+def test_full_lubrication_in_the_coupled_rheometer_loads_the_plate():
+    """lubrication_model = 'full' in a coupled run: the torque the motor supplies against the top plate's
+    lubrication is recorded and in the total; squeeze-only records none."""
+    kw = dict(lubrication=True, force_update="held")
+    full = CoupledRheometer(SuspensionCase(**(CASE | kw | dict(lubrication_model="full"))))
+    squeeze = CoupledRheometer(SuspensionCase(**(CASE | kw)))
+    for _ in range(4):
+        rf, rs = full.step(), squeeze.step()
+    assert rs.lubrication_torque == 0.0
+    assert rf.lubrication_torque != 0.0
+    assert rf.total_torque == rf.fluid_torque + rf.contact_torque + rf.lubrication_torque
+    with pytest.raises(ValueError, match="lubrication_model = 'ful' is not allowed"):
+        SuspensionCase(**(CASE | dict(lubrication_model="ful")))
+
+
+def test_the_list_of_a_lubricated_run_holds_every_pair_within_the_cut_off():
+    """The cut-off here is half a radius, beyond the 0.3 a skin the DEM takes for contacts alone: the
+    coupled driver widens the skin by the cut-off, so after a run every pair closer than h_max (found by
+    brute force) is a slot of the list (with the old skin, pairs 0.3–0.5 a apart were missing)."""
+    run = CoupledRheometer(SuspensionCase(**(CASE | dict(lubrication=True))))
+    for _ in range(6):
+        run.step()
+    s, h_max = run.state, run.case.lubrication_cutoff * run.case.particle_radius
+    assert run.sim.skin == pytest.approx(0.3 * run.case.particle_radius + h_max)
+    gap = np.linalg.norm(s.pos[:, None] - s.pos[None], axis=2) - s.radius[:, None] - s.radius[None]
+    i, j = np.nonzero(np.triu(gap < h_max, 1))
+    listed = set(zip(np.minimum(s.pair_i, s.nb_j).tolist(), np.maximum(s.pair_i, s.nb_j).tolist()))
+    assert len(i) > 100 and set(zip(i.tolist(), j.tolist())) <= listed

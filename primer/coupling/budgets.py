@@ -187,6 +187,9 @@ def _check_particle_model(rheo):
                                   "force); 'every_step' re-evaluates the drag inside the DEM substeps")
     if rheo.sim is not None and rheo.sim.rolling:
         raise NotImplementedError("rolling friction torques are not in the budgets")
+    if rheo.case.lubrication and rheo.case.lubrication_model != "squeeze":
+        raise NotImplementedError(f"lubrication_model = {rheo.case.lubrication_model!r} is not in the budgets: they "
+                                  "carry the squeeze term between pairs only (no shear, rotation or wall terms)")
 
 
 def _pairs(sim):

@@ -12,6 +12,7 @@ from . import drag as drag_laws
 
 FORCE_UPDATES = ("held", "every_step")
 VOID_FRACTIONS = ("kernel", "centre")
+LUBRICATION_MODELS = ("squeeze", "full")
 
 
 def _number(name, value, lo=-math.inf, hi=math.inf, *, lo_open=False, hi_open=False, integer=False):
@@ -67,7 +68,9 @@ class SuspensionCase:
     seed: int = 0
     dem_threads: int = 1              # DEM threads (at most numba's thread count; results do not depend on it)
     sector: int = 1                   # k: particles in a wedge of angle 2π/k, periodic in θ (1: the full disk)
-    lubrication: bool = False         # add the squeeze lubrication force of .lubrication (lesson 9)
+    lubrication: bool = False         # add the lubrication force (lesson 9)
+    lubrication_model: str = "squeeze"  # "squeeze": pairs' squeeze term (.lubrication); "full": squeeze, shear and
+    #                                     rotation, pairs and walls (primer.dem.lubrication), forces and torques
     lubrication_min_gap: float = 0.01  # h_min / a [-]
     lubrication_cutoff: float = 0.05   # h_max / a [-]
 
@@ -106,6 +109,7 @@ class SuspensionCase:
                 hi_open=True)
         for name, value, allowed in (("drag", self.drag, drag_laws.LAWS), ("void_fraction", self.void_fraction,
                                      VOID_FRACTIONS), ("force_update", self.force_update, FORCE_UPDATES),
+                                     ("lubrication_model", self.lubrication_model, LUBRICATION_MODELS),
                                      ("mesh", self.mesh, PAPER_MESHES)):
             if not isinstance(value, str):
                 raise ValueError(f"{name} = {value!r} is not allowed: use one of {tuple(allowed)}")

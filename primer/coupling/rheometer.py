@@ -65,6 +65,9 @@ class CouplingRecord:
     # records written before it was kept
     motor_fluid_torque: float = math.nan
     motor_torque: float = math.nan
+    # the torque the motor supplies against the lubrication between the particles and the top plate [N m]
+    # (lubrication_model = "full"; in total_torque and motor_torque)
+    lubrication_torque: float = 0.0
 
 
 class CoupledRheometer:
@@ -106,9 +109,13 @@ class CoupledRheometer:
         # dem_threads > 1 is the user's choice: the DEM runs on that many threads whatever its size (the
         # DEM's own default keeps systems below 4,096 particles on one thread; a sector's 1-3 thousand
         # particles gain from two)
-        self.sim = None if not self.n else dem.Simulation(self.material, state, domain, c.dem_time_step,
+        # the Verlet list must hold every pair that can come within the lubrication cut-off before the next
+        # rebuild, not only those that can touch: the skin is widened by the cut-off
+        skin = 0.3 * c.particle_radius + (c.lubrication_cutoff * c.particle_radius if c.lubrication else 0.0)
+        self.sim = None if not self.n else dem.Simulation(self.material, state, domain, c.dem_time_step, skin=skin,
                                                           gravity=(0.0, 0.0, -c.gravity),
                                                           **({"min_parallel_n": 0} if c.dem_threads > 1 else {}))
+        self._step_forces = None     # the StepForces of the last coupling step (its wall_load: lubrication)
         if fresh and self.n:
             # particles in cell order: neighbours close in memory
             self.sim.sort_spatially()
@@ -158,14 +165,15 @@ class CoupledRheometer:
             self.sim.step(c.coupling_interval, external_force=self.forces)
             return
         a = c.particle_radius
-        lub = (dict(viscosity=c.viscosity, h_min=c.lubrication_min_gap * a, h_max=c.lubrication_cutoff * a)
-               if c.lubrication else {})
+        lub = (dict(viscosity=c.viscosity, h_min=c.lubrication_min_gap * a, h_max=c.lubrication_cutoff * a,
+                    model=c.lubrication_model) if c.lubrication else {})
         if c.force_update == "held":
             forces = StepForces.make(self.forces, **lub)
         else:
             forces = StepForces.make(self.forces - to_cartesian(f_drag_local, th), beta, to_cartesian(u_new, th),
                                          **lub)
         self.sim.step(c.coupling_interval, step_forces=forces)
+        self._step_forces = forces
 
     def step(self):
         """One coupling step; returns its :class:`CouplingRecord`."""
@@ -223,10 +231,13 @@ class CoupledRheometer:
         motor_fluid_T = self.d.reaction_torque(report.residual, "top")
         # the torque the motor supplies against the particles' contacts: -(torque on the plate) per copy
         contact_T = -m * self.sim.wall_torque_z(1) if self.n else 0.0
+        # and against the lubrication of the top plate (full model; its load of the last DEM step)
+        lub_T = (-m * float(self._step_forces.wall_load[1, 3])
+                 if self.n and c.lubrication and c.lubrication_model == "full" else 0.0)
         max_ov = self.sim.max_overlap_ratio() if self.n else 0.0
-        rec = CouplingRecord(self.time, fluid_T, contact_T, fluid_T + contact_T, float(eps.min()), clipped,
+        rec = CouplingRecord(self.time, fluid_T, contact_T, fluid_T + contact_T + lub_T, float(eps.min()), clipped,
                              imbalance, max_ov, t2 - t1, t4 - t3, (t1 - t0) + (t3 - t2),
-                             motor_fluid_T, motor_fluid_T + contact_T)
+                             motor_fluid_T, motor_fluid_T + contact_T + lub_T, lub_T)
         self.records.append(rec)
         return rec
 
@@ -301,7 +312,8 @@ class CoupledRheometer:
                                                   "pressure": p_vertex, "void_fraction": eps})
 
     def torque_history(self) -> dict:
-        keys = ("time", "fluid_torque", "contact_torque", "total_torque", "motor_fluid_torque", "motor_torque")
+        keys = ("time", "fluid_torque", "contact_torque", "total_torque", "motor_fluid_torque", "motor_torque",
+                "lubrication_torque")
         return {k: np.array([getattr(r, k) for r in self.records]) for k in keys}
 
 

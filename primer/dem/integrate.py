@@ -359,8 +359,10 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
     per_step = step_forces.base.shape[0] > 0
     n_scratch = pos.shape[0] if per_step else 0
     scratch = np.empty((n_scratch, 3))
+    tscratch = np.empty((n_scratch, 3))
     if per_step:
-        apply_step_forces(step_forces, scratch, pos, vel, radius, nb_start, nb_j, nb_m, nsec, rot, force, ext_force)
+        apply_step_forces(step_forces, scratch, tscratch, pos, vel, omg, radius, nb_start, nb_j, nb_m, nsec, rot,
+                          length, periodic, wp, wflags, force, torque, ext_force, ext_torque)
     vmax = math.sqrt(initial_integrate(pos, vel, omg, force, torque, inv_mass, inv_inertia, dt, lo,
                                        length, periodic))
     travel += vmax * dt
@@ -408,8 +410,8 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
             break
         if per_step and s < nsteps - 1:
             # the next step's external force at x(t), v(t), then its first half kick and drift
-            apply_step_forces(step_forces, scratch, pos, vel, radius, nb_start, nb_j, nb_m, nsec, rot, force,
-                              ext_force)
+            apply_step_forces(step_forces, scratch, tscratch, pos, vel, omg, radius, nb_start, nb_j, nb_m, nsec,
+                              rot, length, periodic, wp, wflags, force, torque, ext_force, ext_torque)
             vmax = math.sqrt(initial_integrate(pos, vel, omg, force, torque, inv_mass, inv_inertia, dt, lo,
                                                length, periodic))
             travel += vmax * dt

@@ -1,5 +1,6 @@
 r"""Pairwise and sphere–plane lubrication laws: the near-contact (singular) Stokes resistances as small
-pure ``@njit`` functions, for the composed contact model to call (laws only: no kernel here).
+pure ``@njit`` functions (laws only: the kernel that sums them over pairs and walls is
+:func:`primer.dem.step_forces.full_lubrication`).
 
 Units are SI throughout: lengths [m], velocities [m/s], angular velocities [rad/s], viscosity η [Pa s],
 forces [N], torques [N m]; translational resistances [N s/m], rotational ones [N m s].

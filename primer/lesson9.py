@@ -1,11 +1,14 @@
 """Lesson 9 — beyond the paper: relative viscosity against theory, and what lubrication changes.
 
 Run: ``python -m primer.lesson9 [--out DIR] [--quick]``. Every case runs to a steady torque by the rule of
-:func:`~primer.coupling.rheometer.run_to_steady_state` on the sector of lesson 8; η_r = T / T(φ = 0) at
+:func:`~primer.coupling.rheometer.run_to_steady_state` on the sector of lesson 8, and its verdict is tested
+as lesson 8's are (continued to twice its time); η_r = T / T(φ = 0) at
 100 1/s, without and with the squeeze lubrication of :mod:`primer.coupling.lubrication` (at each cut-off
-h_max/a of ``cutoffs``). Each steady case is then continued for ``budget_strain`` rim strain units with
-the power budget of :class:`~primer.coupling.budgets.PowerBudget`: where the motor's power goes, and who
-pays for the films' dissipation.
+h_max/a of ``cutoffs``), and with the full lubrication of :mod:`primer.dem.lubrication` — squeeze, shear and
+rotation between pairs and between the particles and the plates and rim (at each cut-off of
+``full_cutoffs``). Each steady squeeze-only case is then continued for ``budget_strain`` rim strain units
+with the power budget of :class:`~primer.coupling.budgets.PowerBudget`: where the motor's power goes, and
+who pays for the films' dissipation (the budgets carry the squeeze term only).
 """
 from __future__ import annotations
 
@@ -25,13 +28,13 @@ from .reference import PAPER_INCREASE_AT_100
 
 TITLE = "Beyond the paper: relative viscosity"
 PARAMETERS = {"quick": dict(rate=100.0, phis=[0.10, 0.30], sector=8, t_end=1.5, workers=2, cutoffs=[0.05, 0.5],
-                            budget_strain=10.0),
+                            full_cutoffs=[0.05], budget_strain=10.0),
               "full": dict(rate=100.0, phis=[0.05, 0.10, 0.20, 0.30], sector=8, t_end=4.0, workers=2,
-                           cutoffs=[0.05, 0.5], budget_strain=40.0),
+                           cutoffs=[0.05, 0.5], full_cutoffs=[0.05, 0.5], budget_strain=40.0),
               # the notebook's run (notebooks/lesson9.py): one φ with and without lubrication against the pure
               # fluid, 0.05 s on a wedge of 2π/32 — about a minute, far from steady; never the lesson's result
               "notebook": dict(rate=100.0, phis=[0.10], sector=32, t_end=0.05, workers=2, cutoffs=[0.05],
-                               budget_strain=0.0)}
+                               full_cutoffs=[], budget_strain=0.0)}
 DEFAULT_CUTOFF = 0.05
 """The squeeze force's default cut-off h_max/a (:class:`~primer.coupling.case.SuspensionCase`); the page's
 "lubrication" column. A larger cut-off makes the films act over a wider gap: the strong case."""
@@ -48,8 +51,8 @@ def _run_case(fields: dict, budget_strain: float = 0.0) -> dict:
     rim strain units with the power budget, whose batch-mean terms [W] go to ``res["power"]``."""
     from .coupling.rheometer import run_to_steady_state
     case = SuspensionCase(**fields)
-    res, _, sim = run_to_steady_state(case)
-    if res["steady"] and sim.n and budget_strain > 0:
+    res, _, sim = run_to_steady_state(case, verify=True)     # a verdict that moves at twice its time: not steady
+    if res["steady"] and sim.n and budget_strain > 0 and case.lubrication_model == "squeeze":
         power = PowerBudget(t_start=sim.time)
         t0 = sim.time
         sim.run(t_end=t0 + budget_strain / case.shear_rate, trackers=(power,))
@@ -58,20 +61,26 @@ def _run_case(fields: dict, budget_strain: float = 0.0) -> dict:
     return res
 
 
-def _label(phi: float, cutoff) -> str:
-    """The page key of a case: "0.30", "0.30_lub" (the default cut-off), "0.30_lub0.5"."""
+def _label(phi: float, cutoff, model: str = "squeeze") -> str:
+    """The page key of a case: "0.30", "0.30_lub" (squeeze, the default cut-off), "0.30_lub0.5", "0.30_full"
+    (the full lubrication at the default cut-off), "0.30_full0.5"."""
     if cutoff is None:
         return f"{phi:.2f}"
-    return f"{phi:.2f}_lub" + ("" if cutoff == DEFAULT_CUTOFF else f"{cutoff:g}")
+    return f"{phi:.2f}_" + ("lub" if model == "squeeze" else model) + ("" if cutoff == DEFAULT_CUTOFF else f"{cutoff:g}")
+
+
+def _variants(params) -> list:
+    """(model, cutoff) of each variant: (None, None) without lubrication, then the squeeze and full cut-offs."""
+    return ([(None, None)] + [("squeeze", c) for c in params["cutoffs"]]
+            + [("full", c) for c in params.get("full_cutoffs", [])])
 
 
 def compute(params: dict, seed: int = 0) -> dict:
     """η_r(φ) with and without lubrication against Einstein, Batchelor and Krieger–Dougherty."""
     base = dict(shear_rate=params["rate"], sector=params["sector"], t_end=params["t_end"], seed=seed)
-    variants = [None] + list(params["cutoffs"])           # None: no lubrication
-    cases = [base | dict(phi=0.0)] + [base | dict(phi=phi) | ({} if c is None else dict(lubrication=True,
-                                                                                           lubrication_cutoff=c))
-                                      for phi in params["phis"] for c in variants]
+    cases = [base | dict(phi=0.0)] + [base | dict(phi=phi) | ({} if c is None else dict(
+        lubrication=True, lubrication_cutoff=c, lubrication_model=model))
+        for phi in params["phis"] for model, c in _variants(params)]
     with ProcessPoolExecutor(max_workers=params["workers"], mp_context=get_context("spawn")) as pool:
         results = list(pool.map(_run_case, cases, [params["budget_strain"]] * len(cases)))
     ref, rows = results[0], []
@@ -80,17 +89,19 @@ def compute(params: dict, seed: int = 0) -> dict:
     P0 = T0 * ParallelPlate(c0.plate_radius, c0.gap).angular_velocity(c0.shear_rate)   # the pure fluid's motor power [W]
     for case, res in zip(cases[1:], results[1:]):
         cutoff = case.get("lubrication_cutoff")              # None: no lubrication
+        model = case.get("lubrication_model")
         steady = res["steady"] and ref["steady"]
         eta = res["total_torque"] / T0
         err = eta * math.hypot(res["total_torque_error"] / res["total_torque"], e0 / T0)
         eta_m = res["motor_torque"] / ref["motor_torque"]
         err_m = eta_m * math.hypot(res["motor_torque_error"] / res["motor_torque"],
                                    ref["motor_torque_error"] / ref["motor_torque"])
-        rows.append({"phi": case["phi"], "lubrication": cutoff is not None, "cutoff": cutoff,
-                     "label": _label(case["phi"], cutoff), "steady": steady,
+        rows.append({"phi": case["phi"], "lubrication": cutoff is not None, "cutoff": cutoff, "model": model,
+                     "label": _label(case["phi"], cutoff, model), "steady": steady,
                      "relative_viscosity": eta, "error": err,
                      "motor_relative_viscosity": eta_m, "motor_error": err_m, "fluid_part": res["fluid_torque"] / T0,
                      "contact_part": res["contact_torque"] / T0, "max_overlap": res["max_overlap"],
+                     "wall_lubrication_part": res.get("lubrication_torque", 0.0) / T0,
                      "t_end": res["t_end"], "strain_units": res["strain_units"], "wall_seconds": res["wall_seconds"],
                      "power": res.get("power")})
     theory = {f"{phi:.2f}": {"einstein": float(analytic.relative_viscosity_einstein(phi)),
@@ -106,10 +117,11 @@ def compute(params: dict, seed: int = 0) -> dict:
             "eta_motor_2se": {r["label"]: (2 * r["motor_error"] if r["steady"] else ns) for r in rows},
             "motor_over_plate_stress_phi0": ref["motor_torque"] / ref["total_torque"],
             "contact": {r["label"]: r["contact_part"] for r in rows},
+            "plate_lubrication": {r["label"]: r["wall_lubrication_part"] for r in rows},
             "power": power, "motor_power_phi0": P0, "verdict": verdicts,
             "theory": theory, "paper": {f"{p:.2f}": 1 + v for p, v in PAPER_INCREASE_AT_100.items()}}
     summary = [dict(figure="beyond", quantity=f"η_r at φ = {r['phi']:.2f}" + ("" if r["cutoff"] is None else
-                                                                               f" + lub. (h_max = {r['cutoff']:g}a)"),
+                                                                               f" + {_short(r)} (h_max = {r['cutoff']:g}a)"),
                     paper=f"K–D {theory[format(r['phi'], '.2f')]['krieger_dougherty']:.2f}",
                     primer=f"{r['relative_viscosity']:.4f} ± {2 * r['error']:.4f}" if r["steady"] else ns,
                     mesh=f"M1, sector 2π/{params['sector']}",
@@ -141,8 +153,10 @@ def _verdicts(rows, power) -> dict:
         p = power.get(r["label"], {})
         out[r["label"]] = {
             "plate_torque": _change_word(d, e, "rises", "falls"),
-            "motor_power": _change_word(p.get("change_motor_total", float("nan")),
-                                        p.get("change_motor_total_error", float("nan")), "rises", "falls")}
+            "motor_power": (_change_word(p.get("change_motor_total", float("nan")),
+                                         p.get("change_motor_total_error", float("nan")), "rises", "falls")
+                            if r.get("model", "squeeze") == "squeeze" else
+                            "is not in the budgets (they carry the squeeze term only)")}
     return out
 
 
@@ -166,27 +180,35 @@ def _power_shares(rows, P0) -> dict:
     return out
 
 
-VARIANT_STYLE = {None: ("o", "C0"), DEFAULT_CUTOFF: ("s", "C1"), 0.5: ("D", "C2")}
+VARIANT_STYLE = {(None, None): ("o", "C0"), ("squeeze", DEFAULT_CUTOFF): ("s", "C1"), ("squeeze", 0.5): ("D", "C2"),
+                 ("full", DEFAULT_CUTOFF): ("v", "C3"), ("full", 0.5): ("^", "C4")}
 
 
-def _variant(cutoff) -> str:
-    return "no lubrication" if cutoff is None else f"lubrication, h_max = {cutoff:g}a"
+def _short(r) -> str:
+    return "lub." if r.get("model", "squeeze") == "squeeze" else "full lub."
+
+
+def _variant(cutoff, model="squeeze") -> str:
+    if cutoff is None:
+        return "no lubrication"
+    what = "lubrication" if model in (None, "squeeze") else "full lubrication (pairs + walls)"
+    return f"{what}, h_max = {cutoff:g}a"
 
 
 def plot(results: dict, out) -> None:
     rows = results["runs"]
-    cutoffs = [None] + list(results["parameters"]["cutoffs"])
+    variants = _variants(results["parameters"])
     phi_line = np.linspace(0, 0.4, 81)
     fig, ax = figure(figsize=(6, 4.5))
     ax.plot(phi_line, analytic.relative_viscosity_einstein(phi_line), "k-", label="Einstein 1 + 2.5φ")
     ax.plot(phi_line, analytic.relative_viscosity_batchelor(phi_line), "k--", label="Batchelor 1 + 2.5φ + 6.2φ²")
     ax.plot(phi_line, analytic.relative_viscosity_krieger_dougherty(phi_line), "k:", label="Krieger–Dougherty, φ_m = 0.64")
-    for n, cut in enumerate(cutoffs):
-        mark, c = VARIANT_STYLE.get(cut, ("^", f"C{n + 3}"))
-        sel = [r for r in rows if r["cutoff"] == cut and r["steady"]]
+    for n, (model, cut) in enumerate(variants):
+        mark, c = VARIANT_STYLE.get((model, cut), ("P", f"C{n + 5}"))
+        sel = [r for r in rows if r["cutoff"] == cut and r.get("model") == model and r["steady"]]
         ax.errorbar([r["phi"] + 0.006 * (n - 1) for r in sel], [r["relative_viscosity"] for r in sel],
                     yerr=[2 * r["error"] for r in sel], fmt=mark, color=c, mfc="none",
-                    label=f"primer, {_variant(cut)} (steady, ± 2 SE)")
+                    label=f"primer, {_variant(cut, model)} (steady, ± 2 SE)")
     ax.plot(list(PAPER_INCREASE_AT_100), [1 + v for v in PAPER_INCREASE_AT_100.values()], "r*", ms=11,
             label="paper (CFDEM), γ̇ = 100 1/s")
     ax.set(xlabel="particle volume fraction φ", ylabel="relative viscosity T/T(φ = 0)",
@@ -224,7 +246,7 @@ def _plot_power(rows, power, out) -> None:
         left += w
     ax.errorbar([power[r["label"]]["motor_total"] for r in sel], y,
                 xerr=[2 * power[r["label"]]["motor_total_error"] for r in sel], fmt="kD", ms=5, label="motor T Ω")
-    ax.set_yticks(y, [f"φ = {r['phi']:.2f}, {_variant(r['cutoff'])}" for r in sel], fontsize=8)
+    ax.set_yticks(y, [f"φ = {r['phi']:.2f}, {_variant(r['cutoff'], r.get('model'))}" for r in sel], fontsize=8)
     ax.set(xlabel="power / P₀ (the pure fluid's motor power T₀Ω)", title="Where the motor's power goes")
     ax.invert_yaxis()
     ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=2)
@@ -240,7 +262,8 @@ def _plot_power(rows, power, out) -> None:
             bx.barh(yc + (n - (len(keys) - 1) / 2) * h, v, height=h, xerr=e, color=c, capsize=2,
                     label=name if key == "motor_total" else None)
         bx.axvline(0, color="0.3", lw=0.8)
-        bx.set_yticks(yc, [f"φ = {r['phi']:.2f},\n{_variant(r['cutoff'])}" for r in changed], fontsize=8)
+        bx.set_yticks(yc, [f"φ = {r['phi']:.2f},\n{_variant(r['cutoff'], r.get('model'))}" for r in changed],
+                      fontsize=8)
         bx.yaxis.tick_right()
         bx.set(xlabel="change against no lubrication / P₀ (± 2 SE)",
                title="Who pays for the films (bars in the left panel's order)")
@@ -252,10 +275,12 @@ def _plot_power(rows, power, out) -> None:
 def report(results: dict) -> None:
     th = results["theory"]
     print_table("Lesson 9: relative viscosity T/T0", ["φ", "lubrication", "η_r", "± (SE)", "η_r (motor)", "± (SE)",
-                                                     "steady", "fluid", "contact", "Einstein", "Batchelor", "K–D"],
-                [[r["phi"], _variant(r["cutoff"]), r["relative_viscosity"], r["error"],
+                                                     "steady", "fluid", "contact", "plate lub.", "Einstein",
+                                                     "Batchelor", "K–D"],
+                [[r["phi"], _variant(r["cutoff"], r.get("model")), r["relative_viscosity"], r["error"],
                   r["motor_relative_viscosity"], r["motor_error"],
                   "yes" if r["steady"] else "NOT STEADY", r["fluid_part"], r["contact_part"],
+                  r.get("wall_lubrication_part", 0.0),
                   th[f"{r['phi']:.2f}"]["einstein"], th[f"{r['phi']:.2f}"]["batchelor"],
                   th[f"{r['phi']:.2f}"]["krieger_dougherty"]] for r in results["runs"]])
     power = results["page"]["power"]

@@ -405,9 +405,9 @@ def run_to_steady_state(case: SuspensionCase, out=None, snapshot_times=(), *, di
         with open(case_file(case, out, "torque", ".csv"), "w", newline="") as f:
             wr = csv.writer(f)
             wr.writerow(["time_s", "fluid_torque_Nm", "contact_torque_Nm", "total_torque_Nm", "motor_fluid_torque_Nm",
-                         "motor_torque_Nm"])
+                         "motor_torque_Nm", "lubrication_torque_Nm"])
             wr.writerows(zip(h["time"], h["fluid_torque"], h["contact_torque"], h["total_torque"],
-                             h["motor_fluid_torque"], h["motor_torque"]))
+                             h["motor_fluid_torque"], h["motor_torque"], h["lubrication_torque"]))
     return res, snaps.taken, sim
 
 
@@ -420,7 +420,7 @@ def _summary(case, sim, steady, t_min, wall_seconds) -> dict:
            "steady": steady.steady, "steady_at": steady.at_time, "wall_seconds": wall_seconds}
     window = h["time"] > 0.5 * sim.time
     n_b = steady.n_batches if window.sum() >= steady.n_batches else 2
-    for key in ("fluid_torque", "contact_torque", "total_torque", "motor_torque"):
+    for key in ("fluid_torque", "contact_torque", "total_torque", "motor_torque", "lubrication_torque"):
         if window.sum() >= 2:
             sm = batch_means(h[key][window], n_b)
             res[key], res[key + "_error"] = sm.mean, sm.standard_error

@@ -116,8 +116,8 @@ def compute(params: dict, seed: int = 0) -> dict:
             "eta_motor": {r["label"]: (r["motor_relative_viscosity"] if r["steady"] else ns) for r in rows},
             "eta_motor_2se": {r["label"]: (2 * r["motor_error"] if r["steady"] else ns) for r in rows},
             "motor_over_plate_stress_phi0": ref["motor_torque"] / ref["total_torque"],
-            "contact": {r["label"]: r["contact_part"] for r in rows},
-            "plate_lubrication": {r["label"]: r["wall_lubrication_part"] for r in rows},
+            "contact": {r["label"]: (r["contact_part"] if r["steady"] else ns) for r in rows},
+            "plate_lubrication": {r["label"]: (r["wall_lubrication_part"] if r["steady"] else ns) for r in rows},
             "power": power, "motor_power_phi0": P0, "verdict": verdicts,
             "theory": theory, "paper": {f"{p:.2f}": 1 + v for p, v in PAPER_INCREASE_AT_100.items()}}
     summary = [dict(figure="beyond", quantity=f"η_r at φ = {r['phi']:.2f}" + ("" if r["cutoff"] is None else

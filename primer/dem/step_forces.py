@@ -160,26 +160,29 @@ def full_lubrication(pos, vel, omg, radius, nb_start, nb_j, nb_m, nsec, rot, len
     count = 0
     for i in range(n):
         ai = radius[i]
-        wi = (omg[i, 0], omg[i, 1], omg[i, 2])
         for s in range(nb_start[i], nb_start[i + 1]):
             j = nb_j[s]
             xj, yj = pos[j, 0], pos[j, 1]
-            vxj, vyj = vel[j, 0], vel[j, 1]
-            wxj, wyj = omg[j, 0], omg[j, 1]
             c, sn, m = 1.0, 0.0, 0
             if nsec:
                 m = nb_m[s]
                 if m != 0:
                     c, sn = rot[m, 0], rot[m, 1]
                     xj, yj = c * xj - sn * yj, sn * xj + c * yj
-                    vxj, vyj = c * vxj - sn * vyj, sn * vxj + c * vyj
-                    wxj, wyj = c * wxj - sn * wyj, sn * wxj + c * wyj
-            d = (_min_image(pos[i, 0] - xj, length[0], periodic[0]), _min_image(pos[i, 1] - yj, length[1], periodic[1]),
-                 pos[i, 2] - pos[j, 2])
-            if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] >= (ai + radius[j] + h_max) ** 2:
+            dx = _min_image(pos[i, 0] - xj, length[0], periodic[0])
+            dy = _min_image(pos[i, 1] - yj, length[1], periodic[1])
+            dz = pos[i, 2] - pos[j, 2]
+            cut = ai + radius[j] + h_max
+            if dx * dx + dy * dy + dz * dz >= cut * cut:
                 continue
-            dv = (vel[i, 0] - vxj, vel[i, 1] - vyj, vel[i, 2] - vel[j, 2])
-            f, ti, tj = pair_lubrication(d, dv, wi, (wxj, wyj, omg[j, 2]), ai, radius[j], viscosity, h_min, h_max)
+            vxj, vyj = vel[j, 0], vel[j, 1]
+            wxj, wyj = omg[j, 0], omg[j, 1]
+            if m != 0:
+                vxj, vyj = c * vxj - sn * vyj, sn * vxj + c * vyj
+                wxj, wyj = c * wxj - sn * wyj, sn * wxj + c * wyj
+            f, ti, tj = pair_lubrication((dx, dy, dz), (vel[i, 0] - vxj, vel[i, 1] - vyj, vel[i, 2] - vel[j, 2]),
+                                         (omg[i, 0], omg[i, 1], omg[i, 2]), (wxj, wyj, omg[j, 2]), ai, radius[j],
+                                         viscosity, h_min, h_max)
             for k in range(3):
                 fout[i, k] += f[k]
                 tout[i, k] += ti[k]

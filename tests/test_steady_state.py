@@ -124,8 +124,8 @@ class _StandIn:
         return self.records
 
     def torque_history(self):
-        keys = ("time", "fluid_torque", "contact_torque", "total_torque", "motor_fluid_torque", "motor_torque")
-        return {k: np.array([getattr(r, k) for r in self.records]) for k in keys}
+        from primer.coupling.rheometer import CoupledRheometer
+        return CoupledRheometer.torque_history(self)          # the real one: it reads the records only
 
 
 @pytest.mark.parametrize("shift, held", [(0.0, True), (0.02, False)])

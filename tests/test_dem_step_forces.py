@@ -271,3 +271,35 @@ def test_the_list_of_a_lubricated_run_holds_every_pair_within_the_cut_off():
     i, j = np.nonzero(np.triu(gap < h_max, 1))
     listed = set(zip(np.minimum(s.pair_i, s.nb_j).tolist(), np.maximum(s.pair_i, s.nb_j).tolist()))
     assert len(i) > 100 and set(zip(i.tolist(), j.tolist())) <= listed
+
+
+def test_plate_films_dissipate_in_the_turning_plate_frame():
+    """Walls only, the top plate turning: each particle's film power measured against the plate's own
+    motion, F·(v − v_w(x − ℓn)) + T·(ω − Ω e_z) − ℓ (n × F)·Ω e_z, is ≤ 0 (the law's −Φ), and a particle
+    turning rigidly with the plate feels nothing — so the kernel hands the law the plate's velocity at
+    the right point and in the right frame."""
+    omega = 40.0
+    sim = _crowd(dem.rheometer_gap(2e-3, 0.5e-3, omega), seed=3)
+    s = sim.state
+    empty = np.zeros(s.n + 1, np.int64)
+
+    def walls_only(vel, omg):
+        f, t, load = np.zeros((s.n, 3)), np.zeros((s.n, 3)), np.zeros((3, 4))
+        full_lubrication(s.pos, vel, omg, s.radius, empty, s.nb_j[:0], s.nb_m[:0], sim.nsec, sim.rot, sim.length,
+                         sim.periodic, sim.wp, np.array([0, 1, 0, 0, 0]), ETA, H_MIN, H_MAX, f, t, load)
+        return f, t
+    f, t = walls_only(s.vel, s.omg)
+    near = np.flatnonzero(np.linalg.norm(f, axis=1) > 0)
+    assert near.size > 10
+    n = np.array([0.0, 0.0, -1.0])
+    lev = 0.25 * A
+    x_lever = s.pos[near] - lev * n                                  # the point x − ℓn the law reads
+    v_w = omega * np.column_stack([-x_lever[:, 1], x_lever[:, 0], np.zeros(near.size)])
+    w_w = np.array([0.0, 0.0, omega])
+    power = ((f[near] * (s.vel[near] - v_w)).sum(1) + (t[near] * (s.omg[near] - w_w)).sum(1)
+             - lev * (np.cross(n, f[near]) * w_w).sum(1))
+    assert np.all(power <= 1e-12 * np.abs(power).max())
+    rigid_v = omega * np.column_stack([-s.pos[:, 1], s.pos[:, 0], np.zeros(s.n)])
+    rigid_w = np.tile(w_w, (s.n, 1))
+    f0, t0 = walls_only(rigid_v, rigid_w)
+    assert np.abs(f0).max() <= 1e-12 * np.abs(f).max() and np.abs(t0).max() <= 1e-12 * np.abs(t).max()

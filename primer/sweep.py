@@ -16,6 +16,7 @@ The grid is a TOML file:
     diffusion_times = 1.0          # no steady-state verdict before this many H²ρ/η ...
     strain_units = 20.0            # ... and this many rim strain units γ̇_R t (run_to_steady_state's defaults)
     history = false                # also store the torque history of every case
+    verify = true                  # continue each steady case to twice its time: a verdict that moves is not steady
 
 The sweep runs the Cartesian product of every list, one
 :func:`primer.coupling.rheometer.run_to_steady_state` per case, and writes one JSON file per case,
@@ -51,7 +52,7 @@ from ._toml import tomllib
 RESULT_PREFIX = "case-"
 GRID_AXES_REQUIRED = ("phi", "shear_rate")
 RUN_KEYS = {"out": str, "workers": int, "scheduler": str, "diffusion_times": float, "strain_units": float,
-            "history": bool}
+            "history": bool, "verify": bool}
 
 
 class GridError(ValueError):
@@ -93,6 +94,7 @@ class Sweep:
     strain_units: float = 20.0
     history: bool = False
     axes: dict = dataclasses.field(default_factory=dict)
+    verify: bool = True
 
 
 def parse_grid(data: dict, base: Path = Path("."), *, quick: bool = False, seed: int | None = None) -> Sweep:
@@ -110,6 +112,8 @@ def parse_grid(data: dict, base: Path = Path("."), *, quick: bool = False, seed:
     for key in run:
         if key not in RUN_KEYS:
             raise GridError(f"[run] key {key!r} is not allowed: use one of {sorted(RUN_KEYS)}")
+        if RUN_KEYS[key] is bool and not isinstance(run[key], bool):
+            raise GridError(f"{key} = {run[key]!r} is not allowed: use true or false")
     for key in GRID_AXES_REQUIRED:
         if key not in data:
             raise GridError(f"the grid needs {key} = [...] (missing)")
@@ -153,7 +157,7 @@ def parse_grid(data: dict, base: Path = Path("."), *, quick: bool = False, seed:
         if not (math.isfinite(rule[key]) and rule[key] >= 0):
             raise GridError(f"{key} = {rule[key]!r} is not allowed: it must be finite and ≥ 0")
     return Sweep(cases, out, workers, run.get("scheduler"), rule["diffusion_times"], rule["strain_units"],
-                 bool(run.get("history", False)), axes)
+                 bool(run.get("history", False)), axes, bool(run.get("verify", True)))
 
 
 def load_grid(path, **kw) -> Sweep:
@@ -198,15 +202,17 @@ def write_atomic(path: Path, payload: dict) -> Path:
     return path
 
 
-def run_one(case_fields: dict, diffusion_times: float = 1.0, strain_units: float = 20.0, history: bool = False) -> dict:
-    """Run one case (in a worker); returns the JSON payload of its result file."""
+def run_one(case_fields: dict, diffusion_times: float = 1.0, strain_units: float = 20.0, history: bool = False,
+            verify: bool = True) -> dict:
+    """Run one case (in a worker); returns the JSON payload of its result file. With ``verify`` a steady
+    verdict is tested as the lessons do (:func:`~primer.coupling.rheometer.run_to_steady_state`)."""
     from ._lesson import _jsonable
     from .coupling import rheometer
 
     case = rheometer.SuspensionCase(**case_fields)
     t0 = time.perf_counter()
     res, _, sim = rheometer.run_to_steady_state(case, None, (), diffusion_times=diffusion_times,
-                                                strain_units=strain_units)
+                                                strain_units=strain_units, verify=verify)
     payload = {"hash": case_hash(case), "case": case.as_dict(), "result": _jsonable(res),
                "host": socket.gethostname(), "pid": os.getpid(), "seconds": time.perf_counter() - t0,
                "finished": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
@@ -302,7 +308,8 @@ def run_sweep(sweep: Sweep, *, client=None, log=print) -> list[dict]:
         with ctx:
             futures = {}
             for case in todo:
-                futures[submit(run_one, case.as_dict(), sweep.diffusion_times, sweep.strain_units, sweep.history)] = case
+                futures[submit(run_one, case.as_dict(), sweep.diffusion_times, sweep.strain_units, sweep.history,
+                               sweep.verify)] = case
             for i, fut in enumerate(as_completed(list(futures)), 1):
                 case = futures[fut]
                 row = rows[case_hash(case)]

@@ -177,3 +177,18 @@ def test_killed_sweep_keeps_finished_cases(tmp_path):
     assert sum(r["status"] == "skipped" for r in rows) == len(done)
     assert sum(r["status"] == "done" for r in rows) == 4 - len(done)
     assert len(list(out.glob("case-*.json"))) == 4
+
+
+def test_verify_is_a_run_key_and_on_by_default(tmp_path):
+    """[run] verify (default true) tests every steady verdict as the lessons do: the pure fluid, declared
+    steady, is continued to twice its time and its result carries the verdict; verify = false does not."""
+    assert sw.load_grid(_grid(tmp_path)).verify is True
+    assert sw.load_grid(_grid(tmp_path, GRID + "verify = false\n")).verify is False
+    with pytest.raises(sw.GridError, match="verify = 'yes' is not allowed: use true or false"):
+        sw.load_grid(_grid(tmp_path, GRID + 'verify = "yes"\n'))
+    fields = SuspensionCase(phi=0.0, shear_rate=100.0, t_end=0.1).as_dict()
+    checked = sw.run_one(fields, diffusion_times=0.0, strain_units=0.0)["result"]
+    plain = sw.run_one(fields, diffusion_times=0.0, strain_units=0.0, verify=False)["result"]
+    assert checked["declared_steady"] and checked["verdict"]["held"] and checked["steady"]
+    assert checked["verdict"]["continued_to"] == pytest.approx(2 * checked["verdict"]["declared_at"])
+    assert "verdict" not in plain and plain["steady"]

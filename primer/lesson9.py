@@ -118,7 +118,7 @@ def compute(params: dict, seed: int = 0) -> dict:
             "motor_over_plate_stress_phi0": ref["motor_torque"] / ref["total_torque"],
             "contact": {r["label"]: (r["contact_part"] if r["steady"] else ns) for r in rows},
             "plate_lubrication": {r["label"]: (r["wall_lubrication_part"] if r["steady"] else ns) for r in rows},
-            "power": power, "motor_power_phi0": P0, "verdict": verdicts,
+            "power": _power_page(rows, power), "motor_power_phi0": P0, "verdict": verdicts,
             "theory": theory, "paper": {f"{p:.2f}": 1 + v for p, v in PAPER_INCREASE_AT_100.items()}}
     summary = [dict(figure="beyond", quantity=f"η_r at φ = {r['phi']:.2f}" + ("" if r["cutoff"] is None else
                                                                                f" + {_short(r)} (h_max = {r['cutoff']:g}a)"),
@@ -127,7 +127,8 @@ def compute(params: dict, seed: int = 0) -> dict:
                     mesh=f"M1, sector 2π/{params['sector']}",
                     time=f"{r['t_end']:.2f} s = {r['strain_units']:.0f} strain units",
                     status="note" if r["steady"] else "NOT STEADY") for r in rows]
-    return {"parameters": params, "reference": ref, "runs": rows, "theory": theory, "page": page, "summary": summary}
+    return {"parameters": params, "reference": ref, "runs": rows, "theory": theory, "power": power, "page": page,
+            "summary": summary}
 
 
 def _change_word(change: float, error: float, up: str, down: str) -> str:
@@ -180,6 +181,24 @@ def _power_shares(rows, P0) -> dict:
     return out
 
 
+def _power_page(rows, power) -> dict:
+    """The page's power terms: every case's, with a word where a number cannot be (a case that is not
+    steady, the full lubrication that the budgets do not carry, a change whose reference is not steady)."""
+    keys = [k + e for k in BUDGET_TERMS for e in ("", "_error")]
+    out = {}
+    for r in rows:
+        if r["label"] in power:
+            got = dict(power[r["label"]])
+            if r["cutoff"] is not None:
+                for k in keys:
+                    got.setdefault("change_" + k, "cannot be compared (the case without lubrication is not steady)")
+            out[r["label"]] = got
+            continue
+        why = ("not in the budgets (the full lubrication)" if r["steady"] and r.get("model") == "full" else "not steady")
+        out[r["label"]] = {k: why for k in keys} | {"change_" + k: why for k in keys}
+    return out
+
+
 VARIANT_STYLE = {(None, None): ("o", "C0"), ("squeeze", DEFAULT_CUTOFF): ("s", "C1"), ("squeeze", 0.5): ("D", "C2"),
                  ("full", DEFAULT_CUTOFF): ("v", "C3"), ("full", 0.5): ("^", "C4")}
 
@@ -215,7 +234,7 @@ def plot(results: dict, out) -> None:
            title=f"Relative viscosity at γ̇_R = {results['parameters']['rate']:g} 1/s", ylim=(0.9, 3.2))
     ax.legend(fontsize=8)
     save(fig, out, "lesson9_relative_viscosity.png")
-    power = results["page"]["power"]
+    power = results["power"]
     if power:
         _plot_power(rows, power, out)
 
@@ -283,7 +302,7 @@ def report(results: dict) -> None:
                   r.get("wall_lubrication_part", 0.0),
                   th[f"{r['phi']:.2f}"]["einstein"], th[f"{r['phi']:.2f}"]["batchelor"],
                   th[f"{r['phi']:.2f}"]["krieger_dougherty"]] for r in results["runs"]])
-    power = results["page"]["power"]
+    power = results["power"]
     keys = ("motor_total", "viscous_dissipation", "drag_dissipation", "contact_dissipation_residual",
             "lubrication_dissipation", "fluid_closure")
     print_table("Lesson 9: power budget over P0 = T0 Ω (steady window)", ["case"] + list(keys),

@@ -39,10 +39,19 @@ def test_shares_verdicts_figures_and_report(tmp_path, capsys):
     assert lesson9._verdicts(rows, shares)["0.10_lub0.5"]["plate_torque"].startswith("cannot be compared")
     results = {"runs": rows, "parameters": lesson9.PARAMETERS["quick"],
                "theory": {p: {"einstein": 1.0, "batchelor": 1.0, "krieger_dougherty": 1.0} for p in ("0.10", "0.30")},
-               "page": {"power": shares}}
+               "power": shares, "page": {"power": lesson9._power_page(rows, shares)}}
     lesson9.plot(results, tmp_path)
     for name in ("lesson9_relative_viscosity.png", "lesson9_power_budget.png"):
         assert (tmp_path / name).stat().st_size > 10_000
     lesson9.report(results)
     assert "power budget" in capsys.readouterr().out
     json.dumps(shares)
+    # the page has every case's terms: a number, or a word where there cannot be one
+    page = results["page"]["power"]
+    assert page["0.30"]["motor_total"] == shares["0.30"]["motor_total"]
+    assert page["0.10"]["motor_total"] == "not steady"
+    assert page["0.10_lub0.5"]["change_motor_total"] == "not steady"
+    rows.append(_row(0.10, 0.05, 1.0, _power(P0, 0.01)))
+    padded = lesson9._power_page(rows, lesson9._power_shares(rows, P0))
+    assert padded["0.10_lub"]["change_motor_total"].startswith("cannot be compared")
+    assert isinstance(padded["0.10_lub"]["motor_total"], float)

@@ -222,17 +222,31 @@ def plot(results: dict, out) -> None:
     ax.plot(phi_line, analytic.relative_viscosity_einstein(phi_line), "k-", label="Einstein 1 + 2.5φ")
     ax.plot(phi_line, analytic.relative_viscosity_batchelor(phi_line), "k--", label="Batchelor 1 + 2.5φ + 6.2φ²")
     ax.plot(phi_line, analytic.relative_viscosity_krieger_dougherty(phi_line), "k:", label="Krieger–Dougherty, φ_m = 0.64")
+    top = 3.2
     for n, (model, cut) in enumerate(variants):
         mark, c = VARIANT_STYLE.get((model, cut), ("P", f"C{n + 5}"))
-        sel = [r for r in rows if r["cutoff"] == cut and r.get("model") == model and r["steady"]]
-        ax.errorbar([r["phi"] + 0.006 * (n - 1) for r in sel], [r["relative_viscosity"] for r in sel],
-                    yerr=[2 * r["error"] for r in sel], fmt=mark, color=c, mfc="none",
-                    label=f"primer, {_variant(cut, model)} (steady, ± 2 SE)")
+        for r in rows:
+            if r["cutoff"] != cut or r.get("model") != model:
+                continue
+            x, eta = r["phi"] + 0.006 * (n - 1), r["relative_viscosity"]
+            colour = c if r["steady"] else "0.6"
+            if eta > top:
+                # off the scale: an arrow at the top edge, with its value
+                ax.plot(x, top - 0.08, "^", color=colour, ms=8)
+                ax.annotate(f"{eta:.1f}", (x, top - 0.08), xytext=(7, -4), textcoords="offset points",
+                            fontsize=8, color=colour)
+            else:
+                ax.errorbar(x, eta, yerr=2 * r["error"], fmt=mark, color=colour, mfc="none")
+        ax.plot([], [], mark, color=c, mfc="none", label=f"primer, {_variant(cut, model)} (steady, ± 2 SE)")
+    if any(not r["steady"] for r in rows):
+        ax.plot([], [], "o", color="0.6", mfc="none", label="grey: not steady (no result)")
+    if any(r["relative_viscosity"] > top for r in rows):
+        ax.plot([], [], "^", color="0.3", label="off the scale (value beside it)")
     ax.plot(list(PAPER_INCREASE_AT_100), [1 + v for v in PAPER_INCREASE_AT_100.values()], "r*", ms=11,
             label="paper (CFDEM), γ̇ = 100 1/s")
     ax.set(xlabel="particle volume fraction φ", ylabel="relative viscosity T/T(φ = 0)",
-           title=f"Relative viscosity at γ̇_R = {results['parameters']['rate']:g} 1/s", ylim=(0.9, 3.2))
-    ax.legend(fontsize=8)
+           title=f"Relative viscosity at γ̇_R = {results['parameters']['rate']:g} 1/s", ylim=(0.9, top))
+    ax.legend(fontsize=7, loc="upper left")
     save(fig, out, "lesson9_relative_viscosity.png")
     power = results["power"]
     if power:

@@ -138,6 +138,8 @@ def test_a_step_forces_record_of_the_wrong_size_is_refused():
         sim.step(1, step_forces=dem.StepForces.make(np.zeros((3, 3))))
     with pytest.raises(ValueError, match="exclusive"):
         sim.step(1, external_force=np.zeros((2, 3)), step_forces=dem.StepForces.make(np.zeros((2, 3))))
+    with pytest.raises(ValueError, match="h_max = 0.0001 m is not allowed with skin = 3e-05 m"):
+        sim.step(1, step_forces=dem.StepForces.make(np.zeros((2, 3)), viscosity=1e-3, h_min=1e-6, h_max=1e-4))
 
 
 # --- the full lubrication (pairs and walls, forces and torques) -----------------------------------

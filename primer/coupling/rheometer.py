@@ -110,7 +110,8 @@ class CoupledRheometer:
         # DEM's own default keeps systems below 4,096 particles on one thread; a sector's 1-3 thousand
         # particles gain from two)
         # the Verlet list must hold every pair that can come within the lubrication cut-off before the next
-        # rebuild, not only those that can touch: the skin is widened by the cut-off
+        # rebuild, not only those that can touch: the skin is widened by the cut-off (and the DEM rebuilds
+        # before an unlisted pair can come closer than it)
         skin = 0.3 * c.particle_radius + (c.lubrication_cutoff * c.particle_radius if c.lubrication else 0.0)
         self.sim = None if not self.n else dem.Simulation(self.material, state, domain, c.dem_time_step, skin=skin,
                                                           gravity=(0.0, 0.0, -c.gravity),

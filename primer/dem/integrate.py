@@ -357,6 +357,9 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
     in a sector its base and fluid velocity are turned with the folds."""
     info = np.zeros(6, np.int64)
     per_step = step_forces.base.shape[0] > 0
+    # lubrication reaches pairs up to h_max apart: the list must hold them all, so it is rebuilt before any
+    # pair it does not hold can come closer than that (as for the damping window's margin)
+    lub_reach = step_forces.lubrication[2] if step_forces.lubrication.shape[0] > 0 else 0.0
     n_scratch = pos.shape[0] if per_step else 0
     scratch = np.empty((n_scratch, 3))
     tscratch = np.empty((n_scratch, 3))
@@ -369,7 +372,7 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
     hdt = 0.5 * dt if predict else 0.0
     for s in range(nsteps):
         hw, margin = damping_window(dt, vmax, wall_speed, average)
-        if not travel <= 0.5 * (skin - margin):
+        if not travel <= 0.5 * (skin - max(margin, lub_reach)):
             if nsec:
                 status, bad, nb_start, nb_j, nb_m, pair_i, pair_flag, pair_hist, q = rebuild_sector(
                     pos, vel, omg, force, torque, ext_force, ext_torque, wall_hist, wall_force, radius, skin,

@@ -252,6 +252,9 @@ class Simulation:
         elif step_forces.base.shape[0] != s.n:
             raise ValueError(f"step_forces.base has {step_forces.base.shape[0]} rows: it must have one per "
                              f"particle ({s.n})")
+        elif step_forces.lubrication.size and not step_forces.lubrication[2] < self.skin:
+            raise ValueError(f"h_max = {float(step_forces.lubrication[2])!r} m is not allowed with skin = {self.skin!r} m: the "
+                             "lubrication cut-off must lie below the neighbour list's skin, (0, skin) m")
         if not hasattr(self, "_inv_mass"):
             self._inv_mass = 1.0 / s.mass
             self._inv_inertia = 1.0 / s.inertia

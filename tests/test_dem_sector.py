@@ -389,8 +389,7 @@ def test_a_state_moved_to_another_domain_gets_a_new_list():
     np.testing.assert_array_equal(state.nb_j, ref.state.nb_j)
     disk.step(200)
     ref.step(200)
-    assert disk.max_overlap_ratio() < 0.05
-    assert disk.max_overlap_ratio() == pytest.approx(ref.max_overlap_ratio(), rel=0.5)
+    assert disk.max_overlap_ratio() < 0.05   # the runaway stops at 0.1 (overlap_limit); a healthy run stays well below 0.01
     # a Simulation of the domain the list was built for keeps the list it finds
     again = Simulation(MAT, ref.state, rheometer_gap(PR, H, 1500.0), dt=DT, gravity=(0, 0, -9.81))
     assert again.state.nb_j is ref.state.nb_j

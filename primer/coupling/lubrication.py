@@ -12,8 +12,9 @@ unchanged). It is stiff — its relaxation time m/β can be shorter than a coupl
 driver re-evaluates it every DEM step, inside the DEM's stepping kernel
 (:class:`primer.dem.step_forces.StepForces`; the kernel is
 :func:`primer.dem.step_forces.squeeze_lubrication_forces`, ``lubrication_forces`` here). Pairs are
-taken from the DEM's Verlet list, which holds every pair within r_i + r_j + skin at its last build; a pair closing from farther than the skin since the
-build would be missed, which needs h_max ≪ skin (defaults: h_max = 0.05 a, skin = 0.3 a).
+taken from the DEM's Verlet list, which holds every pair within r_i + r_j + skin at its last build: the
+coupled driver widens the skin by h_max, and the DEM rebuilds the list before a pair it does not hold
+can come within h_max (h_max must lie below the skin).
 Separations are plain differences x_i - x_j (the rheometer has no periodic box); in a rotationally
 periodic sector a slot's partner is the image of j rotated by its slot's m α, as in the DEM's own pair
 kernel (:func:`primer.dem.forces.pair_forces`).

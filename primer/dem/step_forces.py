@@ -28,7 +28,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .lubrication import pair_lubrication, wall_lubrication
+from .lubrication import pair_lubrication, pair_squeeze_leading, wall_lubrication
 from .neighbours import _min_image
 from .walls import N_WALLS, WALL_TOP, wall_geometry
 
@@ -47,9 +47,9 @@ class StepForces(NamedTuple):
     β (u − v), absent if empty; ``lubrication`` [η (Pa s), h_min (m), h_max (m), model]: the lubrication
     force (model :data:`LUBRICATION_SQUEEZE` or :data:`LUBRICATION_FULL`), absent if empty;
     ``wall_load`` (3, 4): written by every evaluation of the full model, the lubrication load on the
-    bottom, top and rim walls — force [N] x3 and torque about the z axis [N m]. In a sector the rows of ``base`` and ``fluid_velocity`` are turned with the
-    particles that a list rebuild folds back into the wedge (so, like the state, they may come back
-    rotated)."""
+    bottom, top and rim walls — force [N] x3 and torque about the z axis [N m]. In a sector the rows of
+    ``base`` and ``fluid_velocity`` are turned with the particles that a list rebuild folds back into the
+    wedge (so, like the state, they may come back rotated)."""
 
     base: np.ndarray
     drag_coefficient: np.ndarray
@@ -101,27 +101,37 @@ class StepForces(NamedTuple):
         return self.base.shape[0] > 0
 
 
+@njit(cache=True, inline="always")
+def _slot_partner(s, pos, nb_j, nb_m, nsec, rot):
+    """Slot s's partner: (j, m, cos, sin of m α, x, y of j's image) — in a sector (``nsec`` = k > 0) j rotated
+    by ``rot[nb_m[s]]``, elsewhere j itself (m = 0)."""
+    j = nb_j[s]
+    xj, yj = pos[j, 0], pos[j, 1]
+    c, sn, m = 1.0, 0.0, 0
+    if nsec:
+        m = nb_m[s]
+        if m != 0:
+            c, sn = rot[m, 0], rot[m, 1]
+            xj, yj = c * xj - sn * yj, sn * xj + c * yj
+    return j, m, c, sn, xj, yj
+
+
 @njit(cache=True)
 def squeeze_lubrication_forces(pos, vel, radius, nb_start, nb_j, viscosity, h_min, h_max, out, nsec, rot, nb_m):
     """Add the squeeze lubrication force of every listed pair to ``out`` (N, 3) [N]; returns the pair count.
 
     F_i = −(6π η a*² / max(h, h_min)) ((v_i − v_j)·n) n for surface gaps h < ``h_max`` [m]
-    (:mod:`primer.coupling.lubrication`), j receiving the opposite force. In a sector (``nsec`` = k > 0)
+    (:func:`~primer.dem.lubrication.pair_squeeze_leading`; :mod:`primer.coupling.lubrication`), j receiving
+    the opposite force. In a sector (``nsec`` = k > 0)
     slot s's partner is nb_j[s] rotated by (cos, sin) = ``rot[nb_m[s]]``."""
     n = pos.shape[0]
     count = 0
     for i in range(n):
         for s in range(nb_start[i], nb_start[i + 1]):
-            j = nb_j[s]
-            xj, yj = pos[j, 0], pos[j, 1]
+            j, m, c, sn, xj, yj = _slot_partner(s, pos, nb_j, nb_m, nsec, rot)
             vxj, vyj = vel[j, 0], vel[j, 1]
-            c, sn, m = 1.0, 0.0, 0
-            if nsec:
-                m = nb_m[s]
-                if m != 0:
-                    c, sn = rot[m, 0], rot[m, 1]
-                    xj, yj = c * xj - sn * yj, sn * xj + c * yj
-                    vxj, vyj = c * vxj - sn * vyj, sn * vxj + c * vyj
+            if m != 0:
+                vxj, vyj = c * vxj - sn * vyj, sn * vxj + c * vyj
             dx = pos[i, 0] - xj
             dy = pos[i, 1] - yj
             dz = pos[i, 2] - pos[j, 2]
@@ -132,8 +142,7 @@ def squeeze_lubrication_forces(pos, vel, radius, nb_start, nb_j, viscosity, h_mi
             h = max(h, h_min)
             nx, ny, nz = dx / dist, dy / dist, dz / dist
             vn = (vel[i, 0] - vxj) * nx + (vel[i, 1] - vyj) * ny + (vel[i, 2] - vel[j, 2]) * nz
-            a = radius[i] * radius[j] / (radius[i] + radius[j])
-            f = -6.0 * math.pi * viscosity * a * a / h * vn
+            f = -pair_squeeze_leading(viscosity, radius[i], radius[j], h) * vn
             fx, fy, fz = f * nx, f * ny, f * nz
             out[i, 0] += fx
             out[i, 1] += fy
@@ -161,14 +170,7 @@ def full_lubrication(pos, vel, omg, radius, nb_start, nb_j, nb_m, nsec, rot, len
     for i in range(n):
         ai = radius[i]
         for s in range(nb_start[i], nb_start[i + 1]):
-            j = nb_j[s]
-            xj, yj = pos[j, 0], pos[j, 1]
-            c, sn, m = 1.0, 0.0, 0
-            if nsec:
-                m = nb_m[s]
-                if m != 0:
-                    c, sn = rot[m, 0], rot[m, 1]
-                    xj, yj = c * xj - sn * yj, sn * xj + c * yj
+            j, m, c, sn, xj, yj = _slot_partner(s, pos, nb_j, nb_m, nsec, rot)
             dx = _min_image(pos[i, 0] - xj, length[0], periodic[0])
             dy = _min_image(pos[i, 1] - yj, length[1], periodic[1])
             dz = pos[i, 2] - pos[j, 2]

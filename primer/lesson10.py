@@ -1,9 +1,10 @@
-"""Lesson 10 — Beyond unresolved CFD-DEM: a lubrication-resolved suspension in a Lees–Edwards cell.
+"""Lesson 10 — Beyond unresolved CFD-DEM: a lubrication-resolved suspension in a Lees–Edwards cell and between plates.
 
 Run: ``python -m primer.lesson10 [--out DIR] [--quick]``. Every case is sheared until its η_r is steady
 (:meth:`primer.shearcell.ShearCell.run_to_steady_state`: the window's mean without drift and within
 ``rtol``, then the verdict tested by shearing on to twice the strain); a case that is not steady, or not
-verified, is reported as such and never as a result.
+verified, is reported as such and never as a result. The second part puts the same model between two
+plates (the rheometer's gap, locally) at the paper's H/d = 2.5 and wider, beside the unbounded cell.
 """
 from __future__ import annotations
 
@@ -21,15 +22,21 @@ from .shearcell.study import CellCase, run_case      # imported here too, so the
 TITLE = "A lubrication-resolved suspension"
 PARAMETERS = {
     "quick": dict(phis=[0.3, 0.4, 0.5], frictions=[0.0, 1.0], n=400, min_strain=10.0, max_strain=60.0, rtol=0.02,
-                  workers=2, checks=[dict(phi=0.4, friction=0.0, strain_step=4e-3)]),
+                  workers=2, checks=[dict(phi=0.4, friction=0.0, strain_step=4e-3)],
+                  confinement=dict(phis=[0.3], gaps=[2.5, 5.0, 10.0], side=20.0, bulk_n=400, min_strain=10.0,
+                                   max_strain=100.0, checks=[dict(phi=0.3, plate_gap=2.5, side=28.0)])),
     "full": dict(phis=[0.1, 0.2, 0.3, 0.4, 0.45, 0.5, 0.55], frictions=[0.0, 0.3, 1.0], n=500, min_strain=10.0,
                  max_strain=80.0, rtol=0.02, workers=2,
                  checks=[dict(phi=0.45, friction=0.0, strain_step=1e-3), dict(phi=0.45, friction=0.0, strain_step=4e-3),
                          dict(phi=0.45, friction=0.0, n=2000), dict(phi=0.5, friction=1.0, stiffness=1e5),
-                         dict(phi=0.45, friction=0.0, h_max=0.25), dict(phi=0.45, friction=0.0, h_max=1.0)]),
+                         dict(phi=0.45, friction=0.0, h_max=0.25), dict(phi=0.45, friction=0.0, h_max=1.0)],
+                 confinement=dict(phis=[0.3, 0.4], gaps=[2.5, 5.0, 10.0], side=24.0, bulk_n=500, min_strain=10.0,
+                                  max_strain=120.0,
+                                  checks=[dict(phi=0.3, plate_gap=2.5, side=32.0), dict(phi=0.3, plate_gap=2.5, seed=1),
+                                          dict(phi=0.3, plate_gap=2.5, h_min=1e-2)])),
     # the notebook's run (notebooks/lesson10.py): one φ for one strain unit — far from steady, never a result
     "notebook": dict(phis=[0.3], frictions=[0.0], n=300, min_strain=0.5, max_strain=1.0, rtol=0.02, workers=1,
-                     checks=[]),
+                     checks=[], confinement=None),
 }
 SUMMARY = "summary"
 NUMERICAL = ("strain_step", "n", "stiffness")
@@ -57,7 +64,9 @@ def compute(params: dict, seed: int = 0) -> dict:
     checks = [_case_fields(params, c["phi"], c["friction"], seed, **{k: v for k, v in c.items()
                                                                      if k not in ("phi", "friction")})
               for c in params["checks"]]
-    jobs = main + checks
+    conf = params.get("confinement")
+    conf_jobs = _confinement_jobs(conf, seed) if conf else []
+    jobs = main + checks + conf_jobs
     if params["workers"] > 1:
         with ProcessPoolExecutor(max_workers=params["workers"], mp_context=get_context("spawn")) as pool:
             done = list(pool.map(_run, jobs))
@@ -84,7 +93,7 @@ def compute(params: dict, seed: int = 0) -> dict:
     by_label = {r["label"]: r for r in rows}
     ns = "not steady"
     check_rows = []
-    for res in done[len(main):]:
+    for res in done[len(main):len(main) + len(checks)]:
         c = res["case"]
         base = by_label[_label(c["phi"], c["friction"])]
         changed = {k: c[k] for k in c if k not in ("phi", "friction", "seed", "min_strain", "max_strain", "rtol")
@@ -145,8 +154,125 @@ def compute(params: dict, seed: int = 0) -> dict:
                      mesh="—", time="—",
                      status=_check_status(c))
                 for c in check_rows]
-    return {"parameters": params, "runs": rows, "checks": check_rows, "page": page, "summary": summary,
-            "figure_data": fd}
+    out = {"parameters": params, "runs": rows, "checks": check_rows, "page": page, "summary": summary,
+           "figure_data": fd}
+    if conf:
+        _confinement(out, conf, done[len(main) + len(checks):])
+    return out
+
+
+# ---------------------------------------------------------------------------------------------- the gap
+def _plate_n(phi: float, gap: float, side: float) -> int:
+    """Spheres of radius a in a gap of ``gap`` diameters with a lateral side of ``side`` radii, at φ."""
+    return int(round(phi * side * side * 2.0 * gap / (4.0 / 3.0 * math.pi)))
+
+
+def _confinement_jobs(conf: dict, seed: int) -> list[dict]:
+    """The plate cases (monodisperse, frictionless), one unbounded cell per φ of the same spheres, then the
+    checks; every case run to a verified steady state."""
+    base = dict(friction=0.0, size_ratio=1.0, seed=seed, min_strain=conf["min_strain"], max_strain=conf["max_strain"])
+    jobs = [dict(base, phi=phi, n=_plate_n(phi, gap, conf["side"]), plate_gap=gap)
+            for phi in conf["phis"] for gap in conf["gaps"]]
+    jobs += [dict(base, phi=phi, n=conf["bulk_n"]) for phi in conf["phis"]]
+    for c in conf["checks"]:
+        c = dict(c)
+        side = c.pop("side", conf["side"])
+        jobs.append(dict(base, n=_plate_n(c["phi"], c["plate_gap"], side), **c))
+    return jobs
+
+
+def _layer(profile: dict) -> dict:
+    """What a rheologist reads off the profiles: the particles' own shear rate over the nominal one (slope of
+    u_x against y, weighted by the counts; 1 for the affine profile, below 1 when the plates slip past the
+    first layers, above 1 when the films drag the layers along), and the peak density of centres within
+    2 a of a plate over their mean density in the reachable band [a, H − a] (1: no layering)."""
+    y = np.asarray(profile["y"])
+    dens = np.asarray(profile["number_density"])
+    vel = np.asarray(profile["velocity"])
+    gap = y[-1] + y[0]                                    # bin centres are symmetric about H/2
+    ok = np.isfinite(vel) & (dens > 0)
+    slope = np.polyfit(y[ok] / gap, vel[ok], 1, w=np.sqrt(dens[ok]))[0]
+    near = (y < 2.0) | (y > gap - 2.0)
+    reach = (y > 1.0) & (y < gap - 1.0)
+    return {"particle_shear_rate": float(slope), "first_layer_density": float(dens[near].max() / dens[reach].mean())}
+
+
+def _confinement(out: dict, conf: dict, done: list) -> None:
+    """Rows, page keys and summary lines of the plate study (in place)."""
+    ns = "not steady"
+    n_main = len(conf["phis"]) * len(conf["gaps"])
+    plates, bulk, checks = done[:n_main], done[n_main:n_main + len(conf["phis"])], done[n_main + len(conf["phis"]):]
+
+    def row(res):
+        c = res["case"]
+        ok = bool(res["steady"] and res["verified"])
+        r = dict(phi=c["phi"], gap=c["plate_gap"], n=c["n"], seed=c["seed"], h_min=c["h_min"], steady=ok,
+                 state="steady" if ok else ("not verified" if res["steady"] else "not steady"), eta_r=res["eta_r"],
+                 error=res["standard_error"], strain=res["strain"], wall_seconds=res["wall_seconds"],
+                 wall=res["parts"]["wall"]["mean"] if res["parts"]["wall"] else math.nan,
+                 contact=res["parts"]["contact"]["mean"], lubrication=res["parts"]["lubrication"]["mean"])
+        if "profile" in res:
+            r.update(profile=res["profile"], **_layer(res["profile"]))
+        return r
+
+    bulk_rows = {f"{r['phi']:.2f}": r for r in map(row, bulk)}
+    rows = []
+    for r in map(row, plates):
+        b = bulk_rows[f"{r['phi']:.2f}"]
+        both = r["steady"] and b["steady"]
+        r.update(bulk=b["eta_r"], bulk_steady=b["steady"], ratio=r["eta_r"] / b["eta_r"] if both else math.nan,
+                 ratio_error=(r["eta_r"] / b["eta_r"] * math.hypot(r["error"] / r["eta_r"], b["error"] / b["eta_r"])
+                              if both else math.nan))
+        rows.append(r)
+    by_key = {(r["phi"], r["gap"]): r for r in rows}
+    check_rows = []
+    for res in checks:
+        r = row(res)
+        ref = by_key[(r["phi"], r["gap"])]
+        changed = ", ".join(f"{k} = {res['case'][k]:g}" for k in ("n", "seed", "h_min")
+                            if res["case"][k] != {"n": ref["n"], "seed": ref["seed"], "h_min": ref["h_min"]}[k])
+        ok = r["steady"] and ref["steady"]
+        se = math.hypot(r["error"], ref["error"])
+        diff = r["eta_r"] - ref["eta_r"]
+        r.update(change=changed, base=ref["eta_r"], difference=diff, in_errors=diff / se if ok and se > 0 else math.nan,
+                 kind="model" if "h_min" in changed else "numerics", agrees=bool(ok and abs(diff) <= 2.0 * se))
+        check_rows.append(r)
+    key = lambda r: f"{r['phi']:.2f}_{r['gap']:g}"      # noqa: E731
+    out["confinement"] = {"runs": rows, "bulk": list(bulk_rows.values()), "checks": check_rows}
+    out["page"]["confinement"] = {
+        "eta": {key(r): (r["eta_r"] if r["steady"] else r["state"]) for r in rows},
+        "eta_2se": {key(r): (2 * r["error"] if r["steady"] else "—") for r in rows},
+        "ratio": {key(r): (r["ratio"] if np.isfinite(r["ratio"]) else ns) for r in rows},
+        "ratio_2se": {key(r): (2 * r["ratio_error"] if np.isfinite(r["ratio"]) else "—") for r in rows},
+        "effect": {key(r): ("cannot be compared (a case is not steady or not verified)" if not np.isfinite(r["ratio"])
+                            else "the same as the unbounded cell's within two standard errors"
+                            if abs(r["ratio"] - 1.0) <= 2 * r["ratio_error"] else
+                            "above the unbounded cell's" if r["ratio"] > 1 else "below the unbounded cell's")
+                   for r in rows},
+        "wall_share": {key(r): (r["wall"] / r["eta_r"] if r["steady"] else "—") for r in rows},
+        "shear_rate": {key(r): r["particle_shear_rate"] for r in rows},
+        "excess_times_gap": {key(r): ((r["eta_r"] - r["bulk"]) * r["gap"] if np.isfinite(r["ratio"]) else ns)
+                             for r in rows},
+        "first_layer": {key(r): r["first_layer_density"] for r in rows},
+        "n": {key(r): r["n"] for r in rows},
+        "strain": {key(r): r["strain"] for r in rows},
+        "bulk": {k: (b["eta_r"] if b["steady"] else b["state"]) for k, b in bulk_rows.items()},
+        "bulk_2se": {k: (2 * b["error"] if b["steady"] else "—") for k, b in bulk_rows.items()},
+        "bulk_n": conf["bulk_n"],
+        "checks": [{"change": c["change"], "phi": c["phi"], "gap": c["gap"], "kind": c["kind"],
+                    "eta": c["eta_r"] if c["steady"] else ns, "base": c["base"],
+                    "in_errors": c["in_errors"] if np.isfinite(c["in_errors"]) else ns} for c in check_rows],
+    }
+    out["summary"] += [dict(figure="beyond", quantity=f"apparent η_r between plates, φ = {r['phi']:.2f}, H/d = {r['gap']:g}",
+                            paper="—", primer=f"{r['eta_r']:.3g} ± {2 * r['error']:.2g} ({r['ratio']:.2f} × unbounded)"
+                            if np.isfinite(r["ratio"]) else r["state"], mesh=f"{r['n']} spheres",
+                            time=f"{r['strain']:.0f} strain units",
+                            status="note" if np.isfinite(r["ratio"]) else r["state"].upper()) for r in rows]
+    out["summary"] += [dict(figure="beyond", quantity=f"check between plates, φ = {c['phi']:.2f}, H/d = {c['gap']:g}: {c['change']}",
+                            paper="η_r unchanged" if c["kind"] == "numerics" else "a model choice",
+                            primer=f"{c['difference']:+.3g} ({c['in_errors']:+.1f} SE)" if np.isfinite(c["in_errors"]) else ns,
+                            mesh="—", time="—", status=_check_status(dict(c, steady=np.isfinite(c["in_errors"]))))
+                       for c in check_rows]
 
 
 def _check_status(c: dict) -> str:
@@ -226,6 +352,56 @@ def plot(results: dict, out) -> None:
     c.set(xlabel="strain γ̇t", ylabel="η_r", title="(c) η_r against strain")
     c.legend(fontsize=6, ncol=2, loc="upper center", bbox_to_anchor=(0.5, -0.12))
     save(fig, out, "lesson10_relative_viscosity.png")
+    if results.get("confinement"):
+        plot_confinement(results["confinement"], out)
+
+
+def plot_confinement(conf: dict, out) -> None:
+    """(a) apparent η_r against d/H, the unbounded cell at d/H = 0; (b) the centres' density across the gap;
+    (c) the particles' velocity across the gap against the imposed linear profile."""
+    rows, bulk = conf["runs"], {f"{b['phi']:.2f}": b for b in conf["bulk"]}
+    fig, (a, b, c) = figure(1, 3, figsize=(15, 4.4))
+    phis = sorted({r["phi"] for r in rows})
+    for k, phi in enumerate(phis):
+        sel = sorted((r for r in rows if r["phi"] == phi), key=lambda r: -r["gap"])
+        good = [r for r in sel if r["steady"]]
+        bad = [r for r in sel if not r["steady"]]
+        ref = bulk[f"{phi:.2f}"]
+        line = ([(0.0, ref["eta_r"], 2 * ref["error"])] if ref["steady"] else []) + \
+            [(1.0 / r["gap"], r["eta_r"], 2 * r["error"]) for r in good]
+        if line:
+            x, y, e = zip(*line)
+            a.errorbar(x, y, yerr=e, fmt="o-", color=f"C{k}", capsize=3, label=f"φ = {phi:.2f} (± 2 SE)")
+        a.plot([1.0 / r["gap"] for r in good], [r["eta_r"] - r["wall"] for r in good], "s--", mfc="none",
+               color=f"C{k}", lw=0.8, label="  … less the plates' rows" if k == 0 else None)
+        if ref["steady"]:
+            a.plot([0.0], [ref["eta_r"]], "*", ms=12, color=f"C{k}", label="unbounded cell (d/H = 0)" if k == 0 else None)
+        if bad:
+            a.plot([1.0 / r["gap"] for r in bad], [r["eta_r"] for r in bad], "o", mfc="none", color="0.6",
+                   label="not steady (no result)")
+    a.axvline(1.0 / 2.5, color="0.5", lw=0.8)
+    a.text(1.0 / 2.5 - 0.005, a.get_ylim()[0], "the paper's gap\n(H = 2.5 d) ", fontsize=7, color="0.4", ha="right",
+           va="bottom")
+    a.set(xlabel="d / H (0: no plates)", ylabel="apparent η_r = σ_top / η γ̇", title="(a) apparent viscosity of the gap",
+          xlim=(-0.02, 0.45))
+    a.legend(fontsize=7, loc="upper left")
+    show = [r for r in rows if r["phi"] == phis[0] and "profile" in r]
+    for k, r in enumerate(sorted(show, key=lambda r: r["gap"])):
+        prof = r["profile"]
+        y = np.asarray(prof["y"])
+        h = 2.0 * r["gap"]
+        dens = np.asarray(prof["number_density"]) * 4.0 / 3.0 * math.pi
+        b.plot(y, dens, color=f"C{k + 2}", lw=1.0, label=f"H/d = {r['gap']:g}")
+        vel = np.where(dens > 0.1 * dens.mean(), np.asarray(prof["velocity"], float), np.nan)   # bins with few centres
+        c.plot(vel, y / h, ".-", ms=3, color=f"C{k + 2}", lw=1.0, label=f"H/d = {r['gap']:g}")
+    b.set(xlabel="distance from the bottom plate y/a", ylabel="centres per volume × 4πa³/3",
+          title=f"(b) layers at the plates, φ = {phis[0]:.2f}")
+    b.legend(fontsize=7)
+    c.plot([0, 1], [0, 1], "k--", lw=0.8, label="imposed u = γ̇ y")
+    c.set(xlabel="particle velocity u_x / (γ̇ H)", ylabel="y / H", title=f"(c) the particles' velocity, φ = {phis[0]:.2f}",
+          xlim=(0, 1), ylim=(0, 1))
+    c.legend(fontsize=7, loc="upper left")
+    save(fig, out, "lesson10_confinement.png")
 
 
 def report(results: dict) -> None:
@@ -239,6 +415,21 @@ def report(results: dict) -> None:
                     ["φ", "μ", "change", "η_r", "reference", "difference / SE", "kind", "status"],
                     [[c["phi"], c["friction"], c["change"], c["eta_r"], c["base"], c["in_errors"], c["kind"],
                       ("agrees" if c["agrees"] else "differs") if c["steady"] else "NOT STEADY"] for c in results["checks"]])
+    if results.get("confinement"):
+        _report_confinement(results["confinement"])
+
+
+def _report_confinement(conf: dict) -> None:
+    print_table("Lesson 10: between plates (monodisperse, μ = 0): apparent η_r = top plate's traction / η γ̇",
+                ["φ", "H/d", "N", "η_r", "± 2 SE", "unbounded", "ratio", "plates' rows", "particle γ̇/γ̇", "first layer",
+                 "strain", "status"],
+                [[r["phi"], r["gap"], r["n"], r["eta_r"], 2 * r["error"], r["bulk"], r["ratio"], r["wall"],
+                  r["particle_shear_rate"], r["first_layer_density"], r["strain"],
+                  r["state"] if r["steady"] else r["state"].upper()] for r in conf["runs"]])
+    if conf["checks"]:
+        print_table("Checks between plates", ["φ", "H/d", "change", "η_r", "reference", "difference / SE", "kind"],
+                    [[c["phi"], c["gap"], c["change"], c["eta_r"], c["base"], c["in_errors"], c["kind"]]
+                     for c in conf["checks"]])
 
 
 def run(argv=None) -> dict:

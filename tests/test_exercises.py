@@ -21,7 +21,7 @@ LESSONS = lesson_numbers()
 
 
 def test_every_lesson_has_at_least_two_exercises():
-    assert LESSONS == list(range(1, 9))
+    assert LESSONS == list(range(1, 11))
     for n in LESSONS:
         assert len(EXERCISES[n]) >= 2, n
 
@@ -176,7 +176,7 @@ def test_pytest_grades_the_exercise_folder():
     r = subprocess.run([sys.executable, "-m", "pytest", str(STUBS), "-k", "lesson3", "-q", "-p", "no:cacheprovider"],
                        cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert r.returncode == 1, r.stdout + r.stderr
-    assert "1 failed, 7 deselected" in r.stdout
+    assert "1 failed, 9 deselected" in r.stdout
     assert "power_law_viscosity" in r.stdout and "TODO" in r.stdout
 
 

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from primer.dem.lubrication import pair_lubrication, pair_squeeze_resistance
 from primer.shearcell import LeesEdwardsBox, ShearCell, ShearCellParameters, pack_periodic
 from primer.shearcell.contact import advance_stretch, spring_contact
-from primer.shearcell.hydro import PAIR_BLOCKS, apply_resistance, pair_table
+from primer.shearcell.hydro import PAIR_BLOCKS, apply_resistance, no_walls, pair_table
 from primer.shearcell.lees_edwards import pairs_within, wrap
 
 A = 1e-4      # the smaller radius [m]
@@ -141,8 +141,8 @@ def test_the_solve_is_the_force_balance(sheared_cell):
     normals, coef = pair_table(first, second, d, c.radius, p.viscosity, p.h_min, p.h_max)
     x = np.random.default_rng(0).standard_normal(6 * c.n) * 1e-4
     out = np.empty_like(x)
-    acc = np.empty((PAIR_BLOCKS, c.n, 6))
-    apply_resistance(x, first, second, d, normals, coef, c.radius, p.viscosity, out, acc)
+    acc = np.empty((PAIR_BLOCKS + 1, c.n, 6))
+    apply_resistance(x, (first, second, d, normals, coef), no_walls(), c.radius, p.viscosity, out, acc)
     v, w = x[:3 * c.n].reshape(-1, 3), x[3 * c.n:].reshape(-1, 3)
     f = 6 * math.pi * p.viscosity * c.radius[:, None] * v
     t = 8 * math.pi * p.viscosity * c.radius[:, None] ** 3 * w
@@ -157,7 +157,7 @@ def test_the_solve_is_the_force_balance(sheared_cell):
     # R is symmetric positive definite
     y = np.random.default_rng(1).standard_normal(6 * c.n) * 1e-4
     ry = np.empty_like(y)
-    apply_resistance(y, first, second, d, normals, coef, c.radius, p.viscosity, ry, acc)
+    apply_resistance(y, (first, second, d, normals, coef), no_walls(), c.radius, p.viscosity, ry, acc)
     assert x @ ry == pytest.approx(y @ out, rel=1e-10)
     assert x @ out > 0
 

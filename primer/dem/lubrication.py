@@ -283,6 +283,19 @@ def pair_lubrication(d, dv, wi, wj, ai, aj, eta, h_min, h_max):
 
 
 @njit(cache=True)
+def wall_coefficients(a, h, eta, h_min, h_max):
+    r"""The sphere–plane resistances ``(A_sq, A_sh, A_pu, ℓ)`` [N s/m, N s/m, N m s, m] of a sphere of
+    radius a [m] at gap h [m] (η [Pa s]): the coefficients at max(h, h_min), ℓ = a/4; all zero for
+    h ≥ h_max. With :func:`pair_response` (the wall as a partner of zero spin, ℓ_j = 0) they give the
+    force and torque of :func:`wall_lubrication` for a translating wall."""
+    if h >= h_max:
+        return 0.0, 0.0, 0.0, 0.0
+    hc = max(h, h_min)
+    return (wall_squeeze_resistance(eta, a, hc), wall_shear_resistance(eta, a, hc), wall_pump_resistance(eta, a, hc),
+            WALL_LEVER_FRACTION * a)
+
+
+@njit(cache=True)
 def wall_lubrication(n, h, dv, w, w_wall, a, eta, h_min, h_max):
     r"""Lubrication between a sphere and a plane wall: returns ``(F, T)`` on the sphere [N, N m].
 
@@ -301,11 +314,7 @@ def wall_lubrication(n, h, dv, w, w_wall, a, eta, h_min, h_max):
     with the wall: no force. A curved wall (the rim) is taken as its tangent plane (error O(a/R))."""
     if h >= h_max:
         return _ZERO3, _ZERO3
-    hc = max(h, h_min)
-    a_sq = wall_squeeze_resistance(eta, a, hc)
-    a_sh = wall_shear_resistance(eta, a, hc)
-    a_pu = wall_pump_resistance(eta, a, hc)
-    lev = WALL_LEVER_FRACTION * a
+    a_sq, a_sh, a_pu, lev = wall_coefficients(a, h, eta, h_min, h_max)
     arm = a + h - lev
     wn = _cross(w_wall, n)
     dvp = (dv[0] - arm * wn[0], dv[1] - arm * wn[1], dv[2] - arm * wn[2])

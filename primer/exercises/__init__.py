@@ -1,7 +1,7 @@
 """Classroom exercises: one set per lesson, graded against the library (``primer check lessonN``,
 or ``python -m primer.exercises lessonN``, or :func:`check` from a notebook cell).
 
-The student's files are ``lessons/exercises/lesson1.py`` … ``lesson8.py``; :mod:`.catalog` lists the
+The student's files are ``lessons/exercises/lesson1.py`` … ``lesson10.py``; :mod:`.catalog` lists the
 exercises, :mod:`.reference` holds the reference solutions (thin wrappers of the library functions),
 :mod:`.grader` loads a student's file under an import guard and grades it, or grades a class's files
 each in its own process (``primer check lesson3 --file a.py b.py --csv grades.csv``).

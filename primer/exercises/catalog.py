@@ -280,6 +280,50 @@ def _lesson8_fit(rng):
         yield dict(shear_rate=g, torque=rng.uniform(1e-9, 1e-8) * g + rng.normal(scale=1e-8, size=g.size))
 
 
+def _lesson9_pair(rng):
+    yield dict(viscosity=1e-3, radius_i=1e-4, radius_j=1e-4, gap=np.array([1e-7, 1e-6, 1e-5, 5e-5]))
+    yield dict(viscosity=0.5, radius_i=1e-4, radius_j=3e-4, gap=np.array([1e-7, 2e-5, 1e-4]))
+    for _ in _n_random(rng):
+        ai = 10 ** rng.uniform(-5, -3)
+        yield dict(viscosity=10 ** rng.uniform(-3, 1), radius_i=ai, radius_j=ai * rng.uniform(0.3, 3.0),
+                   gap=ai * 10 ** rng.uniform(-3, -0.3, size=4))
+
+
+def _lesson9_wall(rng):
+    yield dict(viscosity=1e-3, radius=1e-4, gap=np.array([1e-7, 1e-6, 1e-5, 5e-5]))
+    yield dict(viscosity=1e-3, radius=1e-4, gap=np.array([1e-4, 2e-4]))          # ln(a/h) ≤ 0: clipped
+    for _ in _n_random(rng):
+        a = 10 ** rng.uniform(-5, -3)
+        yield dict(viscosity=10 ** rng.uniform(-3, 1), radius=a, gap=a * 10 ** rng.uniform(-3, -0.1, size=4))
+
+
+def _lesson10_phi(rng):
+    yield dict(phi=np.array([0.0, 0.1, 0.3, 0.45, 0.55]))
+    for _ in _n_random(rng):
+        yield dict(phi=rng.uniform(0.0, 0.57, size=5))
+
+
+def _lesson10_kd(rng):
+    yield dict(phi=np.array([0.0, 0.1, 0.3, 0.5]), max_packing=0.64, intrinsic_viscosity=2.5)
+    for _ in _n_random(rng):
+        m = rng.uniform(0.55, 0.7)
+        yield dict(phi=rng.uniform(0.0, 0.95 * m, size=5), max_packing=m, intrinsic_viscosity=rng.uniform(2.0, 4.0))
+
+
+def _lesson10_traction(rng):
+    a = 1e-4
+    # one sphere moving with the flow, far from both plates: Einstein's 1 + 5φ/2 alone
+    yield dict(y=np.array([3e-4]), radius=a, velocity_x=np.array([0.0]), spin_z=np.array([0.0]), top_force_x=0.0,
+               lengths=(2e-3, 6e-4, 2e-3), viscosity=1e-3, shear_rate=10.0, phi=0.01)
+    for _ in _n_random(rng):
+        n = int(rng.integers(2, 12))
+        gap = a * rng.uniform(5.0, 20.0)
+        yield dict(y=rng.uniform(a, gap - a, size=n), radius=a, velocity_x=rng.normal(0, 1e-4, size=n),
+                   spin_z=rng.normal(0, 1.0, size=n), top_force_x=float(rng.normal(0, 1e-9)),
+                   lengths=(2e-3, gap, 2e-3), viscosity=10 ** rng.uniform(-3, 0), shear_rate=10 ** rng.uniform(-1, 2),
+                   phi=rng.uniform(0.0, 0.5))
+
+
 def _strain_scales(kw):
     # s_r = ∂v/∂r − v/r cancels (to 0 for a rigid rotation): compare against the size of its two terms
     return (max(np.max(np.abs(kw["dv_dr"])), np.max(np.abs(kw["v"] / kw["r"]))), np.max(np.abs(kw["dv_dz"])))
@@ -378,6 +422,32 @@ EXERCISES: dict[int, list[Exercise]] = {
                  ref.first_order_fit, _lesson8_fit, rtol=1e-9, scales=_fit_scales,
                  hint="least squares: numpy.polyfit(rate, torque, 1) returns (slope, intercept); the intercept is "
                       "the torque extrapolated to γ̇_R = 0."),
+    ],
+    9: [
+        Exercise(9, "pair_squeeze_resistance", "squeeze resistance of two spheres, 1/h and ln(1/ξ) terms",
+                 ref.pair_squeeze_resistance, _lesson9_pair, rtol=1e-12,
+                 hint="A_sq = 6πη [a*²/h + a_i a_j (a_i² + 7 a_i a_j + a_j²)/(5 (a_i+a_j)³) ln(1/ξ)], a* = a_i a_j/(a_i+a_j), "
+                      "ξ = 2h/(a_i+a_j); clip ln(1/ξ) at 0 (so the coefficient never turns negative)."),
+        Exercise(9, "wall_squeeze_resistance", "sphere–plane squeeze resistance (Cox & Brenner 1967)",
+                 ref.wall_squeeze_resistance, _lesson9_wall, rtol=1e-12,
+                 hint="A_sq = 6πη (a²/h + (a/5) ln(a/h)), the ln clipped at 0: the a_j → ∞ limit of the pair's."),
+        Exercise(9, "wall_shear_resistance", "sphere–plane shear resistance (Goldman, Cox & Brenner 1967)",
+                 ref.wall_shear_resistance, _lesson9_wall, rtol=1e-12, atol=1e-30,
+                 hint="A_sh = (16/5) πη a ln(a/h) = 6πηa (8/15) ln(a/h), zero once h ≥ a (the ln clipped at 0)."),
+    ],
+    10: [
+        Exercise(10, "relative_viscosity_krieger_dougherty", "Krieger–Dougherty η_r(φ)",
+                 ref.relative_viscosity_krieger_dougherty, _lesson10_kd, rtol=1e-12,
+                 hint="η_r = (1 − φ/φ_m)^(−[η] φ_m): the exponent is minus the intrinsic viscosity times φ_m."),
+        Exercise(10, "relative_viscosity_boyer", "Boyer, Guazzelli & Pouliquen (2011) η_s(φ)",
+                 ref.relative_viscosity_boyer, _lesson10_phi, rtol=1e-12,
+                 hint="η_s = 1 + (5/2) φ/(1 − φ/φ_c) + μ_c (φ/(φ_c − φ))², μ_c = μ_1 + (μ_2 − μ_1)/(1 + I_0 φ²/(φ_c − φ)²), "
+                      "φ_c = 0.585, μ_1 = 0.32, μ_2 = 0.7, I_0 = 0.005."),
+        Exercise(10, "plate_traction", "the top plate's traction in a gap between plates (drag form)",
+                 ref.plate_traction, _lesson10_traction, rtol=1e-12,
+                 hint="σ = ηγ̇(1 + 5φ/2) + (1/V) Σ [F_x y − T_z/2] + F_top/A with the one-body drag F_x = −6πηa u_x, "
+                      "T_z = −8πηa³ ω_z (velocities and spins are the fluctuations), V = L_x L_y L_z, A = L_x L_z: "
+                      "a force at height y reaches the top plate in the share y/H."),
     ],
 }
 

@@ -483,7 +483,7 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(
         prog="primer check", description="Grade your solutions of a lesson's exercises; with several files, a "
         "folder or --csv, grade a class: each file in its own process, with a time limit.")
-    p.add_argument("lesson", help="lesson1 … lesson8 (or just the number)")
+    p.add_argument("lesson", help="lesson1 … lesson10 (or just the number)")
     p.add_argument("--file", type=Path, nargs="+", default=None, metavar="PATH",
                    help="your exercise file (default: lessons/exercises/lessonN.py); several files or folders "
                         "grade a class")

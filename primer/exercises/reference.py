@@ -18,7 +18,7 @@ from .. import analytic
 from ..convergence import gci
 from ..coupling import drag
 from ..coupling.kernel import CouplingKernel
-from ..dem import contact, material
+from ..dem import contact, lubrication, material
 from ..fem import forms
 from ..rheology import PowerLaw
 
@@ -138,3 +138,39 @@ def first_order_fit(shear_rate, torque):
     """(slope [N m s], intercept [N m]) of the least-squares line T = a γ̇ + b (lesson 8's Fig 7 fits)."""
     slope, intercept = np.polyfit(np.asarray(shear_rate, float), np.asarray(torque, float), 1)
     return float(slope), float(intercept)
+
+
+# --- lesson 9: lubrication resistances -----------------------------------------------------------
+def pair_squeeze_resistance(viscosity, radius_i, radius_j, gap):
+    """Squeeze resistance A_sq of two spheres [N s/m] (Jeffrey & Onishi 1984, 1/h and ln terms)."""
+    return np.array([lubrication.pair_squeeze_resistance(viscosity, radius_i, radius_j, h) for h in np.atleast_1d(gap)])
+
+
+def wall_squeeze_resistance(viscosity, radius, gap):
+    """Sphere–plane squeeze resistance A_sq [N s/m] (Cox & Brenner 1967)."""
+    return np.array([lubrication.wall_squeeze_resistance(viscosity, radius, h) for h in np.atleast_1d(gap)])
+
+
+def wall_shear_resistance(viscosity, radius, gap):
+    """Sphere–plane shear resistance A_sh [N s/m] (Goldman, Cox & Brenner 1967)."""
+    return np.array([lubrication.wall_shear_resistance(viscosity, radius, h) for h in np.atleast_1d(gap)])
+
+
+# --- lesson 10: viscosity of suspensions, the plate's traction -----------------------------------
+relative_viscosity_krieger_dougherty = analytic.relative_viscosity_krieger_dougherty
+relative_viscosity_boyer = analytic.relative_viscosity_boyer
+
+
+def plate_traction(y, radius, velocity_x, spin_z, top_force_x, lengths, viscosity, shear_rate, phi):
+    """The top plate's traction σ_top [Pa] of a gap between plates (primer.shearcell.walls)."""
+    from ..shearcell.walls import PlaneCouetteBox, plate_traction as traction
+    y = np.asarray(y, float)
+    n = y.size
+    pos = np.zeros((n, 3))
+    pos[:, 1] = y
+    vel = np.zeros((n, 3))
+    vel[:, 0] = velocity_x
+    omg = np.zeros((n, 3))
+    omg[:, 2] = spin_z
+    return traction(pos, np.broadcast_to(radius, (n,)), vel, omg, top_force_x, PlaneCouetteBox(tuple(lengths), shear_rate),
+                    viscosity, phi)

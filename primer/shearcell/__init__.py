@@ -9,13 +9,18 @@ Layers, each importing only those above it:
   dashpot: the fluid dissipates).
 * :mod:`~primer.shearcell.hydro` — the hydrodynamic resistance: the one-body Stokes drag plus the pair
   lubrication of :mod:`primer.dem.lubrication`, applied matrix-free, and its block preconditioner.
-* :mod:`~primer.shearcell.packing` — random bidisperse packings in a periodic cube.
+* :mod:`~primer.shearcell.walls` — the gap between two plates instead of the sliding images (a
+  rheometer's gap, locally): the sphere–plane films and contacts, the top plate's traction, the
+  profiles across the gap.
+* :mod:`~primer.shearcell.packing` — random packings in a periodic cube or between plates.
 * :mod:`~primer.shearcell.cell` — :class:`ShearCell`, the driver: at every step the force balance
   R (U − U∞) = F_contact + F_lubrication(U∞) is solved for the particle velocities (conjugate
   gradients), the particles move, and the stress is the virial of the pair forces.
 """
 from .cell import CellRecord, ShearCell, ShearCellParameters
 from .lees_edwards import LeesEdwardsBox
-from .packing import pack_periodic
+from .packing import pack_between_plates, pack_periodic
+from .walls import PlaneCouetteBox
 
-__all__ = ["ShearCell", "ShearCellParameters", "CellRecord", "LeesEdwardsBox", "pack_periodic"]
+__all__ = ["ShearCell", "ShearCellParameters", "CellRecord", "LeesEdwardsBox", "PlaneCouetteBox", "pack_periodic",
+           "pack_between_plates"]

@@ -1,4 +1,5 @@
-r"""The Stokes-limit shear cell: lubrication-resolved, frictional, overdamped, in a Lees–Edwards box.
+r"""The Stokes-limit shear cell: lubrication-resolved, frictional, overdamped, in a Lees–Edwards box or
+between plates.
 
 Each step of strain Δγ = γ̇ Δt (the model of Mari, Seto, Morris & Denn 2014, *J. Rheol.* 58, 1693, with
 the lubrication of :mod:`primer.dem.lubrication`):
@@ -23,6 +24,11 @@ the Coulomb cap (frictional runs then depend on the step). Linearly implicit, an
 1/(1 + 2 k_n Δt/(ζ + 2 A_sq)) per step, monotonically for any step (tested). The relative viscosity is
 η_r = σ_xy / (η γ̇).
 
+Between plates (a :class:`~primer.shearcell.walls.PlaneCouetteBox`) the same step adds the plates' rows:
+the sphere–plane films in R, the springs against the plates (explicit force, implicit rows), and their
+part of the stress, so that σ_xy is the top plate's traction (derivation and its two tests in
+:mod:`~primer.shearcell.walls`); y is then not periodic and the box does not slide.
+
 Units: SI throughout (lengths [m], η [Pa s], γ̇ [1/s], forces [N], stresses [Pa], stiffness [N/m]).
 """
 from __future__ import annotations
@@ -38,9 +44,11 @@ from .._validate import in_range, positive
 from ..convergence import SeriesMean, batch_means
 from ..trackers import ProgressBar, SteadyState, Tracker, TrackerCollection
 from .contact import advance_stretch, spring_contact
-from .hydro import lubrication_sums, pair_motion, pair_stress, pair_table, solve_resistance
+from .hydro import (lubrication_sums, no_walls, pair_motion, pair_stress, pair_table, solve_resistance, wall_stress,
+                    wall_sums)
 from ..dem.neighbours import cell_grid, spatial_order
 from .lees_edwards import LeesEdwardsBox, image_shifts, pairs_within, separations, wrap
+from .walls import advance_wall_stretch, wall_contacts, wall_table
 
 __all__ = ["ShearCellParameters", "ShearCell", "CellRecord"]
 
@@ -102,7 +110,10 @@ class CellRecord:
     """One sample of the cell's state: strain [-], the shear stress split [Pa] (fluid ηγ̇, one-body
     stresslets, lubrication, contact; symmetrised σ_xy), the particle normal stress differences
     N1 = σ_xx − σ_yy, N2 = σ_yy − σ_zz [Pa] and particle pressure [Pa], contacts, the largest overlap
-    over the smaller radius, and the conjugate-gradient iterations of the step."""
+    over the smaller radius, and the conjugate-gradient iterations of the step. Between plates
+    (:class:`~primer.shearcell.walls.PlaneCouetteBox`) σ_xy is the top plate's traction, ``wall`` the part
+    of the lubrication and contact stress carried by the plates' rows (included in those two; the normal
+    stresses and pressure are the pairs' alone)."""
 
     strain: float
     fluid: float
@@ -115,6 +126,7 @@ class CellRecord:
     contacts: int
     max_overlap: float
     cg_iterations: int
+    wall: float = 0.0
 
     @property
     def total(self) -> float:
@@ -204,6 +216,19 @@ class _Relative(Tracker):
         self.tracker.handle(t - self.start, state)
 
 
+class _Every(Tracker):
+    """Tells ``trackers`` on every ``interval``-th call only (their initialize/finalize left to the caller)."""
+
+    def __init__(self, trackers, interval):
+        self.trackers, self.interval, self.calls = list(trackers), max(1, int(interval)), 0
+
+    def handle(self, t, state):
+        self.calls += 1
+        if self.calls % self.interval == 0:
+            for tracker in self.trackers:
+                tracker.handle(t, state)
+
+
 def _active_stretch(first, second, n, slot_stretch):
     """(sorted keys, stretches) of the listed pairs that carry a stretch (those in contact)."""
     keep = np.flatnonzero(np.abs(slot_stretch).sum(1) > 0)
@@ -225,7 +250,8 @@ def _carry(old_keys, old_values, new_keys):
 
 @dataclass
 class ShearCell:
-    """Spheres of radii ``radius`` [m] at ``pos`` [m] in a Lees–Edwards ``box`` sheared with ``params``.
+    """Spheres of radii ``radius`` [m] at ``pos`` [m] in a Lees–Edwards ``box`` (or between the plates of a
+    :class:`~primer.shearcell.walls.PlaneCouetteBox`) sheared with ``params``.
 
     The pair list holds the gaps below h_max + ``skin`` (default 0.3 a_min) [m] and is rebuilt when a
     pair outside it could have come within h_max; at each build the centres are wrapped and sorted by
@@ -259,22 +285,34 @@ class ShearCell:
             raise ValueError(f"box.shear_rate = {self.box.shear_rate!r} 1/s differs from params.shear_rate = "
                              f"{self.params.shear_rate!r} 1/s: they must be equal")
         self.lengths = np.asarray(self.box.lengths, float)
-        wrap(self.pos, self.lengths, self.box.offset(self.strain))
+        self.walls = not self.box.periodic[1]
+        if self.walls:
+            y, a = self.pos[:, 1], self.radius
+            if np.any(y < 0.0) or np.any(y > self.lengths[1]):
+                raise ValueError(f"pos[:, 1] spans [{y.min():.4g}, {y.max():.4g}] m: between plates every centre "
+                                 f"must lie in [0, {self.lengths[1]:.4g}] m (the gap)")
+            if self.lengths[1] < 2.0 * float(a.max()):
+                raise ValueError(f"box.lengths[1] = {self.lengths[1]!r} m is not allowed: the gap must be >= the "
+                                 f"largest diameter {2.0 * float(a.max()):.4g} m")
+        wrap(self.pos, self.lengths, self.box.offset(self.strain), not self.walls)
         self.ids = np.arange(n)
         self.skin = 0.3 * float(self.radius.min()) if self.skin is None else positive("skin", self.skin, "m")
         self._list = None
         self.rebuilds = 0
         g = self.params.h_max + self.skin
         rmax = float(self.radius.max())
-        need = 3.0 * (2.0 * rmax + g + 0.5 * self.lengths[0] / self.lengths[1] * (2.0 * rmax + g))
-        if self.lengths.min() < need:
+        slide = 0.0 if self.walls else 0.5 * self.lengths[0] / self.lengths[1] * (2.0 * rmax + g)
+        need = 3.0 * (2.0 * rmax + g + slide)
+        periodic_lengths = self.lengths[np.array(self.box.periodic, bool)]
+        if periodic_lengths.min() < need:
             raise ValueError(f"box.lengths = {tuple(self.box.lengths)!r} m are not allowed for these spheres and gaps: "
-                             f"each must be >= {need:.4g} m (three cells of the search reach 2 r_max + h_max + skin, "
-                             "widened by the slide); use more particles")
+                             f"each periodic one must be >= {need:.4g} m (three cells of the search reach 2 r_max + "
+                             "h_max + skin, widened by the slide); use more particles")
         self.vel = np.zeros((n, 3))
         self.omg = np.zeros((n, 3))
         self._keys = np.zeros(0, np.int64)
         self._stretch = np.zeros((0, 3))
+        self._wall_stretch = np.zeros((n, 2, 3))
         self.phi = float((4.0 / 3.0 * np.pi * self.radius**3).sum() / self.box.volume)
 
     @property
@@ -287,13 +325,13 @@ class ShearCell:
         return self.params.strain_step / self.params.shear_rate
 
     # ------------------------------------------------------------------ one step
-    def _solve(self, first, second, d, normals, coef, rhs):
+    def _solve(self, pairs, walls, rhs):
         p = self.params
         x0 = np.concatenate([self.vel.ravel(), self.omg.ravel()])
         threads = self.threads if self.threads is not None else (1 if self.n < 4096 else None)
         with numba_threads(threads):
-            x, iterations, converged = solve_resistance(first, second, d, normals, coef, self.radius, p.viscosity,
-                                                        rhs, x0, p.cg_rtol, 20 * self.n)
+            x, iterations, converged = solve_resistance(pairs, walls, self.radius, p.viscosity, rhs, x0, p.cg_rtol,
+                                                        20 * self.n)
         if not converged:
             raise RuntimeError(f"conjugate gradients did not converge at strain {self.strain:.4g} ({iterations} "
                                "iterations)")
@@ -305,13 +343,13 @@ class ShearCell:
         p = self.params
         n = self.n
         offset = self.box.offset(self.strain)
-        wrap(self.pos, self.lengths, offset)
-        per = np.ones(3, np.int64)
+        wrap(self.pos, self.lengths, offset, not self.walls)
+        per = np.array(self.box.periodic, np.int64)
         ncell, cell = cell_grid(np.zeros(3), self.lengths, 2.0 * float(self.radius.max()) + p.h_max, per)
         order = spatial_order(self.pos, np.zeros(3), cell, ncell, per)
         inverse = np.empty(n, np.int64)
         inverse[order] = np.arange(n)
-        for name in ("pos", "radius", "vel", "omg", "ids"):
+        for name in ("pos", "radius", "vel", "omg", "ids", "_wall_stretch"):
             setattr(self, name, getattr(self, name)[order].copy())
         # the kept stretches under the new numbering: a pair whose members swap order changes sign
         i_old, j_old = np.divmod(self._keys, n)
@@ -369,25 +407,49 @@ class ShearCell:
         rows = (np.concatenate([first, first[keep]]), np.concatenate([second, second[keep]]),
                 np.concatenate([d, d[keep]]), np.concatenate([normals, c_normals[keep]]),
                 np.concatenate([coef, c_coef[keep]]))
+        volume = self.box.volume
+        walls, w_lub = no_walls(), 0
+        if self.walls:
+            # the plates: films (rows) and springs (explicit force + implicit rows), the plate a partner
+            films = wall_table(self.pos, self.radius, self.lengths[1], p.viscosity, p.h_min, p.h_max)
+            if not p.lubrication:
+                films[3][:] = 0.0
+            s_wc, top_c, w_contacts, w_worst, springs = wall_contacts(
+                self.pos, self.radius, self.lengths[1], self._wall_stretch, p.normal_stiffness,
+                p.tangential_stiffness, p.friction, self.dt, force, torque)
+            contacts, worst = contacts + w_contacts, max(worst, w_worst)
+            walls = tuple(np.concatenate([f, s]) for f, s in zip(films, springs))
+            w_lub = films[0].shape[0]
         zero = np.zeros((n, 3))
-        lubrication_sums(*rows, zero, zero, p.shear_rate, force, torque)
-        x, iterations = self._solve(*rows, np.concatenate([force.ravel(), torque.ravel()]))
+        lubrication_sums(rows, zero, zero, p.shear_rate, force, torque)
+        wall_sums(walls, zero, zero, p.shear_rate, force, torque)
+        x, iterations = self._solve(rows, walls, np.concatenate([force.ravel(), torque.ravel()]))
         self.vel = x[:3 * n].reshape(n, 3).copy()
         self.omg = x[3 * n:].reshape(n, 3).copy()
-        volume = self.box.volume
-        s_lub = pair_stress(first, second, d, normals, coef, self.vel, self.omg, p.shear_rate, volume)
-        s_c = -virial_c / volume + pair_stress(*(r[m:] for r in rows), self.vel, self.omg, p.shear_rate, volume)
+        s_lub = pair_stress(tuple(r[:m] for r in rows), self.vel, self.omg, p.shear_rate, volume)
+        s_c = -virial_c / volume + pair_stress(tuple(r[m:] for r in rows), self.vel, self.omg, p.shear_rate, volume)
         s_p = s_lub + s_c
         sym = lambda s: 0.5 * (s[0, 1] + s[1, 0])      # noqa: E731
+        lub, con, wall = float(sym(s_lub)), float(sym(s_c)), 0.0
+        if self.walls:
+            w_l, top_l = wall_stress(tuple(r[:w_lub] for r in walls), self.vel, self.omg, p.shear_rate, volume)
+            w_c, top_s = wall_stress(tuple(r[w_lub:] for r in walls), self.vel, self.omg, p.shear_rate, volume)
+            w_c += s_wc / volume
+            lub, con, wall = lub + w_l, con + w_c, w_l + w_c
+            self.last_plate_force = top_l + top_s + top_c
         eta_g = p.viscosity * p.shear_rate
         record = CellRecord(strain=self.strain, fluid=eta_g, one_body=2.5 * self.phi * eta_g,
-                            lubrication=float(sym(s_lub)), contact=float(sym(s_c)),
+                            lubrication=lub, contact=con,
                             n1=float(s_p[0, 0] - s_p[1, 1]), n2=float(s_p[1, 1] - s_p[2, 2]),
                             pressure=float(-np.trace(s_p) / 3.0), contacts=int(contacts), max_overlap=float(worst),
-                            cg_iterations=int(iterations))
+                            cg_iterations=int(iterations), wall=wall)
         self._slot_stretch[active] = _advance(first, second, d, self.radius, stretch, self.vel, self.omg,
                                               p.shear_rate, self.dt, p.normal_stiffness, p.tangential_stiffness,
                                               p.friction)
+        if self.walls:
+            self._wall_stretch = advance_wall_stretch(self.pos, self.radius, self.lengths[1], self._wall_stretch,
+                                                      self.vel, self.omg, p.shear_rate, self.dt, p.normal_stiffness,
+                                                      p.tangential_stiffness, p.friction)
         step = self.vel * self.dt
         self._moved += step
         self.pos[:, 0] += p.shear_rate * self.pos[:, 1] * self.dt
@@ -402,7 +464,7 @@ class ShearCell:
     def wrapped_positions(self) -> np.ndarray:
         """The centres [m] brought into the box (between list builds they are kept unwrapped)."""
         pos = self.pos.copy()
-        wrap(pos, self.lengths, self.box.offset(self.strain))
+        wrap(pos, self.lengths, self.box.offset(self.strain), not self.walls)
         return pos
 
     # ------------------------------------------------------------------ runs
@@ -424,7 +486,8 @@ class ShearCell:
             told.finalize(self.strain, self)
 
     def run_to_steady_state(self, min_strain: float, max_strain: float, rtol: float = 0.02,
-                            verify: bool = True, progress: bool | None = None) -> dict:
+                            verify: bool = True, progress: bool | None = None, trackers=(),
+                            interval: int = 10) -> dict:
         """Shear until η_r is steady by :class:`primer.trackers.SteadyState` (window: the second half of
         the strain of this call; no drift against the quarter before it beyond one standard error; its
         batch-means error ≤ ``rtol`` of the mean), tested from ``min_strain`` on, at most to
@@ -435,7 +498,8 @@ class ShearCell:
         Returns {"steady", "verified", "strain", "eta_r", "standard_error", "drift", "steady_at",
         "steady_value", "steady_error"}: ``eta_r`` ± ``standard_error`` is the last window's mean (with
         ``verify``, over (S, 2S]); ``steady_value`` ± ``steady_error`` the value when found steady at
-        ``steady_at``. A case not steady, or steady and not verified, is labelled so."""
+        ``steady_at``. A case not steady, or steady and not verified, is labelled so. ``trackers`` are
+        told every ``interval`` steps of the whole run (the strain they see is the cell's)."""
         min_strain = positive("min_strain", min_strain)
         if not max_strain >= min_strain:
             raise ValueError(f"max_strain = {max_strain!r} is not allowed: it must be >= min_strain = {min_strain!r}")
@@ -446,10 +510,11 @@ class ShearCell:
         chunk = max(1.0, 0.1 * min_strain)
         done = lambda: self.strain - start      # noqa: E731
         out = {"steady": False, "verified": False, "steady_at": None, "steady_value": None, "steady_error": None}
-        self.run(min_strain, trackers=[relative], interval=1, progress=progress)
+        every = _Every(trackers, interval)
+        self.run(min_strain, trackers=[relative, every], interval=1, progress=progress)
         while True:
             while not tracker.steady and done() < max_strain - 1e-9:
-                self.run(min(chunk, max_strain - done()), trackers=[relative], interval=1, progress=progress)
+                self.run(min(chunk, max_strain - done()), trackers=[relative, every], interval=1, progress=progress)
             if not tracker.steady:
                 break
             found = tracker.result()
@@ -460,7 +525,7 @@ class ShearCell:
             at = done()
             if 2 * at > max_strain + 1e-9:
                 break                               # steady, but its verdict cannot be tested within max_strain
-            self.run(at, trackers=[relative], interval=1, progress=progress)
+            self.run(at, trackers=[relative, every], interval=1, progress=progress)
             strain, values = self.series("total")
             later = batch_means(values[strain - start >= at] / eg, 10)
             moved = abs(later.mean - found.mean)

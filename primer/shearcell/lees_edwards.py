@@ -49,6 +49,7 @@ class LeesEdwardsBox:
 
     lengths: tuple
     shear_rate: float
+    periodic = (True, True, True)
 
     def __post_init__(self):
         lengths = tuple(positive(f"lengths[{k}]", v, "m") for k, v in enumerate(np.asarray(self.lengths, float)))
@@ -69,23 +70,24 @@ class LeesEdwardsBox:
 
 
 @njit(cache=True)
-def wrap(pos, lengths, offset):
+def wrap(pos, lengths, offset, periodic_y=True):
     """Bring every centre [m] into the box, in place: through y (sliding by ``offset`` δ [m] in x per
-    period), then x and z. Fluctuation velocities need no remap (module docstring)."""
+    period; not between plates, ``periodic_y`` False), then x and z. Fluctuation velocities need no
+    remap (module docstring)."""
     for i in range(pos.shape[0]):
-        ny = math.floor(pos[i, 1] / lengths[1])
+        ny = math.floor(pos[i, 1] / lengths[1]) if periodic_y else 0.0
         if ny != 0.0:
             pos[i, 1] -= ny * lengths[1]
             pos[i, 0] -= ny * offset
         pos[i, 0] -= lengths[0] * math.floor(pos[i, 0] / lengths[0])
         pos[i, 2] -= lengths[2] * math.floor(pos[i, 2] / lengths[2])
         for d in range(3):          # round-off can leave a coordinate equal to the length
-            if pos[i, d] >= lengths[d]:
+            if (d != 1 or periodic_y) and pos[i, d] >= lengths[d]:
                 pos[i, d] = 0.0
 
 
 @njit(cache=True)
-def _filter(spos, radius, tilt, lengths, nb_start, nb_j, gap_cut):
+def _filter(spos, radius, tilt, lengths, periodic_y, nb_start, nb_j, gap_cut):
     """The list's pairs whose true gap |d| − r_i − r_j is below ``gap_cut``, with d = x_i − x_j of the
     nearest image (from the sheared coordinates: d = Δs + τ Δy e_x)."""
     n = spos.shape[0]
@@ -101,7 +103,8 @@ def _filter(spos, radius, tilt, lengths, nb_start, nb_j, gap_cut):
             dy = spos[i, 1] - spos[j, 1]
             dz = spos[i, 2] - spos[j, 2]
             ds -= lengths[0] * round(ds / lengths[0])
-            dy -= lengths[1] * round(dy / lengths[1])
+            if periodic_y:
+                dy -= lengths[1] * round(dy / lengths[1])
             dz -= lengths[2] * round(dz / lengths[2])
             dx = ds + tilt * dy
             r = math.sqrt(dx * dx + dy * dy + dz * dz)
@@ -115,12 +118,15 @@ def _filter(spos, radius, tilt, lengths, nb_start, nb_j, gap_cut):
     return first[:k].copy(), second[:k].copy(), sep[:k].copy()
 
 
-def pairs_within(pos, radius, box: LeesEdwardsBox, offset: float, gap_cut: float):
-    """Every pair (i < j) whose nearest Lees–Edwards image is closer than a surface gap ``gap_cut`` [m].
+def pairs_within(pos, radius, box, offset: float, gap_cut: float):
+    """Every pair (i < j) whose nearest Lees–Edwards image is closer than a surface gap ``gap_cut`` [m]
+    (``box`` a :class:`LeesEdwardsBox`, or a :class:`~primer.shearcell.walls.PlaneCouetteBox`: images in x
+    and z only, no slide).
 
     Returns (first int64[P], second int64[P], d float[P, 3]) with d = x_i − x_j [m] of that image. Raises
-    ValueError if the box is too small for the widened cut-off (three cells per direction)."""
+    ValueError if the box is too small for the widened cut-off (three cells per periodic direction)."""
     lengths = np.asarray(box.lengths, float)
+    periodic_y = bool(box.periodic[1])
     delta = offset - lengths[0] * round(offset / lengths[0])       # the same lattice, |δ'| <= L_x / 2
     tilt = delta / lengths[1]
     spos = np.array(pos, float)
@@ -129,11 +135,11 @@ def pairs_within(pos, radius, box: LeesEdwardsBox, offset: float, gap_cut: float
     spos[spos[:, 0] >= lengths[0], 0] = 0.0
     rmax = float(np.max(radius))
     skin = gap_cut + abs(tilt) * (2.0 * rmax + gap_cut)
-    per = np.ones(3, np.int64)
+    per = np.array(box.periodic, np.int64)
     lo = np.zeros(3)
     ncell, cell = cell_grid(lo, lengths, 2.0 * rmax + skin, per)
     nb_start, nb_j = build_verlet_list(spos, radius, skin, lo, cell, ncell, per, lengths)
-    return _filter(spos, radius, tilt, lengths, nb_start, nb_j, gap_cut)
+    return _filter(spos, radius, tilt, lengths, periodic_y, nb_start, nb_j, gap_cut)
 
 
 @njit(cache=True)

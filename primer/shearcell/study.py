@@ -15,7 +15,8 @@ from .._validate import in_range, positive
 from ..convergence import batch_means
 from .cell import ShearCell, ShearCellParameters
 from .lees_edwards import LeesEdwardsBox
-from .packing import pack_periodic
+from .packing import pack_between_plates, pack_periodic
+from .walls import GapProfile, PlaneCouetteBox
 
 __all__ = ["CellCase", "run_case"]
 
@@ -34,6 +35,8 @@ class CellCase:
     stiffness, h_min, h_max, strain_step : the model (see :class:`ShearCellParameters`)
     lubrication : False for the one-body drag alone
     min_strain, max_strain, rtol : the steady-state search (:meth:`ShearCell.run_to_steady_state`)
+    plate_gap : None for the Lees–Edwards box; else the gap H between plates in diameters 2a of the smaller
+        sphere (:mod:`~primer.shearcell.walls`; the paper's gap is 2.5), φ then of the gap's volume
     """
 
     phi: float
@@ -49,6 +52,7 @@ class CellCase:
     min_strain: float = 10.0
     max_strain: float = 80.0
     rtol: float = 0.02
+    plate_gap: float | None = None
 
     def __post_init__(self):
         in_range("phi", self.phi, 0.0, 0.60, lo_open=True)
@@ -61,6 +65,8 @@ class CellCase:
             raise ValueError(f"max_strain = {self.max_strain!r} is not allowed: it must be >= min_strain = "
                              f"{self.min_strain!r}")
         in_range("rtol", self.rtol, 0.0, 1.0, lo_open=True)
+        if self.plate_gap is not None:
+            in_range("plate_gap", self.plate_gap, 2.0 * self.size_ratio, 1e3)    # two largest diameters
         self.params()                     # validates the model's fields
 
     def params(self) -> ShearCellParameters:
@@ -72,31 +78,50 @@ class CellCase:
 def run_case(case: CellCase, verify: bool = True, keep_series: int = 400) -> dict:
     """Pack, shear to a steady η_r (tested twice as long with ``verify``) and return the numbers:
     the case, the verdict, η_r ± its standard error, its parts (fluid, one-body, lubrication, contact),
-    the particle pressure and normal stress differences over η γ̇, contacts per particle, the largest
+    the plates' share (between plates), the particle pressure and normal stress differences over η γ̇,
+    contacts per particle, the largest
     overlap, run length and cost (wall seconds, ns per particle-step, CG iterations per step), and the
-    η_r series thinned to ``keep_series`` points (for figures)."""
+    η_r series thinned to ``keep_series`` points (for figures); between plates also "profile": n(y) a³ and
+    u_x/(γ̇ H) against y/a over the second half of the run."""
     t0 = time.perf_counter()
-    pk = pack_periodic(case.phi, case.n, RADIUS, size_ratio=case.size_ratio, seed=case.seed)
     p = case.params()
-    cell = ShearCell(pk.pos, pk.radius, LeesEdwardsBox((pk.length,) * 3, p.shear_rate), p)
+    trackers, profile = (), None
+    if case.plate_gap is None:
+        pk = pack_periodic(case.phi, case.n, RADIUS, size_ratio=case.size_ratio, seed=case.seed)
+        cell = ShearCell(pk.pos, pk.radius, LeesEdwardsBox((pk.length,) * 3, p.shear_rate), p)
+    else:
+        gap = case.plate_gap * 2.0 * RADIUS
+        pk = pack_between_plates(case.phi, case.n, RADIUS, gap, size_ratio=case.size_ratio, seed=case.seed)
+        cell = ShearCell(pk.pos, pk.radius, PlaneCouetteBox((pk.length, gap, pk.length), p.shear_rate), p)
+        profile = GapProfile(gap, int(round(gap / (0.2 * RADIUS))))
+        trackers = (profile,)
     t1 = time.perf_counter()
-    verdict = cell.run_to_steady_state(case.min_strain, case.max_strain, rtol=case.rtol, verify=verify)
+    verdict = cell.run_to_steady_state(case.min_strain, case.max_strain, rtol=case.rtol, verify=verify,
+                                       trackers=trackers)
     wall = time.perf_counter() - t1
     eg = p.viscosity * p.shear_rate
     strain, total = cell.series("total")
     window = strain >= strain[-1] / 2.0
     parts = {}
-    for key in ("fluid", "one_body", "lubrication", "contact", "pressure", "n1", "n2", "contacts", "max_overlap",
-                "cg_iterations"):
+    for key in ("fluid", "one_body", "lubrication", "contact", "wall", "pressure", "n1", "n2", "contacts",
+                "max_overlap", "cg_iterations"):
         values = cell.series(key)[1][window]
         scale = 1.0 if key in ("contacts", "max_overlap", "cg_iterations") else eg
         parts[key] = batch_means(values / scale, 10).as_dict() if values.size >= 20 else None
     steps = len(cell.records)
     stride = max(1, steps // keep_series)
+    extra = {}
+    if profile is not None:
+        area = pk.length**2
+        prof = profile.result(strain[-1] / 2.0, area, p.shear_rate)
+        extra["profile"] = {"y": (prof["y"] / RADIUS).tolist(),
+                            "number_density": (prof["number_density"] * RADIUS**3).tolist(),
+                            "velocity": prof["velocity"].tolist(), "area": area / RADIUS**2,
+                            "strain_units": prof["strain_units"]}
     return dict(case=asdict(case), **verdict, parts=parts,
                 contacts_per_particle=float(parts["contacts"]["mean"] * 2.0 / case.n) if parts["contacts"] else math.nan,
                 max_overlap=float(cell.series("max_overlap")[1].max()), steps=steps, wall_seconds=wall,
                 setup_seconds=t1 - t0, ns_per_particle_step=wall / (steps * case.n) * 1e9,
                 cg_iterations_per_step=float(np.mean(cell.series("cg_iterations")[1])),
                 rebuilds=cell.rebuilds, series_strain=strain[::stride].tolist(),
-                series_eta_r=(total[::stride] / eg).tolist())
+                series_eta_r=(total[::stride] / eg).tolist(), **extra)

@@ -23,16 +23,16 @@ TITLE = "A lubrication-resolved suspension"
 PARAMETERS = {
     "quick": dict(phis=[0.3, 0.4, 0.5], frictions=[0.0, 1.0], n=400, min_strain=10.0, max_strain=60.0, rtol=0.02,
                   workers=2, checks=[dict(phi=0.4, friction=0.0, strain_step=4e-3)],
-                  confinement=dict(phis=[0.3], gaps=[2.5, 5.0, 10.0], side=20.0, bulk_n=400, min_strain=10.0,
-                                   max_strain=100.0, checks=[dict(phi=0.3, plate_gap=2.5, side=28.0)])),
+                  confinement=dict(phis=[0.3], gaps=[2.5, 5.0, 10.0], sides=[28.0, 20.0, 20.0], bulk_n=400,
+                                   min_strain=100.0, max_strain=400.0, checks=[dict(phi=0.3, plate_gap=2.5, side=20.0)])),
     "full": dict(phis=[0.1, 0.2, 0.3, 0.4, 0.45, 0.5, 0.55], frictions=[0.0, 0.3, 1.0], n=500, min_strain=10.0,
                  max_strain=80.0, rtol=0.02, workers=2,
                  checks=[dict(phi=0.45, friction=0.0, strain_step=1e-3), dict(phi=0.45, friction=0.0, strain_step=4e-3),
                          dict(phi=0.45, friction=0.0, n=2000), dict(phi=0.5, friction=1.0, stiffness=1e5),
                          dict(phi=0.45, friction=0.0, h_max=0.25), dict(phi=0.45, friction=0.0, h_max=1.0)],
-                 confinement=dict(phis=[0.3, 0.4], gaps=[2.5, 5.0, 10.0], side=24.0, bulk_n=500, min_strain=10.0,
-                                  max_strain=120.0,
-                                  checks=[dict(phi=0.3, plate_gap=2.5, side=32.0), dict(phi=0.3, plate_gap=2.5, seed=1),
+                 confinement=dict(phis=[0.3, 0.4], gaps=[2.5, 5.0, 10.0], sides=[28.0, 24.0, 20.0], bulk_n=500,
+                                  min_strain=100.0, max_strain=400.0,
+                                  checks=[dict(phi=0.3, plate_gap=2.5, side=36.0), dict(phi=0.3, plate_gap=2.5, seed=1),
                                           dict(phi=0.3, plate_gap=2.5, h_min=1e-2)])),
     # the notebook's run (notebooks/lesson10.py): one φ for one strain unit — far from steady, never a result
     "notebook": dict(phis=[0.3], frictions=[0.0], n=300, min_strain=0.5, max_strain=1.0, rtol=0.02, workers=1,
@@ -168,16 +168,19 @@ def _plate_n(phi: float, gap: float, side: float) -> int:
 
 
 def _confinement_jobs(conf: dict, seed: int) -> list[dict]:
-    """The plate cases (monodisperse, frictionless), one unbounded cell per φ of the same spheres, then the
-    checks; every case run to a verified steady state."""
+    """The plate cases (monodisperse, frictionless; the box's side in radii per gap), one unbounded cell per
+    φ of the same spheres, then the checks; every case run to a verified steady state, tested from
+    ``min_strain`` on (the layers between plates order over tens of strain units: a run of the paper's gap
+    declared steady at 20 strain units fell by a fifth over the next hundred)."""
     base = dict(friction=0.0, size_ratio=1.0, seed=seed, min_strain=conf["min_strain"], max_strain=conf["max_strain"])
-    jobs = [dict(base, phi=phi, n=_plate_n(phi, gap, conf["side"]), plate_gap=gap)
+    side = dict(zip(conf["gaps"], conf["sides"]))
+    jobs = [dict(base, phi=phi, n=_plate_n(phi, gap, side[gap]), plate_gap=gap)
             for phi in conf["phis"] for gap in conf["gaps"]]
     jobs += [dict(base, phi=phi, n=conf["bulk_n"]) for phi in conf["phis"]]
     for c in conf["checks"]:
         c = dict(c)
-        side = c.pop("side", conf["side"])
-        jobs.append(dict(base, n=_plate_n(c["phi"], c["plate_gap"], side), **c))
+        width = c.pop("side", side[c["plate_gap"]])
+        jobs.append(dict(base, n=_plate_n(c["phi"], c["plate_gap"], width), **c))
     return jobs
 
 
@@ -213,6 +216,7 @@ def _confinement(out: dict, conf: dict, done: list) -> None:
                  contact=res["parts"]["contact"]["mean"], lubrication=res["parts"]["lubrication"]["mean"])
         if "profile" in res:
             r.update(profile=res["profile"], **_layer(res["profile"]))
+        r.update(series_strain=res["series_strain"], series_eta_r=res["series_eta_r"])
         return r
 
     bulk_rows = {f"{r['phi']:.2f}": r for r in map(row, bulk)}
@@ -259,6 +263,7 @@ def _confinement(out: dict, conf: dict, done: list) -> None:
         "bulk": {k: (b["eta_r"] if b["steady"] else b["state"]) for k, b in bulk_rows.items()},
         "bulk_2se": {k: (2 * b["error"] if b["steady"] else "—") for k, b in bulk_rows.items()},
         "bulk_n": conf["bulk_n"],
+        "min_strain": conf["min_strain"],
         "checks": [{"change": c["change"], "phi": c["phi"], "gap": c["gap"], "kind": c["kind"],
                     "eta": c["eta_r"] if c["steady"] else ns, "base": c["base"],
                     "in_errors": c["in_errors"] if np.isfinite(c["in_errors"]) else ns} for c in check_rows],
@@ -360,7 +365,8 @@ def plot_confinement(conf: dict, out) -> None:
     """(a) apparent η_r against d/H, the unbounded cell at d/H = 0; (b) the centres' density across the gap;
     (c) the particles' velocity across the gap against the imposed linear profile."""
     rows, bulk = conf["runs"], {f"{b['phi']:.2f}": b for b in conf["bulk"]}
-    fig, (a, b, c) = figure(1, 3, figsize=(15, 4.4))
+    fig, ((a, s), (b, c)) = figure(2, 2, figsize=(12, 9))
+    fig.subplots_adjust(hspace=0.32, wspace=0.25)
     phis = sorted({r["phi"] for r in rows})
     for k, phi in enumerate(phis):
         sel = sorted((r for r in rows if r["phi"] == phi), key=lambda r: -r["gap"])
@@ -385,20 +391,34 @@ def plot_confinement(conf: dict, out) -> None:
     a.set(xlabel="d / H (0: no plates)", ylabel="apparent η_r = σ_top / η γ̇", title="(a) apparent viscosity of the gap",
           xlim=(-0.02, 0.45))
     a.legend(fontsize=7, loc="upper left")
+    # (b) the approach: η_r against strain; colour by gap (as (c), (d)), line style by φ
+    gaps = sorted({r["gap"] for r in rows})
+    styles = dict(zip(phis, ["-", "--", "-.", ":"]))
+    for r in sorted(rows, key=lambda r: (r["phi"], r["gap"])):
+        s.plot(r["series_strain"], r["series_eta_r"], lw=0.9 if r["steady"] else 0.6, alpha=1.0 if r["steady"] else 0.6,
+               ls=styles[r["phi"]], color=f"C{2 + gaps.index(r['gap'])}",
+               label=f"φ = {r['phi']:.2f}, H/d = {r['gap']:g}" + ("" if r["steady"] else f" ({r['state']})"))
+    for ref in conf["bulk"]:
+        s.plot(ref["series_strain"], ref["series_eta_r"], lw=0.9, color="0.3", ls=styles[ref["phi"]],
+               label=f"φ = {ref['phi']:.2f}, unbounded" + ("" if ref["steady"] else f" ({ref['state']})"))
+    s.set(xlabel="strain γ̇t", ylabel="apparent η_r", title="(b) the approach to steady state")
+    s.legend(fontsize=7, ncol=2)
     show = [r for r in rows if r["phi"] == phis[0] and "profile" in r]
     for k, r in enumerate(sorted(show, key=lambda r: r["gap"])):
         prof = r["profile"]
         y = np.asarray(prof["y"])
         h = 2.0 * r["gap"]
         dens = np.asarray(prof["number_density"]) * 4.0 / 3.0 * math.pi
-        b.plot(y, dens, color=f"C{k + 2}", lw=1.0, label=f"H/d = {r['gap']:g}")
+        label = f"H/d = {r['gap']:g}" + ("" if r["steady"] else f" ({r['state']})")
+        ls = "-" if r["steady"] else ":"
+        b.plot(y, dens, color=f"C{k + 2}", lw=1.0, ls=ls, label=label)
         vel = np.where(dens > 0.1 * dens.mean(), np.asarray(prof["velocity"], float), np.nan)   # bins with few centres
-        c.plot(vel, y / h, ".-", ms=3, color=f"C{k + 2}", lw=1.0, label=f"H/d = {r['gap']:g}")
+        c.plot(vel, y / h, ".", ls=ls, ms=3, color=f"C{k + 2}", lw=1.0, label=label)
     b.set(xlabel="distance from the bottom plate y/a", ylabel="centres per volume × 4πa³/3",
-          title=f"(b) layers at the plates, φ = {phis[0]:.2f}")
+          title=f"(c) layers at the plates, φ = {phis[0]:.2f}")
     b.legend(fontsize=7)
     c.plot([0, 1], [0, 1], "k--", lw=0.8, label="imposed u = γ̇ y")
-    c.set(xlabel="particle velocity u_x / (γ̇ H)", ylabel="y / H", title=f"(c) the particles' velocity, φ = {phis[0]:.2f}",
+    c.set(xlabel="particle velocity u_x / (γ̇ H)", ylabel="y / H", title=f"(d) the particles' velocity, φ = {phis[0]:.2f}",
           xlim=(0, 1), ylim=(0, 1))
     c.legend(fontsize=7, loc="upper left")
     save(fig, out, "lesson10_confinement.png")

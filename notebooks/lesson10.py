@@ -61,8 +61,23 @@ for png in sorted(out.glob("*.png")):
 # The lesson's own runs, from a terminal (each writes its figure and `results.json`):
 #
 # ```bash
-# python -m primer.lesson10 --quick   # φ = 0.3, 0.4, 0.5 with and without friction, each to a verified steady η_r (up to 60 strain units)
-# python -m primer.lesson10           # φ = 0.1 … 0.55, and the checks of the numerics
+# python -m primer.lesson10 --quick   # φ = 0.3, 0.4, 0.5 with and without friction, each to a verified steady η_r (up to 60 strain units); φ = 0.3 between plates
+# python -m primer.lesson10           # φ = 0.1 … 0.55, the checks of the numerics; φ = 0.3, 0.4 between plates at H/d = 2.5, 5, 10
 # ```
 #
-# Lesson 10 has no graded exercise; its page ends with questions to take further.
+# ## Exercise
+#
+# Boyer, Guazzelli & Pouliquen's fit η_s(φ), the curve the cell is compared with. Replace the `raise` with
+# your code and run the cell: `check` grades it with the inputs, tolerances and hints of
+# `primer check lesson10` (all the exercises are in `lessons/exercises/lesson10.py`).
+
+# %%
+import numpy as np
+from primer.exercises import check
+
+
+def relative_viscosity_boyer(phi):
+    raise NotImplementedError("your code here")
+
+
+check("lesson10", relative_viscosity_boyer)

@@ -77,4 +77,19 @@ for png in sorted(out.glob("*.png")):
 # python -m primer.lesson9           # φ = 0.05, 0.10, 0.20, 0.30, each to a steady torque (up to 4 s of flow)
 # ```
 #
-# Lesson 9 has no graded exercise; its page ends with questions to take further.
+# ## Exercise
+#
+# The sphere–plane squeeze resistance of the plate films (Cox & Brenner 1967). Replace the `raise` with
+# your code and run the cell: `check` grades it with the inputs, tolerances and hints of
+# `primer check lesson9` (all the exercises are in `lessons/exercises/lesson9.py`).
+
+# %%
+import numpy as np
+from primer.exercises import check
+
+
+def wall_squeeze_resistance(viscosity, radius, gap):
+    raise NotImplementedError("your code here")
+
+
+check("lesson9", wall_squeeze_resistance)

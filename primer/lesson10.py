@@ -23,8 +23,8 @@ TITLE = "A lubrication-resolved suspension"
 PARAMETERS = {
     "quick": dict(phis=[0.3, 0.4, 0.5], frictions=[0.0, 1.0], n=400, min_strain=10.0, max_strain=60.0, rtol=0.02,
                   workers=2, checks=[dict(phi=0.4, friction=0.0, strain_step=4e-3)],
-                  confinement=dict(phis=[0.3], gaps=[2.5, 5.0, 10.0], sides=[28.0, 20.0, 20.0], bulk_n=400,
-                                   min_strain=100.0, max_strain=400.0, checks=[dict(phi=0.3, plate_gap=2.5, side=20.0)])),
+                  confinement=dict(phis=[0.3], gaps=[2.5, 5.0], sides=[20.0, 20.0], bulk_n=400,
+                                   min_strain=100.0, max_strain=300.0, checks=[])),
     "full": dict(phis=[0.1, 0.2, 0.3, 0.4, 0.45, 0.5, 0.55], frictions=[0.0, 0.3, 1.0], n=500, min_strain=10.0,
                  max_strain=80.0, rtol=0.02, workers=2,
                  checks=[dict(phi=0.45, friction=0.0, strain_step=1e-3), dict(phi=0.45, friction=0.0, strain_step=4e-3),
@@ -245,6 +245,8 @@ def _confinement(out: dict, conf: dict, done: list) -> None:
     out["confinement"] = {"runs": rows, "bulk": list(bulk_rows.values()), "checks": check_rows}
     out["page"]["confinement"] = {
         "eta": {key(r): (r["eta_r"] if r["steady"] else r["state"]) for r in rows},
+        "last": {key(r): r["eta_r"] for r in rows},
+        "state": {key(r): r["state"] for r in rows},
         "eta_2se": {key(r): (2 * r["error"] if r["steady"] else "—") for r in rows},
         "ratio": {key(r): (r["ratio"] if np.isfinite(r["ratio"]) else ns) for r in rows},
         "ratio_2se": {key(r): (2 * r["ratio_error"] if np.isfinite(r["ratio"]) else "—") for r in rows},

@@ -46,7 +46,8 @@ def test_every_number_of_the_page_comes_from_the_quick_results(monkeypatch, tmp_
         assert data is not None, path
     assert res["page"]["verdict"]["0.40_mu1"].startswith("within 15 %")     # 0.9 of Boyer
     assert res["page"]["verdict"]["0.40_mu0"].startswith("outside 15 %")    # 0.7 of Boyer
-    assert res["checks"][0]["agrees"] and res["summary"][-1]["status"] == "ok"
+    check_row = [r for r in res["summary"] if r["quantity"].startswith("check at")][-1]
+    assert res["checks"][0]["agrees"] and check_row["status"] == "ok"
     # between plates: the particles' shear rate is the profile's slope (0.8 here), the first layer's density
     # over the mean from the profile (0.15 / mean)
     conf = res["page"]["confinement"]

@@ -170,8 +170,8 @@ def _plate_n(phi: float, gap: float, side: float) -> int:
 def _confinement_jobs(conf: dict, seed: int) -> list[dict]:
     """The plate cases (monodisperse, frictionless; the box's side in radii per gap), one unbounded cell per
     φ of the same spheres, then the checks; every case run to a verified steady state, tested from
-    ``min_strain`` on (the layers between plates order over tens of strain units: a run of the paper's gap
-    declared steady at 20 strain units fell by a fifth over the next hundred)."""
+    ``min_strain`` on (the layers between plates order over tens of strain units; the measurements behind
+    that choice are in the project's notes, panel (b) of the figure shows each run's approach)."""
     base = dict(friction=0.0, size_ratio=1.0, seed=seed, min_strain=conf["min_strain"], max_strain=conf["max_strain"])
     side = dict(zip(conf["gaps"], conf["sides"]))
     jobs = [dict(base, phi=phi, n=_plate_n(phi, gap, side[gap]), plate_gap=gap)

@@ -185,7 +185,9 @@ def apply_resistance(x, pairs, walls, radius, eta, out, acc):
                 acc[b, j, k] -= f[k]
                 acc[b, i, 3 + k] += ti[k]
                 acc[b, j, 3 + k] += tj[k]
-    acc[PAIR_BLOCKS, :, :] = 0.0
+    nb = PAIR_BLOCKS + 1 if particle.shape[0] > 0 else PAIR_BLOCKS     # no zeroing or summing without walls
+    if nb > PAIR_BLOCKS:
+        acc[PAIR_BLOCKS, :, :] = 0.0
     for q in range(particle.shape[0]):
         iw, fw, tw = _wall_force(q, particle, wd, wn, wc, vel, omg, 0.0)
         for k in range(3):
@@ -198,7 +200,7 @@ def apply_resistance(x, pairs, walls, radius, eta, out, acc):
         for k in range(3):
             f = 0.0
             t = 0.0
-            for b in range(PAIR_BLOCKS + 1):
+            for b in range(nb):
                 f += acc[b, i, k]
                 t += acc[b, i, 3 + k]
             out[3 * i + k] = ct * vel[i, k] - f

@@ -34,22 +34,17 @@ from numba import njit
 from .._validate import finite, positive
 from ..dem.neighbours import build_verlet_list, cell_grid
 
-__all__ = ["LeesEdwardsBox", "wrap", "pairs_within", "image_shifts", "separations"]
+__all__ = ["ShearBox", "LeesEdwardsBox", "wrap", "pairs_within", "image_shifts", "separations"]
 
 
 @dataclass(frozen=True)
-class LeesEdwardsBox:
-    """A periodic box sheared at ``shear_rate`` γ̇ [1/s] in x with gradient along y.
-
-    Parameters
-    ----------
-    lengths : (L_x, L_y, L_z) [m]
-    shear_rate : γ̇ [1/s] (u∞ = γ̇ y e_x)
-    """
+class ShearBox:
+    """What every box of the cell has: ``lengths`` (L_x, L_y, L_z) [m] and ``shear_rate`` γ̇ [1/s]
+    (u∞ = γ̇ y e_x), validated when built; subclasses say which directions are ``periodic`` and how far
+    the images have slid (:meth:`offset`)."""
 
     lengths: tuple
     shear_rate: float
-    periodic = (True, True, True)
 
     def __post_init__(self):
         lengths = tuple(positive(f"lengths[{k}]", v, "m") for k, v in enumerate(np.asarray(self.lengths, float)))
@@ -62,6 +57,19 @@ class LeesEdwardsBox:
     def volume(self) -> float:
         """L_x L_y L_z [m^3]."""
         return float(np.prod(self.lengths))
+
+
+@dataclass(frozen=True)
+class LeesEdwardsBox(ShearBox):
+    """A periodic box sheared at ``shear_rate`` γ̇ [1/s] in x with gradient along y.
+
+    Parameters
+    ----------
+    lengths : (L_x, L_y, L_z) [m]
+    shear_rate : γ̇ [1/s] (u∞ = γ̇ y e_x)
+    """
+
+    periodic = (True, True, True)
 
     def offset(self, strain: float) -> float:
         """δ = (γ L_y) mod L_x [m]: how far the image layer above the box has slid at strain γ [-]."""

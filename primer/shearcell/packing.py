@@ -31,6 +31,14 @@ class PeriodicPacking:
     max_overlap_ratio: float
 
 
+def _spheres(phi, phi_max, n, radius, size_ratio):
+    """(φ, the radii [m]) validated: φ in (0, phi_max], n >= 2, radius > 0, size_ratio in [1, 3]."""
+    phi = in_range("phi", phi, 0.0, phi_max, lo_open=True)
+    if int(n) != n or n < 2:
+        raise ValueError(f"n = {n!r} is not allowed: it must be an integer >= 2")
+    return phi, _radii(int(n), positive("radius", radius, "m"), in_range("size_ratio", size_ratio, 1.0, 3.0))
+
+
 def _radii(n, radius, size_ratio):
     n_large = 0 if size_ratio == 1.0 else int(round(n / (1.0 + size_ratio**3)))
     radii = np.full(n, radius)
@@ -80,13 +88,8 @@ def pack_between_plates(phi: float, n: int, radius: float, gap: float, size_rati
     :func:`pack_periodic` (monodisperse by default, as the paper's particles). Every centre starts at
     least the largest radius from each plate. Raises ValueError for φ outside (0, 0.55], a gap below
     two largest diameters, or a side L below 6 largest diameters (use more particles)."""
-    phi = in_range("phi", phi, 0.0, 0.55, lo_open=True)
-    if int(n) != n or n < 2:
-        raise ValueError(f"n = {n!r} is not allowed: it must be an integer >= 2")
-    n = int(n)
-    radius = positive("radius", radius, "m")
-    size_ratio = in_range("size_ratio", size_ratio, 1.0, 3.0)
-    radii = _radii(n, radius, size_ratio)
+    phi, radii = _spheres(phi, 0.55, n, radius, size_ratio)
+    n = radii.size
     rmax = float(radii.max())
     gap = positive("gap", gap, "m")
     if gap < 4.0 * rmax:
@@ -110,13 +113,8 @@ def pack_periodic(phi: float, n: int, radius: float, size_ratio: float = 1.4, se
     """``n`` spheres at volume fraction ``phi`` in a periodic cube: radii ``radius`` [m] and
     ``size_ratio`` × ``radius`` in equal volumes (``size_ratio = 1``: monodisperse), overlaps below
     ``tol`` × the smaller radius. Raises ValueError for φ outside (0, 0.60] or n < 2."""
-    phi = in_range("phi", phi, 0.0, 0.60, lo_open=True)
-    if int(n) != n or n < 2:
-        raise ValueError(f"n = {n!r} is not allowed: it must be an integer >= 2")
-    n = int(n)
-    radius = positive("radius", radius, "m")
-    size_ratio = in_range("size_ratio", size_ratio, 1.0, 3.0)
-    radii = _radii(n, radius, size_ratio)
+    phi, radii = _spheres(phi, 0.60, n, radius, size_ratio)
+    n = radii.size
     volume = float((4.0 / 3.0 * np.pi * radii**3).sum())
     length = (volume / phi) ** (1.0 / 3.0)
     rng = np.random.default_rng(seed)

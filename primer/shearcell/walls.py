@@ -34,17 +34,18 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .._validate import finite, positive
+from .._validate import positive
 from ..trackers import Tracker
 from ..dem.lubrication import wall_coefficients
 from .contact import advance_stretch, spring_contact
 from .hydro import wall_motion
+from .lees_edwards import ShearBox
 
 __all__ = ["PlaneCouetteBox", "wall_table", "wall_contacts", "advance_wall_stretch", "plate_traction", "GapProfile"]
 
 
 @dataclass(frozen=True)
-class PlaneCouetteBox:
+class PlaneCouetteBox(ShearBox):
     """A gap of height L_y between plates at y = 0 (at rest) and y = L_y (moving at γ̇ L_y e_x),
     periodic in x and z.
 
@@ -54,21 +55,7 @@ class PlaneCouetteBox:
     shear_rate : γ̇ [1/s]
     """
 
-    lengths: tuple
-    shear_rate: float
     periodic = (True, False, True)
-
-    def __post_init__(self):
-        lengths = tuple(positive(f"lengths[{k}]", v, "m") for k, v in enumerate(np.asarray(self.lengths, float)))
-        if len(lengths) != 3:
-            raise ValueError(f"lengths = {self.lengths!r} is not allowed: it must hold three lengths (m)")
-        object.__setattr__(self, "lengths", lengths)
-        object.__setattr__(self, "shear_rate", float(finite("shear_rate", self.shear_rate, "1/s")))
-
-    @property
-    def volume(self) -> float:
-        """L_x L_y L_z [m^3] (the gap's volume)."""
-        return float(np.prod(self.lengths))
 
     @property
     def gap(self) -> float:

@@ -257,6 +257,10 @@ def _confinement(out: dict, conf: dict, done: list) -> None:
                    for r in rows},
         "wall_share": {key(r): (r["wall"] / r["eta_r"] if r["steady"] else "—") for r in rows},
         "shear_rate": {key(r): r["particle_shear_rate"] for r in rows},
+        "particle_motion": {key(r): ("shear faster than the imposed rate (the films drag the layers along)"
+                                     if r["particle_shear_rate"] > 1.0 else
+                                     "shear slower than the imposed rate (the plates slip past the layers)")
+                            for r in rows},
         "excess_times_gap": {key(r): ((r["eta_r"] - r["bulk"]) * r["gap"] if np.isfinite(r["ratio"]) else ns)
                              for r in rows},
         "first_layer": {key(r): r["first_layer_density"] for r in rows},

@@ -196,6 +196,7 @@ def time_kernels(name: str, threads: int = 1, warmup: int = 200) -> dict | None:
     import numba
     from primer.dem.forces import pair_forces
     from primer.dem.integrate import damping_window, gather_and_integrate
+    from primer.dem.records import External
     sim = make_case(name)
     if sim is None:
         return None
@@ -203,19 +204,13 @@ def time_kernels(name: str, threads: int = 1, warmup: int = 200) -> dict | None:
     sim.step(warmup)
     s, hdt = sim.state, 0.5 * sim.dt
     hw, margin = damping_window(sim.dt, float(np.sqrt((s.vel**2).sum(1).max())), sim.wall_speed, sim.average)
+    box = sim._box()
     calls = {
-        "pair_forces": lambda: pair_forces(
-            s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, sim._inv_mass, sim._inv_inertia, hdt,
-            s.nb_start, s.pair_i, s.nb_j, s.pair_flag, s.pair_hist, s.pair_ft, sim._acc, sim.mat,
-            sim.normal_model,
-            sim.rolling, sim.dt, hw, margin, sim.length, sim.periodic, sim.overlap_limit, sim.nsec, sim.rot,
-            s.nb_m),
+        "pair_forces": lambda: pair_forces(sim._particles(), sim._pairs(), sim._acc, sim.model, hdt, sim.dt, hw, margin,
+                                           box, sim.overlap_limit),
         "gather_and_integrate": lambda: gather_and_integrate(
-            s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, sim._inv_mass, sim._inv_inertia,
-            s.ext_force, s.ext_torque, 0, sim.gravity, 0, sim._acc, sim.rolling, s.wall_flag, s.wall_hist,
-            s.wall_force, sim.wp, sim.wflags,
-            sim.mat, sim.normal_model, sim.dt, hdt, hw, margin, False, sim.lo, sim.length,
-            sim.periodic, sim.overlap_limit),
+            sim._particles(), External(s.ext_force, s.ext_torque, 0, sim.gravity, 0), sim._acc, sim._walls(), sim.model,
+            sim.dt, hdt, hw, margin, False, box, sim.overlap_limit),
     }
     out = dict(case=name, threads=threads)
     for key, f in calls.items():

@@ -110,4 +110,4 @@ def test_momentum_conserved_in_periodic_box():
 def test_golden_forces():
     recs = check_golden()
     bad = [(r.name, r.value, r.detail) for r in recs if not r.passed]
-    assert len(recs) == 10 and not bad, bad
+    assert len(recs) == 12 and not bad, bad

@@ -185,7 +185,7 @@ def _check_particle_model(rheo):
     if rheo.case.force_update != "held":
         raise NotImplementedError("the budgets' particle side needs force_update = 'held' (the work of the held "
                                   "force); 'every_step' re-evaluates the drag inside the DEM substeps")
-    if rheo.sim is not None and rheo.sim.rolling:
+    if rheo.sim is not None and rheo.sim.model.rolling:
         raise NotImplementedError("rolling friction torques are not in the budgets")
     if rheo.case.lubrication and rheo.case.lubrication_model != "squeeze":
         raise NotImplementedError(f"lubrication_model = {rheo.case.lubrication_model!r} is not in the budgets: they "
@@ -484,7 +484,7 @@ def elastic_energy(sim) -> float:
     if sim is None:
         return 0.0
     s = sim.state
-    ystar, gstar = sim.mat[0], sim.mat[1]
+    ystar, gstar = sim.model.ystar, sim.model.gstar
     first, second, ov, d, on = sim.pair_overlaps()
     inside = ov > 0
     rs = (s.radius[first] * s.radius[second] / (s.radius[first] + s.radius[second]))[inside]

@@ -1,37 +1,22 @@
 """Per-pair contact forces over the half Verlet list, summed per particle without write races: the rows
 of the list (first members) are split into :data:`PAIR_CHUNKS` fixed blocks of particles, each adding
-its forces to its own (N, 6) accumulator (see :func:`pair_forces`).
-
-``mat`` (float64 array) carries the material scalars read by the kernels, in this order:
-``[Y* (Pa), G* (Pa), beta, e, V_char (m/s), mu, mu_r, tangential]`` — see :func:`material_vector`
-(the last is the tangential history update, :data:`~primer.dem.contact.TANGENTIAL_MIDPOINT` or
-``TANGENTIAL_ENDPOINT``, stored as a float).
+its forces to its own (N, 6) accumulator (see :func:`pair_forces`). The law is the composed contact
+of :func:`~primer.dem.contact.contact_force` for the model record it is given
+(:class:`~primer.dem.submodels.ContactModel`).
 """
 
 from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit, prange
 
-from .contact import TANGENTIAL_MIDPOINT, contact_force, contact_point_velocity, no_window_force, rolling_cdt
-from .material import Material
+from .contact import contact_force, contact_point_velocity, no_window_force
 from .neighbours import _min_image
 
 PAIR_CHUNKS = 2
 """The pair loop runs in this many chunks, each with its own force accumulator: the sums (and so the
 results) do not depend on the thread count; a pass uses at most this many threads."""
-
-MAT_YSTAR, MAT_GSTAR, MAT_BETA, MAT_E, MAT_VCHAR, MAT_MU, MAT_MUR, MAT_TANGENTIAL = range(8)
-
-
-@njit(cache=True, inline="always")
-def material_constants(mat):
-    """(Y*, G*, β, e, v_char, μ, μ_r) from the vector of :func:`material_vector`."""
-    return (mat[MAT_YSTAR], mat[MAT_GSTAR], mat[MAT_BETA], mat[MAT_E], mat[MAT_VCHAR], mat[MAT_MU],
-            mat[MAT_MUR])
-
 
 @njit(cache=True, inline="always")
 def predicted_velocity(k, vel, omg, force, torque, inv_mass, inv_inertia, hdt):
@@ -43,27 +28,22 @@ def predicted_velocity(k, vel, omg, force, torque, inv_mass, inv_inertia, hdt):
             omg[k, 0] + hi * torque[k, 0], omg[k, 1] + hi * torque[k, 1], omg[k, 2] + hi * torque[k, 2])
 
 
-@njit(cache=True, inline="always")
-def tangential_update(mat):
-    """The tangential history update of :func:`material_vector` (an int)."""
-    return int(mat[MAT_TANGENTIAL])
-
-
-def material_vector(material: Material, char_speed: float = 1.0,
-                    tangential: int = TANGENTIAL_MIDPOINT) -> np.ndarray:
-    """Pack a :class:`Material` for the kernels (``char_speed`` [m/s] is used by the Hooke model only;
-    ``tangential`` is the history update of :func:`~primer.dem.contact.contact_force`)."""
-    return np.array([material.effective_youngs_modulus, material.effective_shear_modulus, material.beta,
-                     material.restitution, char_speed, material.friction, material.rolling_friction,
-                     float(tangential)])
-
-
 @njit(cache=True)
-def _pair_chunk(ch, p0, p1, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, hdt, pair_i, nb_j,
-                pair_flag, pair_hist, pair_ft, acc, ystar, gstar, beta, rest, vchar, mu, mu_r,
-                normal_model, rolling, dt, hw, margin, length, periodic, overlap_limit, nsec, rot, nb_m,
-                tangential):
+def _pair_chunk(ch, p0, p1, particles, pairs, acc, model, hdt, dt, hw, margin, box, overlap_limit):
     """Pair slots p0 <= p < p1 of :func:`pair_forces`, summed into ``acc[ch]``; returns (contacts, bad)."""
+    pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia = particles
+    pair_i = pairs.first
+    nb_j = pairs.second
+    nb_m = pairs.image
+    pair_flag = pairs.flag
+    pair_hist = pairs.hist
+    pair_ft = pairs.ft
+    length = box.length
+    periodic = box.periodic
+    nsec = box.sectors
+    rot = box.rot
+    rc = model.rolling_column
+    roll_hist = rc < model.history
     # a flat loop over the chunk's pair slots (not rows of particles): no inner loop of varying
     # length, so no mispredicted loop exits
     nc = 0
@@ -134,19 +114,27 @@ def _pair_chunk(ch, p0, p1, pos, vel, omg, force, torque, radius, mass, inv_mass
         urx, ury, urz = contact_point_velocity(
             vel[i, 0] - hvx, vel[i, 1] - hvy, vel[i, 2] - vel[j, 2], ri * omg[i, 0] + rj * hwx,
             ri * omg[i, 1] + rj * hwy, ri * omg[i, 2] + rj * omg[j, 2], nx, ny, nz)
-        fx, fy, fz, tqx, tqy, tqz, hx, hy, hz, fn = contact_force(
-            normal_model, nx, ny, nz, overlap,
-            vxi - vxj, vyi - vyj, vzi - vzj,
-            ri * wxi + rj * wxj, ri * wyi + rj * wyj, ri * wzi + rj * wzj,
-            ystar, gstar, rstar, mstar, beta, rest, vchar, mu,
-            pair_hist[p, 0], pair_hist[p, 1], pair_hist[p, 2], dt, hw, tangential, urx, ury, urz)
+        rhist = (0.0, 0.0, 0.0)
+        if roll_hist:
+            rhist = (pair_hist[p, rc], pair_hist[p, rc + 1], pair_hist[p, rc + 2])
+        f, tq, h, fn, mr, rh = contact_force(
+            model, (nx, ny, nz), overlap, (vxi - vxj, vyi - vyj, vzi - vzj),
+            (ri * wxi + rj * wxj, ri * wyi + rj * wyj, ri * wzi + rj * wzj), (wxi - wxj, wyi - wyj, wzi - wzj),
+            (omg[i, 0] - hwx, omg[i, 1] - hwy, omg[i, 2] - omg[j, 2]), rstar, mstar,
+            (pair_hist[p, 0], pair_hist[p, 1], pair_hist[p, 2]), rhist, dt, hw, (urx, ury, urz))
+        fx, fy, fz = f
+        tqx, tqy, tqz = tq
         if overlap <= 0.0 and fn == 0.0:
             if pair_flag[p]:
                 _clear_slot(p, pair_flag, pair_hist, pair_ft)
             continue
-        pair_hist[p, 0] = hx
-        pair_hist[p, 1] = hy
-        pair_hist[p, 2] = hz
+        pair_hist[p, 0] = h[0]
+        pair_hist[p, 1] = h[1]
+        pair_hist[p, 2] = h[2]
+        if roll_hist:
+            pair_hist[p, rc] = rh[0]
+            pair_hist[p, rc + 1] = rh[1]
+            pair_hist[p, rc + 2] = rh[2]
         pair_ft[p, 0] = fx
         pair_ft[p, 1] = fy
         pair_ft[p, 2] = fz
@@ -161,8 +149,8 @@ def _pair_chunk(ch, p0, p1, pos, vel, omg, force, torque, radius, mass, inv_mass
         tyj = rj * tqy
         tzj = rj * tqz
         if overlap > 0.0:
-            if rolling:
-                mx, my, mz = rolling_cdt(wxi - wxj, wyi - wyj, wzi - wzj, mu_r, rstar, fn)
+            if model.rolling:
+                mx, my, mz = mr
                 txi += mx
                 tyi += my
                 tzi += mz
@@ -189,15 +177,16 @@ def _pair_chunk(ch, p0, p1, pos, vel, omg, force, torque, radius, mass, inv_mass
 
 
 @njit(cache=True, parallel=True)
-def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, hdt, nb_start, pair_i,
-                nb_j, pair_flag, pair_hist, pair_ft, acc, mat, normal_model, rolling, dt, hw, margin,
-                length, periodic, overlap_limit, nsec, rot, nb_m):
-    """Contact forces of every pair slot p of the Verlet list (pair ``pair_i[p]``, ``nb_j[p]``; rows
-    ``nb_start``), summed per particle into ``acc``.
+def pair_forces(particles, pairs, acc, model, hdt, dt, hw, margin, box, overlap_limit):
+    """Contact forces of every pair slot p of the Verlet list ``pairs`` (:class:`~primer.dem.records.PairList`:
+    pair ``first[p]``, ``second[p]``, rows ``start``) of ``particles``
+    (:class:`~primer.dem.records.Particles`) in ``box`` (:class:`~primer.dem.records.Box`), by the
+    composed contact ``model`` (:class:`~primer.dem.submodels.ContactModel`), summed per particle into
+    ``acc``.
 
     Velocities used by the laws are ``v + hdt F/m`` and ``omega + hdt T/I`` (``hdt`` = dt/2 gives the
     full-step prediction, 0 the half-step velocity; ``force``/``torque`` hold the previous step's).
-    ``dt`` [s] advances the tangential history; ``hw`` [s] is the half-width of the window of the
+    ``dt`` [s] advances the histories; ``hw`` [s] is the half-width of the window of the
     normal-damping mean (:func:`~primer.dem.contact.normal_damping_mean`, 0 = point law), and
     ``margin`` [m] bounds |v_n| hw over all pairs: pairs closer than r_i + r_j + margin are tested.
 
@@ -206,30 +195,27 @@ def pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inerti
     [N, N m] to ``acc[c]`` (N, 6), so no two threads write the same memory, and
     :func:`~primer.dem.integrate.gather_and_integrate` sums the chunks in order (the same sums for any
     thread count) and clears them. Also writes, for slots with a force,
-    ``pair_ft[p] = (F on i [N], tq [N])`` with tq = -n x F_t (outputs: stress, pair forces); updates the history [m]. Flags: 1 = in contact (overlap > 0),
-    2 = not touching but inside the damping window (the damping forces of the window; with the midpoint history update also the tangential force of a contact that starts or ended within the window, whose history it keeps), 0 = no force (the slot's
-    history and forces are zero). Returns (number of contacts, number of contacts with overlap >
-    overlap_limit (r_i + r_j) or coincident centres).
+    ``ft[p] = (F on i [N], tq [N])`` with tq = -n x F_t (outputs: stress, pair forces); updates the
+    histories. Flags: 1 = in contact (overlap > 0), 2 = not touching but inside the damping window
+    (the damping forces of the window; with the midpoint history update also the tangential force of
+    a contact that starts or ended within the window, whose history it keeps), 0 = no force (the
+    slot's history and forces are zero). Returns (number of contacts, number of contacts with overlap
+    > overlap_limit (r_i + r_j) or coincident centres).
 
-    Sector (``nsec`` = k > 0): slot p's partner is the image of ``nb_j[p]`` rotated by ``nb_m[p]``
-    alpha about z (``rot`` the table of :func:`~primer.dem.walls.sector_rotations`): its position,
-    velocity and spin are rotated into the frame of i, the force and torque on it rotated back;
-    ``pair_ft`` and the history are in the frame of i. Outside a sector ``nsec`` = 0 and ``nb_m`` is
-    not read."""
-    ystar, gstar, beta, rest, vchar, mu, mu_r = material_constants(mat)
-    tangential = tangential_update(mat)
+    Sector (``box.sectors`` = k > 0): slot p's partner is the image of ``second[p]`` rotated by
+    ``image[p]`` alpha about z (``box.rot`` the table of :func:`~primer.dem.walls.sector_rotations`):
+    its position, velocity and spin are rotated into the frame of i, the force and torque on it rotated
+    back; ``ft`` and the histories are in the frame of i. Outside a sector ``image`` is not read."""
     ncontact = 0
     nbad = 0
     nchunk = acc.shape[0]
-    n = pos.shape[0]
+    nb_start = pairs.start
+    n = particles.pos.shape[0]
     for c in prange(nchunk):
         # chunk c: the rows (first members) c N/C <= i < (c+1) N/C, a split that depends on the particles
         # only, not on the list, so each particle's sums are the same for any skin or rebuild history
-        nc, nb = _pair_chunk(c, nb_start[c * n // nchunk], nb_start[(c + 1) * n // nchunk], pos, vel, omg,
-                             force, torque, radius, mass, inv_mass, inv_inertia, hdt, pair_i, nb_j, pair_flag,
-                             pair_hist, pair_ft, acc, ystar, gstar, beta, rest, vchar, mu, mu_r,
-                             normal_model, rolling, dt, hw, margin, length, periodic, overlap_limit,
-                             nsec, rot, nb_m, tangential)
+        nc, nb = _pair_chunk(c, nb_start[c * n // nchunk], nb_start[(c + 1) * n // nchunk], particles, pairs, acc,
+                             model, hdt, dt, hw, margin, box, overlap_limit)
         ncontact += nc
         nbad += nb
     return ncontact, nbad
@@ -249,7 +235,7 @@ def _add6(acc, c, k, fx, fy, fz, tx, ty, tz):
 def _clear_slot(p, pair_flag, pair_hist, pair_ft):
     """Slot p holds no force: flag, history and forces set to zero."""
     pair_flag[p] = 0
-    for k in range(3):
+    for k in range(pair_hist.shape[1]):
         pair_hist[p, k] = 0.0
     for k in range(6):
         pair_ft[p, k] = 0.0

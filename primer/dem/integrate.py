@@ -39,8 +39,9 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .contact import contact_force, contact_point_velocity, no_window_force, rolling_cdt
-from .forces import material_constants, pair_forces, predicted_velocity, tangential_update
+from .contact import contact_force, contact_point_velocity, no_window_force
+from .forces import pair_forces, predicted_velocity
+from .records import PairList
 from .neighbours import (build_sector_list, build_verlet_list, pair_first_index, rotate_rows, sector_fold,
                          transfer_history, transfer_history_sector)
 from .step_forces import apply_step_forces
@@ -94,9 +95,13 @@ def _kick(vx, vy, vz, wx, wy, wz, fx, fy, fz, tx, ty, tz, hm, hi):
 
 
 @njit(cache=True, parallel=True)
-def initial_integrate(pos, vel, omg, force, torque, inv_mass, inv_inertia, dt, lo, length, periodic):
-    """First half kick + drift. Returns the largest |v|^2 of the drift [m^2/s^2] (inf if any velocity
-    is not finite)."""
+def initial_integrate(particles, dt, box):
+    """First half kick + drift of ``particles`` (:class:`~primer.dem.records.Particles`) in ``box``.
+    Returns the largest |v|^2 of the drift [m^2/s^2] (inf if any velocity is not finite)."""
+    pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia = particles
+    lo = box.lo
+    length = box.length
+    periodic = box.periodic
     n = pos.shape[0]
     vmax2 = 0.0
     for i in prange(n):
@@ -111,18 +116,20 @@ def initial_integrate(pos, vel, omg, force, torque, inv_mass, inv_inertia, dt, l
 @njit(cache=True, inline="always")
 def _clear_wall(i, w, wall_flag, wall_hist, wall_force):
     wall_flag[i, w] = 0
-    for k in range(3):
+    for k in range(wall_hist.shape[2]):
         wall_hist[i, w, k] = 0.0
+    for k in range(3):
         wall_force[i, w, k] = 0.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _wall_contact(w, i, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, wall_flag,
-                  wall_hist, wall_force, wp, ystar, gstar, beta, rest, vchar, mu, mu_r, rolling,
-                  normal_model, dt, hdt, hw, margin, overlap_limit, tangential):
-    """Contact of particle i with wall w: updates its history/force/flag and returns (force [N] x3,
-    torque [N m] x3, code) with code 0 = no contact (there may still be the normal force of the
-    damping window, flag 2), 1 = contact, 2 = overlap above the limit."""
+                  wall_hist, wall_force, wp, model, dt, hdt, hw, margin, overlap_limit):
+    """Contact of particle i with wall w by the composed ``model``: updates its history/force/flag and
+    returns (force [N] x3, torque [N m] x3, code) with code 0 = no contact (there may still be the
+    normal force of the damping window, flag 2), 1 = contact, 2 = overlap above the limit. (Called from
+    the ``prange`` loop of :func:`gather_and_integrate`, not inlined into it: numba 0.68's parfor array
+    analysis fails on the composed law's tuples there.)"""
     ri = radius[i]
     ov, nx, ny, nz, cx, cy, cz, wvx, wvy, wvz = wall_geometry(w, pos[i, 0], pos[i, 1], pos[i, 2], ri, wp)
     if ov + margin <= 0.0:
@@ -136,50 +143,61 @@ def _wall_contact(w, i, pos, vel, omg, force, torque, radius, mass, inv_mass, in
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0
     urx, ury, urz = contact_point_velocity(vel[i, 0] - wvx, vel[i, 1] - wvy, vel[i, 2] - wvz, ri * omg[i, 0],
                                            ri * omg[i, 1], ri * omg[i, 2], nx, ny, nz)   # at t - dt/2
-    fx, fy, fz, tqx, tqy, tqz, hx, hy, hz, fn = contact_force(
-        normal_model, nx, ny, nz, ov, vxi - wvx, vyi - wvy, vzi - wvz, ri * wxi, ri * wyi, ri * wzi,
-        ystar, gstar, ri, mass[i], beta, rest, vchar, mu,
-        wall_hist[i, w, 0], wall_hist[i, w, 1], wall_hist[i, w, 2], dt, hw, tangential, urx, ury, urz)
+    rc = model.rolling_column
+    roll_hist = rc < model.history
+    rhist = (0.0, 0.0, 0.0)
+    if roll_hist:
+        rhist = (wall_hist[i, w, rc], wall_hist[i, w, rc + 1], wall_hist[i, w, rc + 2])
+    f, tq, h, fn, mr, rh = contact_force(
+        model, (nx, ny, nz), ov, (vxi - wvx, vyi - wvy, vzi - wvz), (ri * wxi, ri * wyi, ri * wzi), (wxi, wyi, wzi),
+        (omg[i, 0], omg[i, 1], omg[i, 2]), ri, mass[i], (wall_hist[i, w, 0], wall_hist[i, w, 1], wall_hist[i, w, 2]),
+        rhist, dt, hw, (urx, ury, urz))
+    fx, fy, fz = f
     if ov <= 0.0 and fn == 0.0:
         _clear_wall(i, w, wall_flag, wall_hist, wall_force)
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0
-    wall_hist[i, w, 0] = hx
-    wall_hist[i, w, 1] = hy
-    wall_hist[i, w, 2] = hz
+    wall_hist[i, w, 0] = h[0]
+    wall_hist[i, w, 1] = h[1]
+    wall_hist[i, w, 2] = h[2]
+    if roll_hist:
+        wall_hist[i, w, rc] = rh[0]
+        wall_hist[i, w, rc + 1] = rh[1]
+        wall_hist[i, w, rc + 2] = rh[2]
     wall_force[i, w, 0] = fx
     wall_force[i, w, 1] = fy
     wall_force[i, w, 2] = fz
-    tx = ri * tqx
-    ty = ri * tqy
-    tz = ri * tqz
+    tx = ri * tq[0]
+    ty = ri * tq[1]
+    tz = ri * tq[2]
     if ov <= 0.0:
         wall_flag[i, w] = 2
         return fx, fy, fz, tx, ty, tz, 0
     wall_flag[i, w] = 1
-    if rolling:
-        mx, my, mz = rolling_cdt(wxi, wyi, wzi, mu_r, ri, fn)
-        tx += mx
-        ty += my
-        tz += mz
+    if model.rolling:
+        tx += mr[0]
+        ty += mr[1]
+        tz += mr[2]
     code = 2 if ov > overlap_limit * 2.0 * ri else 1
     return fx, fy, fz, tx, ty, tz, code
 
 
 @njit(cache=True, parallel=True)
-def gather_and_integrate(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia,
-                         ext_force, ext_torque, has_ext, gravity, has_gravity, acc, rolling, wall_flag, wall_hist,
-                         wall_force, wp, wflags, mat, normal_model, dt, hdt, hw, margin, do_next, lo,
-                         length, periodic, overlap_limit):
+def gather_and_integrate(particles, external, acc, walls, model, dt, hdt, hw, margin, do_next, box, overlap_limit):
     """Gather pair forces (the chunk sums ``acc`` of :func:`~primer.dem.forces.pair_forces`, read in
-    chunk order and cleared), add walls/external/gravity, final half kick and (if ``do_next``) the next
-    step's half kick and drift. Wall contacts see
+    chunk order and cleared), add walls (:class:`~primer.dem.records.Walls`, by the composed contact
+    ``model``), the ``external`` force (:class:`~primer.dem.records.External`) and gravity, final half
+    kick and (if ``do_next``) the next step's half kick and drift. Wall contacts see
     ``v + hdt F_old/m`` (``hdt``, ``hw`` and ``margin`` as in :func:`~primer.dem.forces.pair_forces`;
-    walls closer than the radius + ``margin`` are tested). External force/torque
-    are read only if ``has_ext``, gravity only if ``has_gravity``. Returns (largest |v|^2 of the drift [m^2/s^2], 0 if
-    ``do_next`` is false; wall contacts; bad wall overlaps)."""
+    walls closer than the radius + ``margin`` are tested). Returns (largest |v|^2 of the drift
+    [m^2/s^2], 0 if ``do_next`` is false; wall contacts; bad wall overlaps)."""
+    # the arrays out of the records before the prange loop (see primer.dem.records)
+    pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia = particles
+    wall_flag, wall_hist, wall_force, wp, wflags = walls
+    ext_force, ext_torque, has_ext, gravity, has_gravity = external
+    lo = box.lo
+    length = box.length
+    periodic = box.periodic
     n = pos.shape[0]
-    ystar, gstar, beta, rest, vchar, mu, mu_r = material_constants(mat)
-    tangential = tangential_update(mat)
     wf_bottom = wflags[WALL_BOTTOM] != 0
     wf_top = wflags[WALL_TOP] != 0
     wf_rim = wflags[WALL_RIM] != 0
@@ -224,8 +242,7 @@ def gather_and_integrate(pos, vel, omg, force, torque, radius, mass, inv_mass, i
                     continue
                 wfx, wfy, wfz, wtx, wty, wtz, code = _wall_contact(
                     w, i, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, wall_flag,
-                    wall_hist, wall_force, wp, ystar, gstar, beta, rest, vchar, mu, mu_r, rolling,
-                    normal_model, dt, hdt, hw, margin, overlap_limit, tangential)
+                    wall_hist, wall_force, wp, model, dt, hdt, hw, margin, overlap_limit)
                 fx += wfx
                 fy += wfy
                 fz += wfz
@@ -286,7 +303,7 @@ def rebuild(pos, vel, radius, skin, lo, hi, cell, ncell, periodic, length, nb_st
     new_start, new_j = build_verlet_list(pos, radius, skin, lo, cell, ncell, periodic, length)
     npairs = new_j.shape[0]
     new_flag = np.zeros(npairs, np.uint8)
-    new_hist = np.zeros((npairs, 3))
+    new_hist = np.zeros((npairs, pair_hist.shape[1]))
     transfer_history(nb_start, nb_j, pair_flag, pair_hist, new_start, new_j, new_flag, new_hist)
     return status, bad, new_start, new_j, pair_first_index(new_start), new_flag, new_hist
 
@@ -314,7 +331,7 @@ def rebuild_sector(pos, vel, omg, force, torque, ext_force, ext_torque, wall_his
     new_start, new_j, new_m = build_sector_list(pos, radius, skin, lo, cell, ncell, rot, reach)
     npairs = new_j.shape[0]
     new_flag = np.zeros(npairs, np.uint8)
-    new_hist = np.zeros((npairs, 3))
+    new_hist = np.zeros((npairs, pair_hist.shape[1]))
     transfer_history_sector(nb_start, nb_j, nb_m, pair_flag, pair_hist, new_start, new_j, new_m, new_flag,
                             new_hist, q, rot)
     return status, bad, new_start, new_j, new_m, pair_first_index(new_start), new_flag, new_hist, q
@@ -332,29 +349,37 @@ def damping_window(dt, vmax, wall_speed, average):
 
 
 @njit(cache=True)
-def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia,
-              ext_force, ext_torque, has_ext, gravity, has_gravity, travel, nb_start, nb_j, pair_i,
-              pair_flag, pair_hist, pair_ft, acc, wall_flag, wall_hist, wall_force, wp,
-              wflags, mat, normal_model, rolling, dt, predict, average, wall_speed, skin, lo, hi, cell,
-              ncell, periodic, length, overlap_limit, nsec, rot, nb_m, reach, step_forces):
-    """Advance ``nsteps`` velocity-Verlet steps. Returns (info int64[6], travel, lists..., nb_m).
+def run_steps(nsteps, particles, pairs, walls, box, model, external, acc, travel, dt, predict, average,
+              wall_speed, overlap_limit, step_forces):
+    """Advance ``nsteps`` velocity-Verlet steps of ``particles`` (:class:`~primer.dem.records.Particles`)
+    with the neighbour list ``pairs`` (:class:`~primer.dem.records.PairList`), the wall contacts ``walls``
+    (:class:`~primer.dem.records.Walls`) in ``box`` (:class:`~primer.dem.records.Box`), by the composed
+    contact ``model`` (:class:`~primer.dem.submodels.ContactModel`), with the ``external`` forces
+    (:class:`~primer.dem.records.External`); ``acc`` the pair pass's chunk accumulators. Returns
+    (info int64[6], travel, the pair list — a new one after a rebuild).
 
     ``info = [status, steps done, bad particle, contacts, wall contacts, rebuilds]``. ``travel`` [m]
     bounds the distance any particle has moved since the list was built (the sum over steps of
     max |v| dt); the list is rebuilt when it exceeds (skin - margin)/2 (a non-finite velocity makes
-    it inf, and the rebuild's position check reports the particle). With ``average`` the normal
+    it inf, and the rebuild's position check reports the particle). ``predict``: the laws see the
+    velocity estimate v + dt/2 F/m (else the half-step velocity). With ``average`` the normal
     damping is the mean over t +- dt/2 (:func:`~primer.dem.contact.normal_damping_mean`); its window
-    reaches pairs up to ``margin`` [m] apart (:func:`damping_window`), which the list must hold.
+    reaches pairs up to ``margin`` [m] apart (:func:`damping_window`, with ``wall_speed`` [m/s] the
+    largest wall speed), which the list must hold. A contact overlapping by more than
+    ``overlap_limit`` (r_i + r_j) stops the run.
 
-    Sector (``nsec`` = k > 0, ``rot`` its rotation table, ``nb_m`` the image codes, ``reach`` [m] the
-    largest cutoff): the rebuilds fold the particles into the wedge (:func:`rebuild_sector`); between
-    rebuilds a particle may be outside it by less than skin/2, which changes nothing (the walls are
-    symmetric about the axis and each pair slot keeps its image). Outside a sector ``nb_m`` is empty
-    and returned as it came.
+    Sector (``box.sectors`` = k > 0): the rebuilds fold the particles into the wedge
+    (:func:`rebuild_sector`); between rebuilds a particle may be outside it by less than skin/2, which
+    changes nothing (the walls are symmetric about the axis and each pair slot keeps its image).
 
     ``step_forces`` (:class:`~primer.dem.step_forces.StepForces`): if active, the external force is
     re-evaluated at the start of every step (:func:`~primer.dem.step_forces.apply_step_forces`), and
     in a sector its base and fluid velocity are turned with the folds."""
+    pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia = particles
+    nb_start, pair_i, nb_j, nb_m, pair_flag, pair_hist, pair_ft = pairs
+    wall_flag, wall_hist, wall_force, wp, wflags = walls
+    lo, hi, length, periodic, cell, ncell, nsec, rot, reach, skin = box
+    ext_force, ext_torque = external.force, external.torque
     info = np.zeros(6, np.int64)
     per_step = step_forces.base.shape[0] > 0
     # lubrication reaches pairs up to h_max apart: the list must hold them all, so it is rebuilt before any
@@ -366,8 +391,7 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
     if per_step:
         apply_step_forces(step_forces, scratch, tscratch, pos, vel, omg, radius, nb_start, nb_j, nb_m, nsec, rot,
                           length, periodic, wp, wflags, force, torque, ext_force, ext_torque)
-    vmax = math.sqrt(initial_integrate(pos, vel, omg, force, torque, inv_mass, inv_inertia, dt, lo,
-                                       length, periodic))
+    vmax = math.sqrt(initial_integrate(particles, dt, box))
     travel += vmax * dt
     hdt = 0.5 * dt if predict else 0.0
     for s in range(nsteps):
@@ -394,15 +418,11 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
                 info[1] = s
                 info[2] = bad
                 break
-        ncontact, nbad = pair_forces(pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia,
-                                     hdt, nb_start, pair_i, nb_j, pair_flag, pair_hist, pair_ft, acc,
-                                     mat, normal_model, rolling, dt, hw, margin, length, periodic,
-                                     overlap_limit, nsec, rot, nb_m)
+        pairs = PairList(nb_start, pair_i, nb_j, nb_m, pair_flag, pair_hist, pair_ft)
+        ncontact, nbad = pair_forces(particles, pairs, acc, model, hdt, dt, hw, margin, box, overlap_limit)
         fuse_next = s < nsteps - 1 and not per_step     # the next step's kick and drift in the same loop
-        vmax2, nwall, nbadw = gather_and_integrate(
-            pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, ext_force, ext_torque,
-            has_ext, gravity, has_gravity, acc, rolling, wall_flag, wall_hist, wall_force, wp, wflags, mat,
-            normal_model, dt, hdt, hw, margin, fuse_next, lo, length, periodic, overlap_limit)
+        vmax2, nwall, nbadw = gather_and_integrate(particles, external, acc, walls, model, dt, hdt, hw, margin,
+                                                   fuse_next, box, overlap_limit)
         vmax = math.sqrt(vmax2)
         travel += vmax * dt
         info[1] = s + 1
@@ -415,7 +435,6 @@ def run_steps(nsteps, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_
             # the next step's external force at x(t), v(t), then its first half kick and drift
             apply_step_forces(step_forces, scratch, tscratch, pos, vel, omg, radius, nb_start, nb_j, nb_m, nsec,
                               rot, length, periodic, wp, wflags, force, torque, ext_force, ext_torque)
-            vmax = math.sqrt(initial_integrate(pos, vel, omg, force, torque, inv_mass, inv_inertia, dt, lo,
-                                               length, periodic))
+            vmax = math.sqrt(initial_integrate(particles, dt, box))
             travel += vmax * dt
-    return info, travel, nb_start, nb_j, pair_i, pair_flag, pair_hist, pair_ft, nb_m
+    return info, travel, PairList(nb_start, pair_i, nb_j, nb_m, pair_flag, pair_hist, pair_ft)

@@ -202,24 +202,24 @@ def list_build_seconds(pos, radius, skin: float, lo, hi, periodic, repeats: int 
 
 @njit(cache=True, parallel=True)
 def transfer_history(old_start, old_j, old_flag, old_hist, new_start, new_j, new_flag, new_hist):
-    """Copy contact flags and tangential history [m] of pairs present in both lists."""
+    """Copy contact flags and histories (every column of ``old_hist``, (P, H)) of pairs present in both
+    lists."""
     n = new_start.shape[0] - 1
+    width = new_hist.shape[1]
     for i in prange(n):
         a0 = old_start[i]
         a1 = old_start[i + 1]
         for p in range(new_start[i], new_start[i + 1]):
             j = new_j[p]
             new_flag[p] = 0
-            new_hist[p, 0] = 0.0
-            new_hist[p, 1] = 0.0
-            new_hist[p, 2] = 0.0
+            for col in range(width):
+                new_hist[p, col] = 0.0
             for q in range(a0, a1):      # both rows sorted: could merge, rows are short
                 if old_j[q] == j:
                     if old_flag[q]:
                         new_flag[p] = 1
-                        new_hist[p, 0] = old_hist[q, 0]
-                        new_hist[p, 1] = old_hist[q, 1]
-                        new_hist[p, 2] = old_hist[q, 2]
+                        for col in range(width):
+                            new_hist[p, col] = old_hist[q, col]
                     a0 = q + 1
                     break
 
@@ -393,8 +393,9 @@ def transfer_history_sector(old_start, old_j, old_m, old_flag, old_hist, new_sta
                             new_hist, q, rot):
     """:func:`transfer_history` for the sector after a fold by R(q alpha): the triple (i, j, m) of the
     old list is (i, j, m + q_i - q_j mod k) of the new one, and its history [m], a vector of the frame
-    of i, is rotated by R(q_i alpha)."""
+    of i, is rotated by R(q_i alpha) (each 3-vector of its H columns)."""
     n = new_start.shape[0] - 1
+    width = new_hist.shape[1]
     k = rot.shape[0]
     for i in prange(n):
         a0 = old_start[i]
@@ -405,16 +406,16 @@ def transfer_history_sector(old_start, old_j, old_m, old_flag, old_hist, new_sta
             j = new_j[p]
             m_old = (np.int64(new_m[p]) - q[i] + q[j]) % k
             new_flag[p] = 0
-            new_hist[p, 0] = 0.0
-            new_hist[p, 1] = 0.0
-            new_hist[p, 2] = 0.0
+            for col in range(width):
+                new_hist[p, col] = 0.0
             for b in range(a0, a1):      # the renaming does not keep the row order: a full row search
                 if old_j[b] == j and old_m[b] == m_old:
                     if old_flag[b]:
                         new_flag[p] = 1
-                        hx = old_hist[b, 0]
-                        hy = old_hist[b, 1]
-                        new_hist[p, 0] = c * hx - s * hy
-                        new_hist[p, 1] = s * hx + c * hy
-                        new_hist[p, 2] = old_hist[b, 2]
+                        for col in range(0, width, 3):     # every history is a 3-vector of the frame of i
+                            hx = old_hist[b, col]
+                            hy = old_hist[b, col + 1]
+                            new_hist[p, col] = c * hx - s * hy
+                            new_hist[p, col + 1] = s * hx + c * hy
+                            new_hist[p, col + 2] = old_hist[b, col + 2]
                     break

@@ -24,22 +24,23 @@ from typing import Iterable
 
 import numpy as np
 
-from .contact import NORMAL_HERTZ, NORMAL_HOOKE, TANGENTIAL_ENDPOINT, TANGENTIAL_MIDPOINT
-from .forces import PAIR_CHUNKS, material_vector, pair_forces
+from .forces import PAIR_CHUNKS, pair_forces
 from .integrate import (STATUS_NAMES, STATUS_OK, STATUS_OVERLAP, damping_window, gather_and_integrate,
                         rebuild, rebuild_sector, run_steps)
 from .material import Material, check_time_step
 from .neighbours import cell_grid, spatial_order
+from .records import Box, External, PairList, Particles, Walls
 from .state import State, write_vtk
 from .step_forces import StepForces
+from .submodels import REGISTRY, compose, describe
 from .._threads import numba_threads
 from ..trackers import ProgressBar, Tracker, TrackerCollection
 from .walls import WALL_BOTTOM, WALL_RIM, WALL_TOP, Domain
 
 __all__ = ["Simulation", "SimulationError", "Recorder"]
 
-NORMAL_MODELS = {"hertz": NORMAL_HERTZ, "hooke": NORMAL_HOOKE}
-TANGENTIAL_QUADRATURES = {"midpoint": TANGENTIAL_MIDPOINT, "endpoint": TANGENTIAL_ENDPOINT}
+TANGENTIAL_QUADRATURES = {"midpoint": "history", "endpoint": "history_endpoint"}
+"""The tangential sub-model (:mod:`primer.dem.submodels.tangential`) of each ``tangential_quadrature``."""
 _NO_STEP_FORCES = StepForces.none()
 
 
@@ -68,7 +69,9 @@ class Simulation:
     normal_model : "hertz" (Eq 24, default) or "hooke" (Eq 12).
     char_speed : characteristic impact speed [m/s]: sets the Hooke stiffness and the Hertz contact
         time quoted by the time-step check.
-    rolling : use the constant-directional-torque rolling resistance (default: material.rolling_friction > 0).
+    rolling : the rolling sub-model (:mod:`primer.dem.submodels.rolling`): "none", "cdt" (the constant
+        directional torque) or "epsd2" (the elastic-plastic spring); True means "cdt", False "none";
+        default: "cdt" if material.rolling_friction > 0, else "none".
     overlap_limit : stop if an overlap exceeds this fraction of r_i + r_j (default 0.1).
     failure_dir : where the checkpoint of a failed run is written.
     min_parallel_n : systems with fewer particles step on one thread (a parallel region costs more
@@ -103,9 +106,6 @@ class Simulation:
                  char_speed: float = 1.0, rolling: bool | None = None, overlap_limit: float = 0.1,
                  failure_dir=".", velocity_estimate: str = "predicted", min_parallel_n: int = 4096,
                  damping_quadrature: str = "window", tangential_quadrature: str = "midpoint"):
-        if normal_model not in NORMAL_MODELS:
-            raise ValueError(f"normal_model={normal_model!r} is outside the allowed range "
-                             f"{set(NORMAL_MODELS)}")
         self.material = material
         self.state = state
         self.domain = domain
@@ -122,7 +122,6 @@ class Simulation:
         if not self.skin > 0:
             raise ValueError(f"skin={skin!r} is outside the allowed range (0, inf) m")
         self.gravity = np.asarray(gravity, float).reshape(3)
-        self.normal_model = NORMAL_MODELS[normal_model]
         if velocity_estimate not in ("predicted", "half_step"):
             raise ValueError(f"velocity_estimate={velocity_estimate!r} is outside the allowed range "
                              "{'predicted', 'half_step'}")
@@ -135,8 +134,14 @@ class Simulation:
             raise ValueError(f"tangential_quadrature={tangential_quadrature!r} is outside the allowed range "
                              f"{set(TANGENTIAL_QUADRATURES)}")
         self.min_parallel_n = int(min_parallel_n)
-        self.rolling = int(material.rolling_friction > 0 if rolling is None else rolling)
-        self.mat = material_vector(material, char_speed, TANGENTIAL_QUADRATURES[tangential_quadrature])
+        if normal_model not in REGISTRY["normal"]:
+            raise ValueError(f"normal_model={normal_model!r} is outside the allowed range {sorted(REGISTRY['normal'])}")
+        if rolling is True or rolling is False:
+            rolling = "cdt" if rolling else "none"
+        self.model = compose(material, normal=normal_model, tangential=TANGENTIAL_QUADRATURES[tangential_quadrature],
+                             rolling=rolling, char_speed=char_speed)
+        """The composed contact model (:class:`~primer.dem.submodels.ContactModel`) every kernel receives."""
+        self._fit_history_width(state)
         self.overlap_limit = float(overlap_limit)
         self.failure_dir = Path(failure_dir)
         self.periodic = np.array([int(domain.periodic_x), int(domain.periodic_y), 0], np.int64)
@@ -189,6 +194,43 @@ class Simulation:
         self.state.permute(order)
         self._setup()
 
+    def _fit_history_width(self, state: State) -> None:
+        """Give the state's contact histories the model's width (3 tangential floats, plus the rolling
+        model's): columns the model does not have are dropped, new ones start at zero."""
+        h = self.model.history
+        for name in ("pair_hist", "wall_hist"):
+            a = getattr(state, name)
+            if a.shape[-1] != h:
+                b = np.zeros(a.shape[:-1] + (h,))
+                k = min(h, a.shape[-1])
+                b[..., :k] = a[..., :k]
+                setattr(state, name, b)
+
+    @property
+    def contact_model(self) -> dict:
+        """kind -> name of the composed contact model's sub-models."""
+        return describe(self.model)
+
+    def _particles(self) -> Particles:
+        s = self.state
+        return Particles(s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, self._inv_mass, self._inv_inertia)
+
+    def _pairs(self) -> PairList:
+        s = self.state
+        return PairList(s.nb_start, s.pair_i, s.nb_j, s.nb_m, s.pair_flag, s.pair_hist, s.pair_ft)
+
+    def _walls(self) -> Walls:
+        s = self.state
+        return Walls(s.wall_flag, s.wall_hist, s.wall_force, self.wp, self.wflags)
+
+    def _box(self) -> Box:
+        return Box(self.lo, self.hi, self.length, self.periodic, self.cell, self.ncell, self.nsec, self.rot,
+                   float(self.reach), float(self.skin))
+
+    def _external(self, has_force: int) -> External:
+        s = self.state
+        return External(s.ext_force, s.ext_torque, int(has_force), self.gravity, self._has_gravity())
+
     def _setup(self) -> None:
         """Build the list and compute the forces at t without advancing (dt = 0: no history update)."""
         s = self.state
@@ -209,23 +251,18 @@ class Simulation:
         s.list_travel = 0.0
         p = s.nb_j.shape[0]
         s.pair_ft = np.zeros((p, 6))
-        inv_mass, inv_inertia = 1.0 / s.mass, 1.0 / s.inertia
+        self._inv_mass = 1.0 / s.mass
+        self._inv_inertia = 1.0 / s.inertia
         # forces at t from v(t) (no prediction, no history increment); the damping window as in a step
         vmax = float(np.sqrt((s.vel**2).sum(1).max())) if s.n else 0.0
         hw, margin = damping_window(self.dt, vmax, self.wall_speed, self.average)
-        pair_forces(s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, inv_mass, inv_inertia, 0.0,
-                    s.nb_start, s.pair_i, s.nb_j, s.pair_flag, s.pair_hist, s.pair_ft, self._acc,
-                    self.mat, self.normal_model, self.rolling, 0.0, hw, margin, self.length, self.periodic,
-                    self.overlap_limit, self.nsec, self.rot, s.nb_m)
-        gather_and_integrate(s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, inv_mass, inv_inertia,
-                             s.ext_force, s.ext_torque, self._has_ext(), self.gravity, self._has_gravity(),
-                             self._acc, self.rolling, s.wall_flag, s.wall_hist, s.wall_force, self.wp, self.wflags,
-                             self.mat, self.normal_model, 0.0, 0.0, hw, margin, False, self.lo, self.length,
-                             self.periodic, self.overlap_limit)
+        box = self._box()
+        pair_forces(self._particles(), self._pairs(), self._acc, self.model, 0.0, 0.0, hw, margin, box,
+                    self.overlap_limit)
+        gather_and_integrate(self._particles(), self._external(self._has_ext()), self._acc, self._walls(), self.model,
+                             0.0, 0.0, hw, margin, False, box, self.overlap_limit)
         s.list_built = True
         s.meta["list_for"] = self._list_key()
-        self._inv_mass = 1.0 / s.mass
-        self._inv_inertia = 1.0 / s.inertia
 
     def _has_ext(self) -> int:
         s = self.state
@@ -269,16 +306,11 @@ class Simulation:
             s.torque += new - s.ext_torque
             s.ext_torque[:] = new
         with numba_threads(1 if s.n < self.min_parallel_n else None):
-            info, travel, *lists = run_steps(
-                int(nsteps), s.pos, s.vel, s.omg, s.force, s.torque, s.radius, s.mass, self._inv_mass,
-                self._inv_inertia, s.ext_force, s.ext_torque, int(step_forces.active) or self._has_ext(), self.gravity,
-                self._has_gravity(), s.list_travel, s.nb_start, s.nb_j, s.pair_i,
-                s.pair_flag, s.pair_hist, s.pair_ft, self._acc, s.wall_flag, s.wall_hist, s.wall_force,
-                self.wp, self.wflags, self.mat, self.normal_model, self.rolling, self.dt, self.predict,
-                self.average, self.wall_speed, self.skin,
-                self.lo, self.hi, self.cell, self.ncell, self.periodic, self.length, self.overlap_limit,
-                self.nsec, self.rot, s.nb_m, self.reach, step_forces)
-        s.nb_start, s.nb_j, s.pair_i, s.pair_flag, s.pair_hist, s.pair_ft, s.nb_m = lists
+            info, travel, pairs = run_steps(
+                int(nsteps), self._particles(), self._pairs(), self._walls(), self._box(), self.model,
+                self._external(int(step_forces.active) or self._has_ext()), self._acc, s.list_travel, self.dt,
+                self.predict, self.average, self.wall_speed, self.overlap_limit, step_forces)
+        s.nb_start, s.pair_i, s.nb_j, s.nb_m, s.pair_flag, s.pair_hist, s.pair_ft = pairs
         s.list_travel = float(travel)
         s.step += int(info[1])
         s.time = s.step * self.dt

@@ -19,6 +19,7 @@ from hypothesis import strategies as st
 
 from primer.dem import Material
 from primer.dem.contact import NORMAL_HERTZ, NORMAL_HOOKE, TANGENTIAL_MIDPOINT, contact_force, contact_point_velocity
+from primer.dem.submodels import contact_model
 
 
 @dataclass
@@ -46,12 +47,12 @@ def _force(model, n, overlap, dv, wsum, hist, mat=MATERIAL, ri=100e-6, rj=100e-6
     mi, mj = m * ri**3, m * rj**3
     n = np.asarray(n, float) / np.linalg.norm(n)
     ur = contact_point_velocity(dv[0], dv[1], dv[2], wsum[0], wsum[1], wsum[2], n[0], n[1], n[2])
-    out = contact_force(model, n[0], n[1], n[2], overlap, dv[0], dv[1], dv[2], wsum[0], wsum[1], wsum[2],
-                        mat.effective_youngs_modulus, mat.effective_shear_modulus, ri * rj / (ri + rj),
-                        mi * mj / (mi + mj), mat.beta, mat.restitution, 0.1, mat.friction,
-                        hist[0], hist[1], hist[2], dt, 0.5 * dt if hw is None else hw, TANGENTIAL_MIDPOINT,
-                        ur[0], ur[1], ur[2])
-    return np.array(out[0:3]), np.array(out[3:6]), np.array(out[6:9]), out[9]
+    record = contact_model(model, TANGENTIAL_MIDPOINT, mat.effective_youngs_modulus, mat.effective_shear_modulus,
+                           mat.beta, mat.restitution, 0.1, mat.friction)
+    f, tq, h, fn, _, _ = contact_force(record, tuple(n), overlap, tuple(dv), tuple(wsum), (0.0, 0.0, 0.0),
+                                       (0.0, 0.0, 0.0), ri * rj / (ri + rj), mi * mj / (mi + mj), tuple(hist),
+                                       (0.0, 0.0, 0.0), dt, 0.5 * dt if hw is None else hw, tuple(ur))
+    return np.array(f), np.array(tq), np.array(h), fn
 
 
 def _run(name, prop, tol, max_examples):

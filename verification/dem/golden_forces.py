@@ -18,7 +18,8 @@ import numpy as np
 
 from primer.dem.contact import (NORMAL_HERTZ, NORMAL_HOOKE, TANGENTIAL_ENDPOINT, TANGENTIAL_MIDPOINT,
                                 contact_force, hertz_coefficients, hooke_coefficients, normal_damping_mean,
-                                rolling_cdt, tangential_history)
+                                rolling_cdt, rolling_epsd2, tangential_history)
+from primer.dem.submodels import contact_model
 from primer.dem.walls import wall_geometry
 
 from .contact_laws import CheckRecord
@@ -41,7 +42,8 @@ def golden_cases() -> dict[str, list[dict]]:
     beta = np.log(0.9) / np.sqrt(np.log(0.9) ** 2 + np.pi**2)
     cases = {"hertz_coefficients": [], "hooke_coefficients": [], "tangential_history": [],
              "rolling_cdt": [], "contact_force_hertz": [], "contact_force_hooke": [], "wall_geometry": [],
-             "normal_damping_mean": [], "contact_force_window": [], "contact_force_midpoint": []}
+             "normal_damping_mean": [], "contact_force_window": [], "contact_force_midpoint": [],
+             "rolling_epsd2": [], "contact_force_epsd2": []}
     for d in [1e-9, 1e-7, 3e-6]:
         cases["hertz_coefficients"].append(dict(ystar=Y, gstar=G, rstar=50e-6, mstar=M / 2, beta=beta, overlap=d))
     for e, v in [(0.9, 0.1), (0.1, 1.0), (1.0, 0.01)]:
@@ -86,6 +88,23 @@ def golden_cases() -> dict[str, list[dict]]:
                 ystar=Y, gstar=G, rstar=50e-6, mstar=M / 2, beta=beta, restitution=0.9, char_speed=0.1,
                 mu=0.3, h=list(hk * rng.normal(0, 1e-9, 3)), dt=1e-8, hw=5e-9, tangential=TANGENTIAL_MIDPOINT,
                 ur=list(dv + rng.normal(0, 1e-3, 3))))
+    # the epsd2 rolling spring: below its cap (elastic), at it (plastic), no load (cap 0); and composed with
+    # the Hertz contact and the midpoint history (its stiffness k_t R*^2 read from the normal model)
+    rng2 = np.random.default_rng(2027)
+    for fn, scale in [(1e-3, 1e-12), (1e-5, 1e-8), (0.0, 1e-10)]:
+        cases["rolling_epsd2"].append(dict(m=list(rng2.normal(0, scale, 3)), w=list(rng2.normal(0, 50, 3)),
+                                           n=_unit(rng2.normal(size=3)), kt=float(rng2.uniform(1e3, 1e5)),
+                                           rstar=50e-6, mu_r=0.1, fn_abs=fn, dtc=1e-8))
+    for overlap, mscale in [(1e-6, 1e-13), (3e-7, 1e-9), (-1e-9, 1e-10)]:
+        n = np.asarray(_unit(rng2.normal(size=3)))
+        dv = -0.05 * n + rng2.normal(0, 0.05, 3)
+        w = rng2.normal(0, 100, 3)
+        cases["contact_force_epsd2"].append(dict(
+            model=NORMAL_HERTZ, n=list(n), overlap=overlap, dv=list(dv), wsum=list(rng2.normal(0, 0.01, 3)),
+            ystar=Y, gstar=G, rstar=50e-6, mstar=M / 2, beta=beta, restitution=0.9, char_speed=0.1, mu=0.3,
+            h=list(rng2.normal(0, 1e-9, 3)), dt=1e-8, hw=5e-9, tangential=TANGENTIAL_MIDPOINT,
+            ur=list(dv + rng2.normal(0, 1e-3, 3)), rolling=2, mu_r=0.05, w=list(w),
+            w_half=list(w + rng2.normal(0, 1.0, 3)), rh=list(rng2.normal(0, mscale, 3))))
     wp = [0.5e-3, 0.05, 0.0, 2.0, 15e-3, 0.0, 0.0]
     for w, x in [(0, [1e-3, 2e-3, 0.9e-4]), (1, [1e-3, -2e-3, 0.41e-3]), (2, [14.95e-3, 0.1e-3, 0.2e-3])]:
         cases["wall_geometry"].append(dict(wall=w, x=x, r=100e-6, wp=wp))
@@ -103,10 +122,16 @@ def evaluate(model: str, c: dict) -> list[float]:
     elif model == "rolling_cdt":
         out = rolling_cdt(*c["w"], c["mu_r"], c["rstar"], c["fn_abs"])
     elif model.startswith("contact_force"):
-        out = contact_force(c["model"], *c["n"], c["overlap"], *c["dv"], *c["wsum"], c["ystar"], c["gstar"],
-                            c["rstar"], c["mstar"], c["beta"], c["restitution"], c["char_speed"], c["mu"],
-                            *c["h"], c["dt"], c.get("hw", 0.0), c.get("tangential", TANGENTIAL_ENDPOINT),
-                            *c.get("ur", (0.0, 0.0, 0.0)))
+        record = contact_model(c["model"], c.get("tangential", TANGENTIAL_ENDPOINT), c["ystar"], c["gstar"], c["beta"],
+                               c["restitution"], c["char_speed"], c["mu"], c.get("rolling", 0), c.get("mu_r", 0.0))
+        f, tq, h, fn, m, rh = contact_force(
+            record, tuple(c["n"]), c["overlap"], tuple(c["dv"]), tuple(c["wsum"]), tuple(c.get("w", (0.0,) * 3)),
+            tuple(c.get("w_half", (0.0,) * 3)), c["rstar"], c["mstar"], tuple(c["h"]), tuple(c.get("rh", (0.0,) * 3)),
+            c["dt"], c.get("hw", 0.0), tuple(c.get("ur", (0.0, 0.0, 0.0))))
+        # the cases written before the rolling sub-models: force, tq, history, |F_n| (rolling off)
+        out = [*f, *tq, *h, fn] + ([*m, *rh] if "rolling" in c else [])
+    elif model == "rolling_epsd2":
+        out = rolling_epsd2(*c["m"], *c["w"], *c["n"], c["kt"], c["rstar"], c["mu_r"], c["fn_abs"], c["dtc"])
     elif model == "normal_damping_mean":
         if c["model"] == NORMAL_HERTZ:
             gn = hertz_coefficients(c["ystar"], 0.0, c["rstar"], c["mstar"], c["beta"], max(c["overlap"], 0.0))[1]

@@ -206,10 +206,10 @@ def time_kernels(name: str, threads: int = 1, warmup: int = 200) -> dict | None:
     hw, margin = damping_window(sim.dt, float(np.sqrt((s.vel**2).sum(1).max())), sim.wall_speed, sim.average)
     box = sim._box()
     calls = {
-        "pair_forces": lambda: pair_forces(sim._particles(), sim._pairs(), sim._acc, sim.model, hdt, sim.dt, hw, margin,
-                                           box, sim.overlap_limit),
+        "pair_forces": lambda: pair_forces(sim._particles(), sim._pairs(), sim.model, hdt, sim.dt, hw, margin, box,
+                                           sim.overlap_limit),
         "gather_and_integrate": lambda: gather_and_integrate(
-            sim._particles(), External(s.ext_force, s.ext_torque, 0, sim.gravity, 0), sim._acc, sim._walls(), sim.model,
+            sim._particles(), External(s.ext_force, s.ext_torque, 0, sim.gravity, 0), sim._pairs(), sim._walls(), sim.model,
             sim.dt, hdt, hw, margin, False, box, sim.overlap_limit),
     }
     out = dict(case=name, threads=threads)

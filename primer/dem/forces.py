@@ -1,6 +1,8 @@
 """Per-pair contact forces over the half Verlet list, summed per particle without write races: the rows
-of the list (first members) are split into :data:`PAIR_CHUNKS` fixed blocks of particles, each adding
-its forces to its own (N, 6) accumulator (see :func:`pair_forces`). The law is the composed contact
+of the list (first members) are split into a fixed number of chunks of particles
+(:func:`~primer.dem.neighbours.pair_chunks`, set by the number of particles, not of threads), each
+adding its forces into its own window of an accumulator (:func:`~primer.dem.neighbours.chunk_windows`;
+see :func:`pair_forces`). The law is the composed contact
 of :func:`~primer.dem.contact.contact_force` for the model record it is given
 (:class:`~primer.dem.submodels.ContactModel`).
 """
@@ -14,10 +16,6 @@ from numba import njit, prange
 from .contact import contact_force, contact_point_velocity, no_window_force
 from .neighbours import _min_image
 
-PAIR_CHUNKS = 2
-"""The pair loop runs in this many chunks, each with its own force accumulator: the sums (and so the
-results) do not depend on the thread count; a pass uses at most this many threads."""
-
 @njit(cache=True, inline="always")
 def predicted_velocity(k, vel, omg, force, torque, inv_mass, inv_inertia, hdt):
     """Velocity estimate of particle k used by the velocity-dependent laws: ``v + hdt F/m`` [m/s] and
@@ -29,8 +27,9 @@ def predicted_velocity(k, vel, omg, force, torque, inv_mass, inv_inertia, hdt):
 
 
 @njit(cache=True)
-def _pair_chunk(ch, p0, p1, particles, pairs, acc, model, hdt, dt, hw, margin, box, overlap_limit):
-    """Pair slots p0 <= p < p1 of :func:`pair_forces`, summed into ``acc[ch]``; returns (contacts, bad)."""
+def _pair_chunk(base, p0, p1, particles, pairs, model, hdt, dt, hw, margin, box, overlap_limit):
+    """Pair slots p0 <= p < p1 of :func:`pair_forces`, summed into ``pairs.acc`` at rows ``base + k``
+    for particle k (the chunk's window); returns (contacts, bad)."""
     pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia = particles
     pair_i = pairs.first
     nb_j = pairs.second
@@ -38,6 +37,7 @@ def _pair_chunk(ch, p0, p1, particles, pairs, acc, model, hdt, dt, hw, margin, b
     pair_flag = pairs.flag
     pair_hist = pairs.hist
     pair_ft = pairs.ft
+    acc = pairs.acc
     length = box.length
     periodic = box.periodic
     nsec = box.sectors
@@ -164,25 +164,25 @@ def _pair_chunk(ch, p0, p1, particles, pairs, acc, model, hdt, dt, hw, margin, b
         else:
             # inside the damping window only: a normal force, no history, no rolling torque
             pair_flag[p] = 2
-        _add6(acc, ch, i, fx, fy, fz, txi, tyi, tzi)
+        _add6(acc, base + i, fx, fy, fz, txi, tyi, tzi)
         if image:
             # the image's force and torque rotated back by -m alpha onto j; a particle and its own image
             # half-way round (2 m = k) are one contact, whose other end is i itself: already added
             if not (j == i and 2 * m == nsec):
-                _add6(acc, ch, j, -(c * fx + s * fy), -(c * fy - s * fx), -fz, c * txj + s * tyj,
+                _add6(acc, base + j, -(c * fx + s * fy), -(c * fy - s * fx), -fz, c * txj + s * tyj,
                       c * tyj - s * txj, tzj)
         else:
-            _add6(acc, ch, j, -fx, -fy, -fz, txj, tyj, tzj)
+            _add6(acc, base + j, -fx, -fy, -fz, txj, tyj, tzj)
     return nc, nb
 
 
 @njit(cache=True, parallel=True)
-def pair_forces(particles, pairs, acc, model, hdt, dt, hw, margin, box, overlap_limit):
+def pair_forces(particles, pairs, model, hdt, dt, hw, margin, box, overlap_limit):
     """Contact forces of every pair slot p of the Verlet list ``pairs`` (:class:`~primer.dem.records.PairList`:
     pair ``first[p]``, ``second[p]``, rows ``start``) of ``particles``
     (:class:`~primer.dem.records.Particles`) in ``box`` (:class:`~primer.dem.records.Box`), by the
     composed contact ``model`` (:class:`~primer.dem.submodels.ContactModel`), summed per particle into
-    ``acc``.
+    the chunks' accumulator ``pairs.acc``.
 
     Velocities used by the laws are ``v + hdt F/m`` and ``omega + hdt T/I`` (``hdt`` = dt/2 gives the
     full-step prediction, 0 the half-step velocity; ``force``/``torque`` hold the previous step's).
@@ -190,11 +190,12 @@ def pair_forces(particles, pairs, acc, model, hdt, dt, hw, margin, box, overlap_
     normal-damping mean (:func:`~primer.dem.contact.normal_damping_mean`, 0 = point law), and
     ``margin`` [m] bounds |v_n| hw over all pairs: pairs closer than r_i + r_j + margin are tested.
 
-    The rows of the list are split into ``acc.shape[0]`` fixed chunks of particles
-    (:data:`PAIR_CHUNKS`) run in parallel; chunk c adds the force and torque on each particle
-    [N, N m] to ``acc[c]`` (N, 6), so no two threads write the same memory, and
-    :func:`~primer.dem.integrate.gather_and_integrate` sums the chunks in order (the same sums for any
-    thread count) and clears them. Also writes, for slots with a force,
+    The rows of the list are split into C chunks of particles (``pairs.chunk_lo``: C =
+    :func:`~primer.dem.neighbours.pair_chunks` of N, whatever the thread count) run in parallel; chunk
+    c adds the force and torque on particle k [N, N m] to row ``chunk_offset[c] + k - chunk_lo[c]`` of
+    ``acc``, its own window, so no two threads write the same memory, and
+    :func:`~primer.dem.integrate.gather_and_integrate` sums each particle's rows in chunk order (the
+    same sums for any thread count) and clears them. Also writes, for slots with a force,
     ``ft[p] = (F on i [N], tq [N])`` with tq = -n x F_t (outputs: stress, pair forces); updates the
     histories. Flags: 1 = in contact (overlap > 0), 2 = not touching but inside the damping window
     (the damping forces of the window; with the midpoint history update also the tangential force of
@@ -208,27 +209,29 @@ def pair_forces(particles, pairs, acc, model, hdt, dt, hw, margin, box, overlap_
     back; ``ft`` and the histories are in the frame of i. Outside a sector ``image`` is not read."""
     ncontact = 0
     nbad = 0
-    nchunk = acc.shape[0]
     nb_start = pairs.start
+    lo = pairs.chunk_lo
+    offset = pairs.chunk_offset
+    nchunk = lo.shape[0]
     n = particles.pos.shape[0]
     for c in prange(nchunk):
         # chunk c: the rows (first members) c N/C <= i < (c+1) N/C, a split that depends on the particles
         # only, not on the list, so each particle's sums are the same for any skin or rebuild history
-        nc, nb = _pair_chunk(c, nb_start[c * n // nchunk], nb_start[(c + 1) * n // nchunk], particles, pairs, acc,
-                             model, hdt, dt, hw, margin, box, overlap_limit)
+        nc, nb = _pair_chunk(offset[c] - lo[c], nb_start[c * n // nchunk], nb_start[(c + 1) * n // nchunk],
+                             particles, pairs, model, hdt, dt, hw, margin, box, overlap_limit)
         ncontact += nc
         nbad += nb
     return ncontact, nbad
 
 
 @njit(cache=True, inline="always")
-def _add6(acc, c, k, fx, fy, fz, tx, ty, tz):
-    acc[c, k, 0] += fx
-    acc[c, k, 1] += fy
-    acc[c, k, 2] += fz
-    acc[c, k, 3] += tx
-    acc[c, k, 4] += ty
-    acc[c, k, 5] += tz
+def _add6(acc, k, fx, fy, fz, tx, ty, tz):
+    acc[k, 0] += fx
+    acc[k, 1] += fy
+    acc[k, 2] += fz
+    acc[k, 3] += tx
+    acc[k, 4] += ty
+    acc[k, 5] += tz
 
 
 @njit(cache=True, inline="always")

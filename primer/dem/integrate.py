@@ -42,8 +42,8 @@ from numba import njit, prange
 from .contact import contact_force, contact_point_velocity, no_window_force
 from .forces import pair_forces, predicted_velocity
 from .records import PairList
-from .neighbours import (build_sector_list, build_verlet_list, pair_first_index, rotate_rows, sector_fold,
-                         transfer_history, transfer_history_sector)
+from .neighbours import (build_sector_list, build_verlet_list, chunk_windows, pair_first_index, rotate_rows,
+                         sector_fold, transfer_history, transfer_history_sector)
 from .step_forces import apply_step_forces
 from .walls import N_WALLS, WALL_BOTTOM, WALL_RIM, WALL_TOP, wall_geometry
 
@@ -182,9 +182,9 @@ def _wall_contact(w, i, pos, vel, omg, force, torque, radius, mass, inv_mass, in
 
 
 @njit(cache=True, parallel=True)
-def gather_and_integrate(particles, external, acc, walls, model, dt, hdt, hw, margin, do_next, box, overlap_limit):
-    """Gather pair forces (the chunk sums ``acc`` of :func:`~primer.dem.forces.pair_forces`, read in
-    chunk order and cleared), add walls (:class:`~primer.dem.records.Walls`, by the composed contact
+def gather_and_integrate(particles, external, pairs, walls, model, dt, hdt, hw, margin, do_next, box, overlap_limit):
+    """Gather pair forces (the chunk sums of :func:`~primer.dem.forces.pair_forces` in ``pairs.acc``,
+    :class:`~primer.dem.records.PairList`, read in chunk order and cleared), add walls (:class:`~primer.dem.records.Walls`, by the composed contact
     ``model``), the ``external`` force (:class:`~primer.dem.records.External`) and gravity, final half
     kick and (if ``do_next``) the next step's half kick and drift. Wall contacts see
     ``v + hdt F_old/m`` (``hdt``, ``hw`` and ``margin`` as in :func:`~primer.dem.forces.pair_forces`;
@@ -194,6 +194,11 @@ def gather_and_integrate(particles, external, acc, walls, model, dt, hdt, hw, ma
     pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia = particles
     wall_flag, wall_hist, wall_force, wp, wflags = walls
     ext_force, ext_torque, has_ext, gravity, has_gravity = external
+    acc = pairs.acc
+    chunk_lo = pairs.chunk_lo
+    chunk_offset = pairs.chunk_offset
+    chunk_mask = pairs.chunk_mask
+    one = np.uint64(1)
     lo = box.lo
     length = box.length
     periodic = box.periodic
@@ -212,33 +217,40 @@ def gather_and_integrate(particles, external, acc, walls, model, dt, hdt, hw, ma
         tx = 0.0
         ty = 0.0
         tz = 0.0
-        # the pair forces of i, accumulated per chunk of the pair loop; read in chunk order (the
-        # same sum for any thread count) and cleared for the next step
-        for c in range(acc.shape[0]):
-            fx += acc[c, i, 0]
-            fy += acc[c, i, 1]
-            fz += acc[c, i, 2]
-            tx += acc[c, i, 3]
-            ty += acc[c, i, 4]
-            tz += acc[c, i, 5]
-            for k in range(6):
-                acc[c, i, k] = 0.0
+        # the pair forces of i, accumulated per chunk of the pair loop: the rows of the chunks that
+        # add to i (the bits of its mask), read in chunk order (the same sum for any thread count) and
+        # cleared for the next step
+        mask = chunk_mask[i]
+        c = 0
+        while mask != 0:
+            if mask & one:
+                k = chunk_offset[c] + i - chunk_lo[c]
+                fx += acc[k, 0]
+                fy += acc[k, 1]
+                fz += acc[k, 2]
+                tx += acc[k, 3]
+                ty += acc[k, 4]
+                tz += acc[k, 5]
+                for col in range(6):
+                    acc[k, col] = 0.0
+            mask >>= one
+            c += 1
         # walls: cheap distance tests first, collected in a bit mask; most particles touch no wall,
         # so the common case is one well-predicted branch
         zi = pos[i, 2]
-        mask = 0
+        near = 0
         rm = ri + margin
         if wf_bottom and (rm - zi > 0.0 or wall_flag[i, WALL_BOTTOM]):
-            mask |= 1
+            near |= 1
         if wf_top and (rm - (wp[0] - zi) > 0.0 or wall_flag[i, WALL_TOP]):
-            mask |= 2
+            near |= 2
         if wf_rim:
             rr = wp[4] - rm
             if rr <= 0.0 or pos[i, 0] ** 2 + pos[i, 1] ** 2 > rr * rr or wall_flag[i, WALL_RIM]:
-                mask |= 4
-        if mask:
+                near |= 4
+        if near:
             for w in range(N_WALLS):
-                if not (mask >> w) & 1:
+                if not (near >> w) & 1:
                     continue
                 wfx, wfy, wfz, wtx, wty, wtz, code = _wall_contact(
                     w, i, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, wall_flag,
@@ -349,13 +361,13 @@ def damping_window(dt, vmax, wall_speed, average):
 
 
 @njit(cache=True)
-def run_steps(nsteps, particles, pairs, walls, box, model, external, acc, travel, dt, predict, average,
+def run_steps(nsteps, particles, pairs, walls, box, model, external, travel, dt, predict, average,
               wall_speed, overlap_limit, step_forces):
     """Advance ``nsteps`` velocity-Verlet steps of ``particles`` (:class:`~primer.dem.records.Particles`)
     with the neighbour list ``pairs`` (:class:`~primer.dem.records.PairList`), the wall contacts ``walls``
     (:class:`~primer.dem.records.Walls`) in ``box`` (:class:`~primer.dem.records.Box`), by the composed
     contact ``model`` (:class:`~primer.dem.submodels.ContactModel`), with the ``external`` forces
-    (:class:`~primer.dem.records.External`); ``acc`` the pair pass's chunk accumulators. Returns
+    (:class:`~primer.dem.records.External`). Returns
     (info int64[6], travel, the pair list — a new one after a rebuild).
 
     ``info = [status, steps done, bad particle, contacts, wall contacts, rebuilds]``. ``travel`` [m]
@@ -376,7 +388,7 @@ def run_steps(nsteps, particles, pairs, walls, box, model, external, acc, travel
     re-evaluated at the start of every step (:func:`~primer.dem.step_forces.apply_step_forces`), and
     in a sector its base and fluid velocity are turned with the folds."""
     pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia = particles
-    nb_start, pair_i, nb_j, nb_m, pair_flag, pair_hist, pair_ft = pairs
+    nb_start, pair_i, nb_j, nb_m, pair_flag, pair_hist, pair_ft, chunk_lo, chunk_offset, chunk_mask, acc = pairs
     wall_flag, wall_hist, wall_force, wp, wflags = walls
     lo, hi, length, periodic, cell, ncell, nsec, rot, reach, skin = box
     ext_force, ext_torque = external.force, external.torque
@@ -412,16 +424,19 @@ def run_steps(nsteps, particles, pairs, walls, box, model, external, acc, travel
             travel = 0.0
             npairs = nb_j.shape[0]
             pair_ft = np.zeros((npairs, 6))
+            chunk_lo, chunk_offset, chunk_mask = chunk_windows(nb_start, nb_j, chunk_lo.shape[0])
+            acc = np.zeros((chunk_offset[-1], 6))
             info[5] += 1
             if status != STATUS_OK:
                 info[0] = status
                 info[1] = s
                 info[2] = bad
                 break
-        pairs = PairList(nb_start, pair_i, nb_j, nb_m, pair_flag, pair_hist, pair_ft)
-        ncontact, nbad = pair_forces(particles, pairs, acc, model, hdt, dt, hw, margin, box, overlap_limit)
+        pairs = PairList(nb_start, pair_i, nb_j, nb_m, pair_flag, pair_hist, pair_ft, chunk_lo, chunk_offset, chunk_mask,
+                         acc)
+        ncontact, nbad = pair_forces(particles, pairs, model, hdt, dt, hw, margin, box, overlap_limit)
         fuse_next = s < nsteps - 1 and not per_step     # the next step's kick and drift in the same loop
-        vmax2, nwall, nbadw = gather_and_integrate(particles, external, acc, walls, model, dt, hdt, hw, margin,
+        vmax2, nwall, nbadw = gather_and_integrate(particles, external, pairs, walls, model, dt, hdt, hw, margin,
                                                    fuse_next, box, overlap_limit)
         vmax = math.sqrt(vmax2)
         travel += vmax * dt
@@ -437,4 +452,5 @@ def run_steps(nsteps, particles, pairs, walls, box, model, external, acc, travel
                               rot, length, periodic, wp, wflags, force, torque, ext_force, ext_torque)
             vmax = math.sqrt(initial_integrate(particles, dt, box))
             travel += vmax * dt
-    return info, travel, PairList(nb_start, pair_i, nb_j, nb_m, pair_flag, pair_hist, pair_ft)
+    return info, travel, PairList(nb_start, pair_i, nb_j, nb_m, pair_flag, pair_hist, pair_ft, chunk_lo, chunk_offset,
+                                  chunk_mask, acc)

@@ -4,7 +4,8 @@ The Verlet list is a compressed-sparse-row (CSR) *half* list: the neighbours ``j
 ``nb_j[nb_start[i]:nb_start[i+1]]`` (sorted ascending), every pair with
 ``|x_i - x_j| < r_i + r_j + skin`` (minimum image in periodic directions). Each pair slot p is one
 pair (``pair_first_index(nb_start)[p]``, ``nb_j[p]``); the force kernels loop over the slots and add
-each force to both particles, so no reverse (second-member) list is needed.
+each force to both particles, so no reverse (second-member) list is needed: the rows are split into
+:func:`pair_chunks` chunks, each adding into its own window of an accumulator (:func:`chunk_windows`).
 
 The list is rebuilt when any particle has moved more than skin/2 since the last build (checked by the
 integrator). Contact history lives in per-pair arrays and is carried from the old list to the new one
@@ -28,7 +29,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-__all__ = ["cell_grid", "build_verlet_list", "list_build_seconds", "transfer_history", "pair_first_index",
+__all__ = ["cell_grid", "build_verlet_list", "list_build_seconds", "transfer_history", "pair_first_index", "pair_chunks", "chunk_windows",
            "spatial_order", "build_sector_list", "transfer_history_sector", "sector_fold", "rotate_rows"]
 
 
@@ -233,6 +234,50 @@ def pair_first_index(nb_start):
         for p in range(nb_start[i], nb_start[i + 1]):
             out[p] = i
     return out
+
+
+ROWS_PER_CHUNK = 4096
+"""Rows of the list per chunk of the pair pass (:func:`pair_chunks`)."""
+
+MAX_CHUNKS = 64
+
+
+@njit(cache=True)
+def pair_chunks(n):
+    """The default number C of chunks of rows the pair pass is split into for ``n`` particles: 2 up to
+    3 :data:`ROWS_PER_CHUNK` rows, then one per :data:`ROWS_PER_CHUNK`, at most :data:`MAX_CHUNKS`
+    (64, the bits of a chunk mask). A function of n only, never of the thread count, so the sums and
+    the results are the same on any number of threads; at most C threads share the pass."""
+    return min(MAX_CHUNKS, max(2, n // ROWS_PER_CHUNK))
+
+
+@njit(cache=True)
+def chunk_windows(nb_start, nb_j, nchunk):
+    """Where each chunk of the pair pass adds its forces. Chunk c holds the rows c N/C <= i < (c+1) N/C
+    of the half list; its forces go to the particles of its slots, all in [lo_c, hi_c) with lo_c its
+    first row (j > i in a half list) and hi_c past its largest partner. Each chunk gets that window of
+    a flat accumulator: particle k of chunk c is row ``offset[c] + k - lo[c]``. ``mask[k]`` has bit c
+    set if chunk c adds to particle k (the gather reads only those rows, in chunk order). Returns (lo
+    int64[C], offset int64[C+1], mask uint64[N])."""
+    n = nb_start.shape[0] - 1
+    lo = np.empty(nchunk, np.int64)
+    offset = np.zeros(nchunk + 1, np.int64)
+    mask = np.zeros(n, np.uint64)
+    for c in range(nchunk):
+        r0 = c * n // nchunk
+        r1 = (c + 1) * n // nchunk
+        bit = np.uint64(1) << np.uint64(c)
+        hi = r1
+        for i in range(r0, r1):
+            if nb_start[i + 1] > nb_start[i]:
+                mask[i] |= bit
+            for p in range(nb_start[i], nb_start[i + 1]):
+                j = nb_j[p]
+                mask[j] |= bit
+                hi = max(hi, j + 1)
+        lo[c] = r0
+        offset[c + 1] = offset[c] + (hi - r0)
+    return lo, offset, mask
 
 
 # ---------------------------------------------------------------------------- rotationally periodic sector

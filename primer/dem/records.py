@@ -39,7 +39,9 @@ class PairList(NamedTuple):
     the members of each slot, ``image`` (P,) int8 the sector image code of the partner (empty outside a
     sector); per slot ``flag`` (1 contact, 2 damping window only, 0 none), ``hist`` (P, H) the contact
     history (H = :attr:`~primer.dem.submodels.ContactModel.history`) and ``ft`` (P, 6) the force on
-    the first member [N] and tq = -n x F_t [N]."""
+    the first member [N] and tq = -n x F_t [N]. The pair pass's chunks
+    (:func:`~primer.dem.neighbours.chunk_windows`): ``chunk_lo`` (C,), ``chunk_offset`` (C + 1,), ``chunk_mask`` (N,) uint64, and ``acc`` (A, 6) the
+    accumulator of their windows (force [N] and torque [N m]; zero between steps)."""
 
     start: np.ndarray
     first: np.ndarray
@@ -48,6 +50,10 @@ class PairList(NamedTuple):
     flag: np.ndarray
     hist: np.ndarray
     ft: np.ndarray
+    chunk_lo: np.ndarray
+    chunk_offset: np.ndarray
+    chunk_mask: np.ndarray
+    acc: np.ndarray
 
 
 class Walls(NamedTuple):

@@ -24,11 +24,12 @@ from typing import Iterable
 
 import numpy as np
 
-from .forces import PAIR_CHUNKS, pair_forces
+from .forces import pair_forces
 from .integrate import (STATUS_NAMES, STATUS_OK, STATUS_OVERLAP, damping_window, gather_and_integrate,
                         rebuild, rebuild_sector, run_steps)
 from .material import Material, check_time_step
-from .neighbours import cell_grid, spatial_order
+from .neighbours import cell_grid, chunk_windows, spatial_order
+from .neighbours import pair_chunks as default_pair_chunks
 from .records import Box, External, PairList, Particles, Walls
 from .state import State, write_vtk
 from .step_forces import StepForces
@@ -76,6 +77,10 @@ class Simulation:
     failure_dir : where the checkpoint of a failed run is written.
     min_parallel_n : systems with fewer particles step on one thread (a parallel region costs more
         than it saves for them, and much more on a loaded machine); others use numba's thread count.
+    pair_chunks : the number of chunks of rows the pair pass is split into, 1 ... 64 (at most that many
+        threads share it); default :func:`~primer.dem.neighbours.pair_chunks` of N (2, then one per
+        4,096 particles). The order of the force sums follows the chunks, so results depend on it at
+        round-off — never on the number of threads.
     velocity_estimate : "predicted" (v(t) to O(dt^2), default) or "half_step" (LAMMPS/LIGGGHTS) for
         the velocity-dependent contact terms; see :mod:`primer.dem.integrate`.
     damping_quadrature : "window" (default): the normal damping force of a step is its mean over
@@ -105,7 +110,8 @@ class Simulation:
                  skin: float | None = None, gravity=(0.0, 0.0, 0.0), normal_model: str = "hertz",
                  char_speed: float = 1.0, rolling: bool | None = None, overlap_limit: float = 0.1,
                  failure_dir=".", velocity_estimate: str = "predicted", min_parallel_n: int = 4096,
-                 damping_quadrature: str = "window", tangential_quadrature: str = "midpoint"):
+                 damping_quadrature: str = "window", tangential_quadrature: str = "midpoint",
+                 pair_chunks: int | None = None):
         self.material = material
         self.state = state
         self.domain = domain
@@ -134,6 +140,11 @@ class Simulation:
             raise ValueError(f"tangential_quadrature={tangential_quadrature!r} is outside the allowed range "
                              f"{set(TANGENTIAL_QUADRATURES)}")
         self.min_parallel_n = int(min_parallel_n)
+        if pair_chunks is None:
+            pair_chunks = default_pair_chunks(state.n)
+        if isinstance(pair_chunks, bool) or not isinstance(pair_chunks, (int, np.integer)) or not 1 <= pair_chunks <= 64:
+            raise ValueError(f"pair_chunks={pair_chunks!r} is outside the allowed range: an integer in [1, 64]")
+        self.pair_chunks = int(pair_chunks)
         if normal_model not in REGISTRY["normal"]:
             raise ValueError(f"normal_model={normal_model!r} is outside the allowed range {sorted(REGISTRY['normal'])}")
         if rolling is True or rolling is False:
@@ -164,14 +175,14 @@ class Simulation:
         self.wall_speed = float(np.hypot(self.wp[1], self.wp[2]) + abs(self.wp[3]) * reach)
         self.last_info = np.zeros(6, np.int64)
         self.rebuilds = 0
-        # per-particle pair force + torque of each chunk of the pair loop (zero between steps)
-        self._acc = np.zeros((PAIR_CHUNKS, state.n, 6))
         if state.list_built and not self._list_fits(state):
             # a list built for another domain (another sector, box or skin): its slots and image codes
             # mean nothing here; rebuild it (the contact history of the pairs it still holds is kept)
             state.list_built = False
         if not state.list_built:
             self._setup()
+        else:
+            self._chunk_pairs()
 
     # ------------------------------------------------------------------ internals
     def _list_key(self) -> dict:
@@ -217,7 +228,14 @@ class Simulation:
 
     def _pairs(self) -> PairList:
         s = self.state
-        return PairList(s.nb_start, s.pair_i, s.nb_j, s.nb_m, s.pair_flag, s.pair_hist, s.pair_ft)
+        return PairList(s.nb_start, s.pair_i, s.nb_j, s.nb_m, s.pair_flag, s.pair_hist, s.pair_ft, *self._chunks)
+
+    def _chunk_pairs(self) -> None:
+        """The pair pass's chunks of the state's list and their (zero) accumulator
+        (:func:`~primer.dem.neighbours.chunk_windows`; not saved, recomputed from the list)."""
+        s = self.state
+        lo, offset, mask = chunk_windows(s.nb_start, s.nb_j, self.pair_chunks)
+        self._chunks = (lo, offset, mask, np.zeros((int(offset[-1]), 6)))
 
     def _walls(self) -> Walls:
         s = self.state
@@ -251,15 +269,16 @@ class Simulation:
         s.list_travel = 0.0
         p = s.nb_j.shape[0]
         s.pair_ft = np.zeros((p, 6))
+        self._chunk_pairs()
         self._inv_mass = 1.0 / s.mass
         self._inv_inertia = 1.0 / s.inertia
         # forces at t from v(t) (no prediction, no history increment); the damping window as in a step
         vmax = float(np.sqrt((s.vel**2).sum(1).max())) if s.n else 0.0
         hw, margin = damping_window(self.dt, vmax, self.wall_speed, self.average)
         box = self._box()
-        pair_forces(self._particles(), self._pairs(), self._acc, self.model, 0.0, 0.0, hw, margin, box,
+        pair_forces(self._particles(), self._pairs(), self.model, 0.0, 0.0, hw, margin, box,
                     self.overlap_limit)
-        gather_and_integrate(self._particles(), self._external(self._has_ext()), self._acc, self._walls(), self.model,
+        gather_and_integrate(self._particles(), self._external(self._has_ext()), self._pairs(), self._walls(), self.model,
                              0.0, 0.0, hw, margin, False, box, self.overlap_limit)
         s.list_built = True
         s.meta["list_for"] = self._list_key()
@@ -308,9 +327,10 @@ class Simulation:
         with numba_threads(1 if s.n < self.min_parallel_n else None):
             info, travel, pairs = run_steps(
                 int(nsteps), self._particles(), self._pairs(), self._walls(), self._box(), self.model,
-                self._external(int(step_forces.active) or self._has_ext()), self._acc, s.list_travel, self.dt,
+                self._external(int(step_forces.active) or self._has_ext()), s.list_travel, self.dt,
                 self.predict, self.average, self.wall_speed, self.overlap_limit, step_forces)
-        s.nb_start, s.pair_i, s.nb_j, s.nb_m, s.pair_flag, s.pair_hist, s.pair_ft = pairs
+        s.nb_start, s.pair_i, s.nb_j, s.nb_m, s.pair_flag, s.pair_hist, s.pair_ft, *chunks = pairs
+        self._chunks = tuple(chunks)
         s.list_travel = float(travel)
         s.step += int(info[1])
         s.time = s.step * self.dt

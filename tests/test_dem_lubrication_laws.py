@@ -115,7 +115,12 @@ def test_pair_frame_invariance(raw_n, gap, ai, aj, dv, wi, wj, q, hmin, hmax):
 def test_pair_is_dissipative(raw_n, gap, ai, aj, dv, wi, wj, hmin, hmax):
     """The power of the lubrication forces and torques on the pair, F_i·(v_i − v_j) + T_i·ω_i + T_j·ω_j,
     equals −Φ = −(A_sq u_n² + A_sh |u_t|² + A_pu |w_t|²) ≤ 0 for every input: never positive work.
-    Tolerance: ROUND of the sum of the power's terms' magnitudes (rounding only)."""
+    Tolerance: ROUND of the sum of the power's terms' magnitudes (rounding only); for the comparison with
+    −Φ also ROUND of Φ's scale before the projections on n and the tangent plane, (A_sq + A_sh)
+    (|v| + r(|ω_i| + |ω_j|))² + A_pu (|ω_i| + |ω_j|)²: a spin almost along n has a tangential part that is
+    a difference of nearly equal numbers, rounded relative to the spin, not to its tiny remainder
+    (hypothesis found n = (0, 1.9e-30, 1) with ω_j = (0, 0, 1): Φ ~ 1e-74, its rounding ~1e-83 of the
+    power's terms but 1e-16 of the spin's)."""
     d = _pair(raw_n, gap, ai, aj)
     am = 0.5 * (ai + aj)
     h_min, h_max = hmin * am, hmax * am
@@ -138,7 +143,11 @@ def test_pair_is_dissipative(raw_n, gap, ai, aj, dv, wi, wj, hmin, hmax):
     wt = wt - np.dot(wt, n) * n
     phi = (pair_squeeze_resistance(ETA, ai, aj, hc) * un * un + pair_shear_resistance(ETA, ai, aj, hc) * ut @ ut
            + pair_pump_resistance(ETA, ai, aj, hc) * wt @ wt)
-    assert power == pytest.approx(-phi, rel=1e-9, abs=tol)
+    a_sq, a_sh, a_pu = (pair_squeeze_resistance(ETA, ai, aj, hc), pair_shear_resistance(ETA, ai, aj, hc),
+                        pair_pump_resistance(ETA, ai, aj, hc))
+    spin = np.linalg.norm(wi) + np.linalg.norm(wj)
+    scale = (a_sq + a_sh) * (np.linalg.norm(dv) + r * spin) ** 2 + a_pu * spin**2
+    assert power == pytest.approx(-phi, rel=1e-9, abs=tol + ROUND * scale)
 
 
 @PROPS

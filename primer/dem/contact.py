@@ -35,7 +35,7 @@ from .submodels.tangential import (TANGENTIAL_ENDPOINT, TANGENTIAL_MIDPOINT, _ro
                                    tangential_history, tangential_increment, tangential_spring_dashpot,
                                    tangential_window_means)
 
-__all__ = ["contact_force", "NORMAL_HERTZ", "NORMAL_HOOKE", "TANGENTIAL_ENDPOINT", "TANGENTIAL_MIDPOINT",
+__all__ = ["contact_force", "contact_force_call", "NORMAL_HERTZ", "NORMAL_HOOKE", "TANGENTIAL_ENDPOINT", "TANGENTIAL_MIDPOINT",
            "ROLLING_NONE", "ROLLING_CDT", "ROLLING_EPSD2", "SQRT_5_6", "hertz_coefficients", "hooke_coefficients",
            "hertz_damping_integral", "hertz_stiffness_integral", "normal_damping_mean", "no_window_force",
            "_rotate_history", "tangential_history", "tangential_spring_dashpot", "contact_point_velocity",
@@ -178,3 +178,11 @@ def _normal_and_tangential(model, n, overlap, dv, wsum, rstar, mstar, hist, dt, 
     tqy = -(nz * ftx - nx * ftz)
     tqz = -(nx * fty - ny * ftx)
     return fx, fy, fz, tqx, tqy, tqz, hx, hy, hz, abs(fn), kt
+
+
+@njit(cache=True)
+def contact_force_call(model, n, overlap, dv, wsum, wrel, wrel_half, rstar, mstar, hist, rhist, dt, hw, ur):
+    """:func:`contact_force` as a called (not inlined) function: for a ``prange`` body, where numba 0.68's
+    parfor array analysis fails on the inlined law's tuples. Arithmetic on numbers only: the body's
+    arrays stay in the caller."""
+    return contact_force(model, n, overlap, dv, wsum, wrel, wrel_half, rstar, mstar, hist, rhist, dt, hw, ur)

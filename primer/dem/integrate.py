@@ -39,7 +39,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .contact import contact_force, contact_point_velocity, no_window_force
+from .contact import contact_force, contact_force_call, contact_point_velocity, no_window_force
 from .forces import pair_forces, predicted_velocity
 from .records import PairList
 from .neighbours import (build_sector_list, build_verlet_list, chunk_windows, pair_first_index, rotate_rows,
@@ -122,14 +122,16 @@ def _clear_wall(i, w, wall_flag, wall_hist, wall_force):
         wall_force[i, w, k] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _wall_contact(w, i, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, wall_flag,
                   wall_hist, wall_force, wp, model, dt, hdt, hw, margin, overlap_limit):
     """Contact of particle i with wall w by the composed ``model``: updates its history/force/flag and
     returns (force [N] x3, torque [N m] x3, code) with code 0 = no contact (there may still be the
-    normal force of the damping window, flag 2), 1 = contact, 2 = overlap above the limit. (Called from
-    the ``prange`` loop of :func:`gather_and_integrate`, not inlined into it: numba 0.68's parfor array
-    analysis fails on the composed law's tuples there.)"""
+    normal force of the damping window, flag 2), 1 = contact, 2 = overlap above the limit. Inlined into
+    the ``prange`` body of :func:`gather_and_integrate`, whose arrays numba then compiles as not
+    aliased (measured: the wall path of the dense slab 46 -> 73 ns per particle when it is a called
+    function instead); the law itself is the called :func:`~primer.dem.contact.contact_force_call`,
+    which numba 0.68's parfor array analysis accepts there (inlined, its tuples fail it)."""
     ri = radius[i]
     ov, nx, ny, nz, cx, cy, cz, wvx, wvy, wvz = wall_geometry(w, pos[i, 0], pos[i, 1], pos[i, 2], ri, wp)
     if ov + margin <= 0.0:
@@ -148,10 +150,16 @@ def _wall_contact(w, i, pos, vel, omg, force, torque, radius, mass, inv_mass, in
     rhist = (0.0, 0.0, 0.0)
     if roll_hist:
         rhist = (wall_hist[i, w, rc], wall_hist[i, w, rc + 1], wall_hist[i, w, rc + 2])
-    f, tq, h, fn, mr, rh = contact_force(
+    res = contact_force_call(
         model, (nx, ny, nz), ov, (vxi - wvx, vyi - wvy, vzi - wvz), (ri * wxi, ri * wyi, ri * wzi), (wxi, wyi, wzi),
         (omg[i, 0], omg[i, 1], omg[i, 2]), ri, mass[i], (wall_hist[i, w, 0], wall_hist[i, w, 1], wall_hist[i, w, 2]),
         rhist, dt, hw, (urx, ury, urz))
+    f = res[0]
+    tq = res[1]
+    h = res[2]
+    fn = res[3]
+    mr = res[4]
+    rh = res[5]
     fx, fy, fz = f
     if ov <= 0.0 and fn == 0.0:
         _clear_wall(i, w, wall_flag, wall_hist, wall_force)
@@ -182,15 +190,17 @@ def _wall_contact(w, i, pos, vel, omg, force, torque, radius, mass, inv_mass, in
 
 
 @njit(cache=True, parallel=True)
-def gather_and_integrate(particles, external, pairs, walls, model, dt, hdt, hw, margin, do_next, box, overlap_limit):
+def gather_and_integrate(particles, external, pairs, walls, model, dt, hdt, hw, margin, do_next, box,
+                         overlap_limit):
     """Gather pair forces (the chunk sums of :func:`~primer.dem.forces.pair_forces` in ``pairs.acc``,
-    :class:`~primer.dem.records.PairList`, read in chunk order and cleared), add walls (:class:`~primer.dem.records.Walls`, by the composed contact
-    ``model``), the ``external`` force (:class:`~primer.dem.records.External`) and gravity, final half
+    :class:`~primer.dem.records.PairList`, read in chunk order and cleared), add walls
+    (:class:`~primer.dem.records.Walls`, by the composed contact ``model``), the ``external`` force (:class:`~primer.dem.records.External`) and gravity, final half
     kick and (if ``do_next``) the next step's half kick and drift. Wall contacts see
     ``v + hdt F_old/m`` (``hdt``, ``hw`` and ``margin`` as in :func:`~primer.dem.forces.pair_forces`;
     walls closer than the radius + ``margin`` are tested). Returns (largest |v|^2 of the drift
     [m^2/s^2], 0 if ``do_next`` is false; wall contacts; bad wall overlaps)."""
     # the arrays out of the records before the prange loop (see primer.dem.records)
+    n = particles.pos.shape[0]
     pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia = particles
     wall_flag, wall_hist, wall_force, wp, wflags = walls
     ext_force, ext_torque, has_ext, gravity, has_gravity = external
@@ -202,7 +212,6 @@ def gather_and_integrate(particles, external, pairs, walls, model, dt, hdt, hw, 
     lo = box.lo
     length = box.length
     periodic = box.periodic
-    n = pos.shape[0]
     wf_bottom = wflags[WALL_BOTTOM] != 0
     wf_top = wflags[WALL_TOP] != 0
     wf_rim = wflags[WALL_RIM] != 0

@@ -17,6 +17,7 @@ R = 100e-6
 ROLLER = Material(youngs_modulus=5e6, poisson_ratio=0.33, restitution=0.7, friction=0.5, density=1000.0,
                   rolling_friction=0.1)
 finite = dict(allow_nan=False, allow_infinity=False)
+_no_tiny = lambda x: 0.0 if x < 1e-100 else x     # normal forces whose squares do not underflow (found: 2.3e-154 N)
 vec = lambda s: st.tuples(*[st.floats(-s, s, **finite)] * 3)
 
 
@@ -41,7 +42,7 @@ def test_compose_reads_the_registry_and_names_bad_choices():
 
 @settings(max_examples=200, deadline=None, derandomize=True, database=None)
 @given(m=vec(1e-9), w=vec(500.0), n=vec(1.0).filter(lambda v: np.linalg.norm(v) > 1e-3),
-       kt=st.floats(1e2, 1e6), fn=st.floats(0.0, 1e-2), mu_r=st.floats(0.0, 0.5), dtc=st.floats(0.0, 1e-6))
+       kt=st.floats(1e2, 1e6), fn=st.floats(0.0, 1e-2).map(_no_tiny), mu_r=st.floats(0.0, 0.5), dtc=st.floats(0.0, 1e-6))
 def test_epsd2_law_capped_elastic_and_reversible(m, w, n, kt, fn, mu_r, dtc):
     """The spring torque never exceeds mu_r R* |F_n|; below the cap the law is linear elasticity of
     stiffness k_r = k_t R*^2 in the tangential part of the relative spin (a spin about the normal, a

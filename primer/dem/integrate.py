@@ -129,8 +129,7 @@ def _wall_contact(w, i, pos, vel, omg, force, torque, radius, mass, inv_mass, in
     returns (force [N] x3, torque [N m] x3, code) with code 0 = no contact (there may still be the
     normal force of the damping window, flag 2), 1 = contact, 2 = overlap above the limit. Inlined into
     the ``prange`` body of :func:`gather_and_integrate`, whose arrays numba then compiles as not
-    aliased (measured: the wall path of the dense slab 46 -> 73 ns per particle when it is a called
-    function instead); the law itself is the called :func:`~primer.dem.contact.contact_force_call`,
+    aliased (a called function loses that, and is measurably slower); the law itself is the called :func:`~primer.dem.contact.contact_force_call`,
     which numba 0.68's parfor array analysis accepts there (inlined, its tuples fail it)."""
     ri = radius[i]
     ov, nx, ny, nz, cx, cy, cz, wvx, wvy, wvz = wall_geometry(w, pos[i, 0], pos[i, 1], pos[i, 2], ri, wp)

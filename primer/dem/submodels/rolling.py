@@ -22,6 +22,7 @@ import math
 from numba import njit
 
 from .registry import SubModel, register
+from .tangential import cap_vector
 
 ROLLING_NONE = 0
 ROLLING_CDT = 1
@@ -59,11 +60,5 @@ def rolling_epsd2(mx, my, mz, wx, wy, wz, nx, ny, nz, kt, rstar, mu_r, fn_abs, d
     mx += kr * (wx - wn * nx) * dtc
     my += kr * (wy - wn * ny) * dtc
     mz += kr * (wz - wn * nz) * dtc
-    cap = mu_r * rstar * fn_abs
-    msq = mx * mx + my * my + mz * mz
-    if msq > cap * cap:
-        s = cap / math.sqrt(msq)
-        mx *= s
-        my *= s
-        mz *= s
+    mx, my, mz = cap_vector(mx, my, mz, mu_r * rstar * fn_abs)[:3]
     return -mx, -my, -mz, mx, my, mz

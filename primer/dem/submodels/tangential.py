@@ -36,6 +36,17 @@ HISTORY_ENDPOINT = register(SubModel("tangential", "history_endpoint", TANGENTIA
 
 
 @njit(cache=True, inline="always")
+def cap_vector(x, y, z, cap):
+    """The vector (x, y, z) scaled down to length ``cap`` if it is longer (a Coulomb-type cap);
+    returns (x, y, z, capped)."""
+    sq = x * x + y * y + z * z
+    if sq > cap * cap:
+        s = cap / math.sqrt(sq)
+        return x * s, y * s, z * s, True
+    return x, y, z, False
+
+
+@njit(cache=True, inline="always")
 def _rotate_history(hx, hy, hz, nx, ny, nz):
     """The history h [m] rotated into the tangent plane of n, its length kept (LAMMPS GRANULAR)."""
     rsht = hx * nx + hy * ny + hz * nz
@@ -116,12 +127,8 @@ def tangential_spring_dashpot(hx, hy, hz, nx, ny, nz, dux, duy, duz, vtx, vty, v
     fx = -kt * hx - gt * vtx
     fy = -kt * hy - gt * vty
     fz = -kt * hz - gt * vtz
-    fsq = fx * fx + fy * fy + fz * fz
-    if fsq > fscrit * fscrit:
-        s = fscrit / math.sqrt(fsq)
-        fx *= s
-        fy *= s
-        fz *= s
+    fx, fy, fz, capped = cap_vector(fx, fy, fz, fscrit)
+    if capped:
         if rescale:
             ikt = 1.0 / kt
             hx = -(fx + gt * vtx) * ikt

@@ -165,21 +165,28 @@ def _oblique(params):
     return res
 
 
+STICK_SLIP_MODELS = {"history": "midpoint", "history_endpoint": "endpoint", "history_force": "force"}
+"""The tangential sub-models of the stick–slip study and their keys in ``results.json``."""
+
+
 def _stick_slip(params):
-    """Rebound spin against the angle (μ = 0.3) at dt = t_c/50 against a reference step, for primer's
-    midpoint history update and the previous endpoint one."""
+    """Rebound spin against the angle (μ = 0.3) at dt = t_c/50 against a reference step, for the three
+    tangential sub-models: primer's default displacement history with the midpoint update
+    (``history``), the previous endpoint update (``history_endpoint``) and the incremental force
+    history (``history_force``)."""
     from verification.dem.stick_slip import convergence
     angles = np.array(params["stick_slip_angles"], float)
     ref_per = params["stick_slip_reference"]
     res = {}
     for e in params["stick_slip_restitutions"]:
-        new = convergence(e, angles, (50,), ref_per)
-        old = convergence(e, angles, (50,), ref_per, tangential_quadrature="endpoint")
+        runs = {name: convergence(e, angles, (50,), ref_per, tangential=name) for name in STICK_SLIP_MODELS}
+        new = runs["history"]
         res[f"e={e}"] = dict(angles_deg=angles, reference_dt_over=ref_per, r_omega_ratio_ref=new["spin_ref"],
-                             r_omega_ratio_tc50=new["spin"][:, 0], err_tc50_midpoint=new["spin_err"][:, 0],
-                             err_tc50_endpoint=old["spin_err"][:, 0],
-                             max_err_midpoint=float(np.abs(new["spin_err"][:, 0]).max()),
-                             max_err_endpoint=float(np.abs(old["spin_err"][:, 0]).max()))
+                             r_omega_ratio_tc50=new["spin"][:, 0],
+                             r_omega_ratio_ref_force=runs["history_force"]["spin_ref"],
+                             **{f"err_tc50_{key}": runs[name]["spin_err"][:, 0] for name, key in STICK_SLIP_MODELS.items()},
+                             **{f"max_err_{key}": float(np.abs(runs[name]["spin_err"][:, 0]).max())
+                                for name, key in STICK_SLIP_MODELS.items()})
     return res
 
 
@@ -309,9 +316,12 @@ def plot(results: dict, out) -> None:
         a1.plot(grid, trw, "-", color=col, lw=1, label=f"rigid body (MBF limit), e = {e}")
         a1.plot(angles, st["r_omega_ratio_ref"], "o", color=col, mfc="none", label=f"DEM, dt = t_c/{ref_per}, e = {e}")
         a1.plot(angles, st["r_omega_ratio_tc50"], "x", color=col, label=f"DEM, dt = t_c/50, e = {e}")
-        a2.semilogy(angles, np.abs(st["err_tc50_midpoint"]) * 100, "o-", color=col, label=f"midpoint (primer), e = {e}")
+        a1.plot(angles, st["r_omega_ratio_ref_force"], "s", color=col, ms=3, label=f"force history, t_c/{ref_per}, e = {e}")
+        a2.semilogy(angles, np.abs(st["err_tc50_midpoint"]) * 100, "o-", color=col, label=f"midpoint (default), e = {e}")
         a2.semilogy(angles, np.abs(st["err_tc50_endpoint"]) * 100, "^--", color=col, mfc="none",
                     label=f"endpoint (previous), e = {e}")
+        a2.semilogy(angles, np.abs(st["err_tc50_force"]) * 100, "s:", color=col, ms=4,
+                    label=f"force history, e = {e}")
     a1.axvline(math.degrees(math.atan(1 / 3)), color="k", lw=0.5, ls=":")
     a1.set_xlabel(r"impact angle $\theta$ from the normal [deg]")
     a1.set_ylabel(r"$r\,\omega_{out}/v_{t,in}$ [-]")
@@ -347,8 +357,9 @@ def report(results: dict) -> None:
                 [[k, v["max_dev_sliding"]] for k, v in ob.items() if k.startswith("mu=")]
                 + [[f"{k.removeprefix('max_dev_sliding_')}, μ = 0.1 and 0.3", v] for k, v in ob.items()
                    if k.startswith("max_dev_sliding_")])
-    print_table("Stick-slip: |spin error| at t_c/50 (max over angles)", ["e", "midpoint", "endpoint"],
-                [[k, v["max_err_midpoint"], v["max_err_endpoint"]] for k, v in results["stick_slip"].items()])
+    print_table("Stick-slip: |spin error| at t_c/50 (max over angles)", ["e", "midpoint", "endpoint", "force history"],
+                [[k, v["max_err_midpoint"], v["max_err_endpoint"], v["max_err_force"]]
+                 for k, v in results["stick_slip"].items()])
     ro = results["rolling"]
     print_table("Sliding to rolling on a plate", ["quantity", "value"],
                 [["v rolling / (5/7 v0) - 1", ro["rel_error"]], ["max |v - r ω| / v0", ro["max_slip_over_v0"]]])

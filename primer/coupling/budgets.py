@@ -82,6 +82,7 @@ from skfem.helpers import ddot
 
 from ..convergence import batch_means
 from ..fem.forms import convection, divergence, strain_rate
+from ..dem.submodels.tangential import TANGENTIAL_FORCE
 from ..trackers import Tracker
 from . import forces as fp
 from .kernel import to_cartesian
@@ -187,6 +188,9 @@ def _check_particle_model(rheo):
                                   "force); 'every_step' re-evaluates the drag inside the DEM substeps")
     if rheo.sim is not None and rheo.sim.model.rolling:
         raise NotImplementedError("rolling friction torques are not in the budgets")
+    if rheo.sim is not None and rheo.sim.model.tangential == TANGENTIAL_FORCE:
+        raise NotImplementedError("tangential = 'history_force' keeps the elastic force, not a displacement: the "
+                                  "budgets' elastic energy k_t |xi|^2 / 2 reads a displacement history")
     if rheo.case.lubrication and rheo.case.lubrication_model != "squeeze":
         raise NotImplementedError(f"lubrication_model = {rheo.case.lubrication_model!r} is not in the budgets: they "
                                   "carry the squeeze term between pairs only (no shear, rotation or wall terms)")

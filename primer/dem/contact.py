@@ -30,7 +30,8 @@ from .submodels.damping import no_window_force, normal_damping_mean
 from .submodels.normal import (NORMAL_HERTZ, NORMAL_HOOKE, SQRT_5_6, hertz_coefficients, hertz_damping_integral,
                                hertz_stiffness_integral, hooke_coefficients)
 from .submodels.rolling import ROLLING_CDT, ROLLING_EPSD2, ROLLING_NONE, rolling_cdt, rolling_epsd2
-from .submodels.tangential import (TANGENTIAL_ENDPOINT, TANGENTIAL_MIDPOINT, _rotate_history,
+from .submodels.tangential import (TANGENTIAL_ENDPOINT, TANGENTIAL_FORCE, TANGENTIAL_MIDPOINT, step_mean_stiffness,
+                                   tangential_force_history, _rotate_history,
                                    contact_point_velocity, contact_time_in_step, normal_force_zero_since,
                                    tangential_history, tangential_increment, tangential_spring_dashpot,
                                    tangential_window_means)
@@ -120,8 +121,18 @@ def _normal_and_tangential(model, n, overlap, dv, wsum, rstar, mstar, hist, dt, 
         else:
             kt, gn = hooke_coefficients(ystar, rstar, mstar, restitution, char_speed)[:2]
         fn = normal_damping_mean(normal_model, gn, overlap, vn, hw, ystar, rstar, mstar, beta)
-        if tangential != TANGENTIAL_MIDPOINT or fn == 0.0:
+        if tangential == TANGENTIAL_ENDPOINT or fn == 0.0:
             return fn * nx, fn * ny, fn * nz, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, abs(fn), 0.0
+        if tangential == TANGENTIAL_FORCE:
+            vnh = urx * nx + ury * ny + urz * nz
+            kst = step_mean_stiffness(normal_model, kt, overlap, vnh, dt, gstar, rstar)
+            gtm = tangential_window_means(normal_model, kt, gn, overlap, vn, hw, ystar, gstar, rstar, mstar, beta)[1]
+            vrx, vry, vrz = contact_point_velocity(dvx, dvy, dvz, wsx, wsy, wsz, nx, ny, nz)
+            ftx, fty, ftz, hx, hy, hz = tangential_force_history(
+                hx, hy, hz, nx, ny, nz, (urx - vnh * nx) * dt, (ury - vnh * ny) * dt, (urz - vnh * nz) * dt,
+                vrx - vn * nx, vry - vn * ny, vrz - vn * nz, kst, gtm, mu * abs(fn))
+            return (fn * nx + ftx, fn * ny + fty, fn * nz + ftz, -(ny * ftz - nz * fty), -(nz * ftx - nx * ftz),
+                    -(nx * fty - ny * ftx), hx, hy, hz, abs(fn), 0.0)
         # the window reaches into a contact that starts in the next half step (h = 0) or ended in the
         # last one (h kept): the tangential force of the part of the window in contact
         ktm, gtm = tangential_window_means(normal_model, kt, gn, overlap, vn, hw, ystar, gstar, rstar,
@@ -145,7 +156,30 @@ def _normal_and_tangential(model, n, overlap, dv, wsum, rstar, mstar, hist, dt, 
     vty = vry - vn * ny
     vtz = vrz - vn * nz
     fn = kn * overlap + normal_damping_mean(normal_model, gn, overlap, vn, hw, ystar, rstar, mstar, beta)
-    if tangential == TANGENTIAL_MIDPOINT:
+    if tangential == TANGENTIAL_FORCE:
+        vnh = urx * nx + ury * ny + urz * nz
+        kst = step_mean_stiffness(normal_model, kt, overlap, vnh, dt, gstar, rstar)
+        gtm = tangential_window_means(normal_model, kt, gt, overlap, vn, hw, ystar, gstar, rstar, mstar, beta)[1]
+        dux = (urx - vnh * nx) * dt
+        duy = (ury - vnh * ny) * dt
+        duz = (urz - vnh * nz) * dt
+        if vn > 0.0 and fn < 0.0:
+            since = normal_force_zero_since(fn, kn * overlap, overlap, vn, dt)
+            if since > 0.0:
+                # the cap was zero `since` ago: the contact slid with zero force, which left
+                # s = gamma_t v_t then (gamma_t at that overlap), and it has stuck since
+                g0 = gt * math.sqrt(math.sqrt((overlap + vn * since) / overlap)) if normal_model == NORMAL_HERTZ else gt
+                hx = g0 * vtx
+                hy = g0 * vty
+                hz = g0 * vtz
+                f = since / dt
+                dux *= f
+                duy *= f
+                duz *= f
+                kst = kt
+        ftx, fty, ftz, hx, hy, hz = tangential_force_history(hx, hy, hz, nx, ny, nz, dux, duy, duz, vtx, vty, vtz,
+                                                             kst, gtm, mu * abs(fn))
+    elif tangential == TANGENTIAL_MIDPOINT:
         ktm, gtm = tangential_window_means(normal_model, kt, gt, overlap, vn, hw, ystar, gstar, rstar,
                                            mstar, beta)
         dux, duy, duz = tangential_increment(urx, ury, urz, nx, ny, nz, overlap, dt)

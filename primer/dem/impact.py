@@ -60,9 +60,10 @@ def impact(material: Material, radius: float, speed: float, angle_deg: float = 0
            target: str = "sphere", dt: float | None = None, normal_model: str = "hertz",
            char_speed: float | None = None, max_steps: int = 1_000_000,
            velocity_estimate: str = "predicted", damping_quadrature: str = "window",
-           onset_phase: float = 0.5, tangential_quadrature: str = "midpoint") -> ImpactResult:
+           onset_phase: float = 0.5, tangential_quadrature: str = "midpoint",
+           tangential: str | None = None) -> ImpactResult:
     """Run one impact with the DEM kernels; ``dt`` defaults to T_c/100 (T_c = Hertz contact time at
-    ``speed``). ``velocity_estimate``, ``damping_quadrature`` and ``tangential_quadrature`` are passed to
+    ``speed``). ``velocity_estimate``, ``damping_quadrature``, ``tangential_quadrature`` and ``tangential`` are passed to
     :class:`~primer.dem.simulation.Simulation`. See the module docstring for what is measured."""
     if not (math.isfinite(radius) and radius > 0):
         raise ValueError(f"radius={radius!r} is outside the allowed range (0, inf) m")
@@ -96,7 +97,7 @@ def impact(material: Material, radius: float, speed: float, angle_deg: float = 0
     sim = Simulation(material, state, domain, dt=dt, skin=0.5 * r, normal_model=normal_model,
                      char_speed=speed if char_speed is None else char_speed, overlap_limit=0.5,
                      velocity_estimate=velocity_estimate, damping_quadrature=damping_quadrature,
-                     tangential_quadrature=tangential_quadrature)
+                     tangential_quadrature=tangential_quadrature, tangential=tangential)
     ke0 = sim.kinetic_energy()
 
     def overlap():

@@ -94,6 +94,11 @@ class Simulation:
         "endpoint": by v_t dt with the velocity of the force, the dashpot sampled at t, as LAMMPS and
         LIGGGHTS do (with the default predicted velocity this history is half a step ahead of the
         positions: first order). See :func:`~primer.dem.contact.contact_force`.
+    tangential : the tangential sub-model by its registered name, instead of ``tangential_quadrature``:
+        "history" (= "midpoint"), "history_endpoint" (= "endpoint") or "history_force", the
+        incremental spring whose history is the elastic force (advanced by the midpoint rule, no
+        division by k_t at first touch; converges at second order through stick, slip and the
+        transition: :func:`~primer.dem.submodels.tangential.tangential_force_history`).
 
     Notes
     -----
@@ -111,7 +116,7 @@ class Simulation:
                  char_speed: float = 1.0, rolling: bool | None = None, overlap_limit: float = 0.1,
                  failure_dir=".", velocity_estimate: str = "predicted", min_parallel_n: int = 4096,
                  damping_quadrature: str = "window", tangential_quadrature: str = "midpoint",
-                 pair_chunks: int | None = None):
+                 pair_chunks: int | None = None, tangential: str | None = None):
         self.material = material
         self.state = state
         self.domain = domain
@@ -149,7 +154,10 @@ class Simulation:
             raise ValueError(f"normal_model={normal_model!r} is outside the allowed range {sorted(REGISTRY['normal'])}")
         if rolling is True or rolling is False:
             rolling = "cdt" if rolling else "none"
-        self.model = compose(material, normal=normal_model, tangential=TANGENTIAL_QUADRATURES[tangential_quadrature],
+        if tangential is not None and tangential not in REGISTRY["tangential"]:
+            raise ValueError(f"tangential={tangential!r} is outside the allowed range {sorted(REGISTRY['tangential'])}")
+        self.model = compose(material, normal=normal_model,
+                             tangential=TANGENTIAL_QUADRATURES[tangential_quadrature] if tangential is None else tangential,
                              rolling=rolling, char_speed=char_speed)
         """The composed contact model (:class:`~primer.dem.submodels.ContactModel`) every kernel receives."""
         self._fit_history_width(state)

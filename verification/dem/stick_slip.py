@@ -48,25 +48,26 @@ def _mat(e, mu=0.3):
 
 
 def rebound(e: float, angle: float, per: float, mu: float = 0.3,
-            tangential_quadrature: str = "midpoint") -> tuple[float, float]:
-    """(r omega_out / v_t,in, v_t,out / v_t,in) [-] of one sphere–plate impact at dt = T_c/``per``."""
+            tangential_quadrature: str = "midpoint", tangential: str | None = None) -> tuple[float, float]:
+    """(r omega_out / v_t,in, v_t,out / v_t,in) [-] of one sphere–plate impact at dt = T_c/``per``
+    (``tangential``: a tangential sub-model by name, instead of ``tangential_quadrature``)."""
     m = _mat(e, mu)
     tc = m.hertz_contact_time(R, SPEED * math.cos(math.radians(angle)), "wall")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", TimeStepWarning)     # T_c/25 is above 0.2 T_R on purpose
         r = impact(m, R, SPEED, angle_deg=angle, target="wall", dt=tc / per,
-                   tangential_quadrature=tangential_quadrature)
+                   tangential_quadrature=tangential_quadrature, tangential=tangential)
     return r.spin * R / r.tangential_velocity_in, r.tangential_velocity / r.tangential_velocity_in
 
 
 def convergence(e: float, angles, pers=PERS, reference_per=REFERENCE_PER, mu: float = 0.3,
-                tangential_quadrature: str = "midpoint") -> dict:
+                tangential_quadrature: str = "midpoint", tangential: str | None = None) -> dict:
     """Rebound ratios at every angle [deg] and dt = T_c/k, k in ``pers``, and at the reference.
 
     Returns dict(angles, pers, spin (A, K), vt (A, K), spin_ref (A,), vt_ref (A,), spin_err, vt_err
     (relative to the reference))."""
     angles = np.asarray(angles, float)
-    out = np.array([[rebound(e, a, k, mu, tangential_quadrature) for k in (*pers, reference_per)]
+    out = np.array([[rebound(e, a, k, mu, tangential_quadrature, tangential) for k in (*pers, reference_per)]
                     for a in angles])
     spin, vt = out[:, :-1, 0], out[:, :-1, 1]
     sref, vref = out[:, -1, 0], out[:, -1, 1]
@@ -122,11 +123,41 @@ def check_slip_regime(angles=(60.0, 70.0, 80.0, 85.0), e=0.9) -> list[CheckRecor
     return out
 
 
+def check_force_history(restitutions=(0.9, 0.5), angles=tuple(range(5, 90, 10)), pers=(25, 50, 100, 200, 400),
+                        min_order=1.25) -> list[CheckRecord]:
+    """The incremental spring (``tangential="history_force"``) at every angle, stick, transition and
+    slip: spin and v_t within 1 % at T_c/50, and the observed order of the worst angle's |spin error|
+    (least squares over T_c/25 … T_c/400) at least ``min_order``. Why it can hold where the displacement
+    history cannot: a capped step there stores xi = -(F_t + gamma_t v_t)/k_t, and with k_t ~ delta^(1/2)
+    against a cap and a dashpot ~ delta^(1/4) at first touch xi ~ delta^(-1/4) depends on the overlap
+    of the first step (errors ~ dt^(1/4)); the force history is never divided by k_t.
+
+    The order is not a clean 2: measured 1.7 (e = 0.9) and 1.4 (e = 0.5) over T_c/25 … T_c/400, 1.8 and
+    1.5 over T_c/25 … T_c/800 against T_c/6400. The errors are 1e-4 … 1e-5 there and change sign
+    between levels at several angles (a stick–slip switch inside a step leaves a kink in the force).
+    ``min_order`` = 1.25 asks for clearly better than first order, which is what this check can claim."""
+    out = []
+    for e in restitutions:
+        c = convergence(e, angles, pers, tangential="history_force")
+        i50 = list(pers).index(50)
+        for key in ("spin", "vt"):
+            err = np.abs(c[f"{key}_err"][:, i50])
+            k = int(err.argmax())
+            out.append(CheckRecord(f"force_history_{key}_tc50[e={e}, worst of {len(angles)} angles]", err[k] <= 1e-2,
+                                   float(err[k]), 1e-2, f"at {c['angles'][k]:g} deg"))
+        worst = np.abs(c["spin_err"]).max(axis=0)
+        p = fitted_order(pers, worst)
+        out.append(CheckRecord(f"force_history_order[e={e}]", p >= min_order, p, min_order,
+                               "least-squares order of the worst angle's |spin error| over "
+                               f"T_c/{pers[0]} … T_c/{pers[-1]}: " + ", ".join(f"{x:.1e}" for x in worst)))
+    return out
+
+
 def stick_slip_checks() -> list[CheckRecord]:
-    return check_issue_case() + check_stick_regime() + check_slip_regime()
+    return check_issue_case() + check_stick_regime() + check_slip_regime() + check_force_history()
 
 
 def stick_slip_table(restitutions=(0.9, 0.5), angles=tuple(range(5, 90, 5)), pers=PERS) -> dict:
-    """The whole study for both history updates: {(quadrature, e): :func:`convergence`}."""
-    return {(q, e): convergence(e, angles, pers, tangential_quadrature=q)
-            for q in ("midpoint", "endpoint") for e in restitutions}
+    """The whole study for the three tangential sub-models: {(name, e): :func:`convergence`}."""
+    return {(t, e): convergence(e, angles, pers, tangential=t)
+            for t in ("history", "history_endpoint", "history_force") for e in restitutions}

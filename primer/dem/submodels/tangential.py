@@ -30,6 +30,13 @@ TANGENTIAL_MIDPOINT = 1
 
 HISTORY = register(SubModel("tangential", "history", TANGENTIAL_MIDPOINT, ("friction",), TANGENTIAL_HISTORY_WIDTH,
                              "history spring + dashpot + Coulomb cap, midpoint update (second order)"))
+TANGENTIAL_FORCE = 2
+"""The history holds the elastic tangential force, advanced by -k_t du (:func:`tangential_force_history`)."""
+
+HISTORY_FORCE = register(SubModel(
+    "tangential", "history_force", TANGENTIAL_FORCE, ("friction",), TANGENTIAL_HISTORY_WIDTH,
+    "incremental (Mindlin) spring: the history is the elastic force [N], advanced by -k_t du with k_t "
+    "averaged over the step (LAMMPS GRANULAR mindlin_force), dashpot, Coulomb cap; midpoint update"))
 HISTORY_ENDPOINT = register(SubModel("tangential", "history_endpoint", TANGENTIAL_ENDPOINT, ("friction",),
                                       TANGENTIAL_HISTORY_WIDTH,
                                       "history spring + dashpot + Coulomb cap, advanced as LAMMPS/LIGGGHTS do"))
@@ -223,3 +230,43 @@ def tangential_window_means(normal_model, kt, gt, overlap, vn, hw, ystar, gstar,
     frac = (max(later, 0.0) - max(earlier, 0.0)) * iw
     return kt * frac, gt * frac
 
+
+
+@njit(cache=True, inline="always")
+def step_mean_stiffness(normal_model, kt, overlap, vn_half, dt, gstar, rstar):
+    """k_t [N/m] averaged over the step [t - dt, t], the overlap moving linearly from
+    ``overlap + vn_half dt`` to ``overlap`` [m] (``vn_half`` [m/s] the normal relative velocity at
+    t - dt/2), zero where the surfaces do not touch. Hertz: a difference of
+    :func:`hertz_stiffness_integral`; Hooke: ``kt`` times the part of the step in contact."""
+    before = overlap + vn_half * dt
+    if normal_model == NORMAL_HERTZ:
+        change = overlap - before
+        if abs(change) > 1e-6 * max(abs(overlap), abs(before)):
+            return (hertz_stiffness_integral(gstar, rstar, overlap)
+                    - hertz_stiffness_integral(gstar, rstar, before)) / change
+        mid = 0.5 * (overlap + before)
+        return 8.0 * gstar * math.sqrt(rstar * mid) if mid > 0.0 else 0.0
+    return kt * contact_time_in_step(overlap, vn_half, dt) / dt
+
+
+@njit(cache=True, inline="always")
+def tangential_force_history(sx, sy, sz, nx, ny, nz, dux, duy, duz, vtx, vty, vtz, kstep, gt, fscrit):
+    """One step of the incremental tangential spring (``tangential="history_force"``).
+
+    The history is the elastic tangential force s [N] (not a displacement): rotated into the tangent
+    plane of n, its length kept, then advanced by -``kstep`` du, with du [m] the tangential
+    displacement of the contact points over the step and ``kstep`` [N/m] the stiffness averaged over
+    it (:func:`step_mean_stiffness`), so that d s = -k_t v_t dt is integrated by the midpoint rule
+    as the positions are. The force on i is F_t = s - gamma_t v_t, capped at ``fscrit`` = mu |F_n| [N];
+    a capped step stores s = F_t + gamma_t v_t (LAMMPS GRANULAR's rescale, in force). No step divides
+    by k_t, which vanishes as delta^(1/2) at first touch. Returns (F_t on i [N] x3, new s [N] x3)."""
+    sx, sy, sz = _rotate_history(sx, sy, sz, nx, ny, nz)
+    sx -= kstep * dux
+    sy -= kstep * duy
+    sz -= kstep * duz
+    fx, fy, fz, capped = cap_vector(sx - gt * vtx, sy - gt * vty, sz - gt * vtz, fscrit)
+    if capped:
+        sx = fx + gt * vtx
+        sy = fy + gt * vty
+        sz = fz + gt * vtz
+    return fx, fy, fz, sx, sy, sz

@@ -6,8 +6,8 @@ Run: ``python -m primer.lesson8 [--out DIR] [--quick]``. Every case (φ, γ̇_R)
 units, then no drift against the run so far and a standard error ≤ 0.5 %), on the rotationally periodic
 sector of :data:`DEFAULT_SECTOR` (compared with the full disk in the full run's sector study). Every
 verdict is tested: a case declared steady runs on to twice its time and counts as steady only if its
-torque moved by at most two standard errors; a case that is not steady by ``t_end``, or whose verdict
-did not hold, is reported as *not steady*, never as a result. Fig 8 follows φ = 10 % to the
+torque moved by at most two standard errors; a verdict that did not hold is refused and the case searches
+on to ``t_end``; a case without a verdict that held is reported as *not steady*, never as a result. Fig 8 follows φ = 10 % to the
 paper's 4 s (quick: 0.5 s) with independent seeds.
 """
 from __future__ import annotations
@@ -120,7 +120,9 @@ def compute(params: dict, seed: int = 0) -> dict:
     checks = {}
     study = params.get("sector_study")
     with _pool(params["workers"]) as pool:
-        sector_jobs = ({kk: pool.submit(_run_case, study["case"] | dict(sector=kk, seed=seed)) for kk in study["sectors"]}
+        # verified as the cases are: each k compared at a verdict that held, not at its first one
+        sector_jobs = ({kk: pool.submit(_run_case, study["case"] | dict(sector=kk, seed=seed), True)
+                        for kk in study["sectors"]}
                        if study else {})
         # every verdict tested: a case declared steady runs on to twice its time (steady only if it held)
         jobs = [pool.submit(_run_case, c, True) for c in cases]
@@ -129,7 +131,7 @@ def compute(params: dict, seed: int = 0) -> dict:
             for name, kw in (("E x 10", dict(youngs_modulus=10 * ref.youngs_modulus)),
                              ("E x 100", dict(youngs_modulus=100 * ref.youngs_modulus)),
                              ("DEM step / 2", dict(steps_per_contact=2 * ref.steps_per_contact))):
-                checks[name] = pool.submit(_run_case, base | top | kw)
+                checks[name] = pool.submit(_run_case, base | top | kw, True)     # verified as the cases are
         rows = [j.result() for j in jobs]
         view_runs = [j.result() for j in view_jobs]
         checks = {name: j.result() for name, j in checks.items()}
@@ -223,6 +225,7 @@ def compute(params: dict, seed: int = 0) -> dict:
             "steady_cases": sum(r["steady"] for r in rows), "cases": len(rows),
             "declared_cases": sum(r["declared_steady"] for r in rows),
             "moved_cases": sum(r["declared_steady"] and not r["steady"] for r in rows),
+            "refused_verdicts": sum(len(r.get("refused_verdicts", ())) for r in rows),
             "verdict_worst_se": max((r["verdict"]["moved_by_standard_errors"] for r in rows if "verdict" in r),
                                     default="no case declared steady"),
             "shortest_s": min(r["t_end"] for r in rows), "longest_s": max(r["t_end"] for r in rows),
@@ -341,11 +344,11 @@ def plot(results: dict, out) -> None:
 def report(results: dict) -> None:
     print_table("Lesson 8: coupled torque (Fig 7 table)",
                 ["φ", "γ̇_R", "fluid T [N m]", "contact T [N m]", "total [N m]", "± (SE)", "steady", "t [s]",
-                 "γ̇t", "at 2t: moved / SE", "max overlap/d", "wall s"],
+                 "γ̇t", "at 2t: moved / SE", "refused", "max overlap/d", "wall s"],
                 [[r["phi"], r["shear_rate"], r["fluid_torque"], r["contact_torque"], r["total_torque"],
                   r["total_torque_error"], "yes" if r["steady"] else "NOT STEADY", r["t_end"], r["strain_units"],
                   r["verdict"]["moved_by_standard_errors"] if "verdict" in r else "—",
-                  r["max_overlap"], r["wall_seconds"]] for r in results["cases"]])
+                  len(r.get("refused_verdicts", ())), r["max_overlap"], r["wall_seconds"]] for r in results["cases"]])
     print_table("Increase over φ = 0 (Eq 7 + contacts; the motor's torque)",
                 ["φ", "γ̇_R", "increase", "± (SE)", "motor's", "± (SE)", "steady"],
                 [[x["phi"], x["shear_rate"], f"{100 * x['increase']:+.2f} %", f"{100 * x['error']:.2f} %",

@@ -102,9 +102,10 @@ class _StandIn:
     about 1 N m, and, in the run that continues a declared case (the only call that names ``t_end``),
     about ``1 + shift``."""
 
-    def __init__(self, case, shift):
+    def __init__(self, case, shift, shift_at=None, noise=0.01):
         from primer.coupling.rheometer import CouplingRecord
-        self.case, self.shift, self.n, self.time, self.records = case, shift, 1, 0.0, []
+        self.case, self.shift, self.n, self.time, self.records, self.noise = case, shift, 1, 0.0, [], noise
+        self.shift_at = shift_at      # if given: the torque steps to 1 + shift at this time [s], whoever calls
         self._record, self._rng = CouplingRecord, np.random.default_rng(3)
 
     def run(self, t_end=None, trackers=(), checkpoint=None, until=None):
@@ -115,7 +116,9 @@ class _StandIn:
         observers.initialize(self.time, self)
         while self.time < t_end - 1e-12:
             self.time += self.case.cfd_dt
-            T = level * (1.0 + 0.01 * self._rng.standard_normal())
+            if self.shift_at is not None:
+                level = 1.0 + self.shift * (self.time > self.shift_at)
+            T = level * (1.0 + self.noise * self._rng.standard_normal())
             self.records.append(self._record(self.time, T, 0.0, T, 1.0, 0, 0.0, 0.0, 0.0, 0.0, 0.0, T, T))
             observers.handle(self.time, self)
             if until is not None and until(self):
@@ -132,11 +135,43 @@ class _StandIn:
 def test_a_verdict_that_does_not_hold_is_not_steady(shift, held):
     """run_to_steady_state(verify=True) on a signal whose answer is known: stationary noise is declared
     steady and holds when continued; a torque that moves by 2 % (about 40 of its standard errors) after
-    the verdict makes the case not steady, with the verdict kept in the summary."""
+    the verdict makes the case not steady, with the verdict kept in the summary. The end time (0.5 s)
+    leaves no time to search on after the continuation: the record is then that of the whole run."""
     from primer.coupling.rheometer import SuspensionCase, run_to_steady_state
-    case = SuspensionCase(phi=0.10, t_end=2.0, cfd_dt=1e-3)
-    res, _, _ = run_to_steady_state(case, verify=True, sim=_StandIn(case, shift))
+    case = SuspensionCase(phi=0.10, t_end=0.5, cfd_dt=1e-3)
+    res, _, sim = run_to_steady_state(case, verify=True, sim=_StandIn(case, shift))
     v = res["verdict"]
     assert res["declared_steady"] and v["held"] is held and res["steady"] is held
+    assert res["refused_verdicts"] == []
+    if not held:
+        assert res["t_end"] == pytest.approx(sim.time) and sim.time >= case.t_end - 1e-9
     assert (v["moved_by_standard_errors"] <= 2.0) is held
     assert v["continued_to"] == pytest.approx(2 * v["declared_at"], abs=2 * case.cfd_dt)
+
+
+def test_a_refused_verdict_searches_on_to_the_next_plateau():
+    """A torque that steps by 2 % at 0.4 s: the verdict declared before the step is refused when
+    continued, the case runs on, and the rule finds the new plateau — declared on the second half of
+    the longer run, tested again, held — so the case is steady at 1.02, with the refused verdict kept."""
+    from primer.coupling.rheometer import SuspensionCase, run_to_steady_state
+    case = SuspensionCase(phi=0.10, t_end=8.0, cfd_dt=1e-3)
+    res, _, sim = run_to_steady_state(case, verify=True, sim=_StandIn(case, 0.02, shift_at=0.4))
+    assert res["steady"] and res["declared_steady"]
+    assert len(res["refused_verdicts"]) >= 1
+    first = res["refused_verdicts"][0]
+    assert first["declared_at"] < 0.4 < first["continued_to"] and not first["held"]
+    v = res["verdict"]
+    assert v["held"] and v["declared_at"] > first["continued_to"] - 1e-9
+    assert res["total_torque"] == pytest.approx(1.02, abs=3 * res["total_torque_error"])
+    assert sim.time < case.t_end          # it stopped once a verdict held
+
+
+
+def test_a_noiseless_converged_torque_is_verified():
+    """A torque that is constant to the last digit (the particle-free fluid at a low rate reaches it): its
+    standard errors are 0, it did not move, and the verdict holds (lesson 8's full run divided by the
+    zero combined error here)."""
+    from primer.coupling.rheometer import SuspensionCase, run_to_steady_state
+    case = SuspensionCase(phi=0.10, t_end=2.0, cfd_dt=1e-3)
+    res, _, _ = run_to_steady_state(case, verify=True, sim=_StandIn(case, 0.0, noise=0.0))
+    assert res["steady"] and res["verdict"]["held"] and res["verdict"]["moved_by_standard_errors"] == 0.0

@@ -368,8 +368,11 @@ def run_to_steady_state(case: SuspensionCase, out=None, snapshot_times=(), *, di
     ``verify``: after a steady verdict, continue to twice the time and report in ``summary["verdict"]``
     how far the mean of the new second half moved, in combined standard errors (the claim "steady"
     tested), and whether it ``held``: moved by at most :data:`VERDICT_STANDARD_ERRORS`, or by less than
-    the drift that :class:`~primer.trackers.SteadyState` counts as none. A verdict that did not hold makes
-    ``summary["steady"]`` False (``"declared_steady"`` stays True): the values are then not results. With ``out`` (a folder) the torque history is written to
+    the drift that :class:`~primer.trackers.SteadyState` counts as none. A verdict that did not hold is
+    refused and the search goes on from there (the rule again, on the second half of the longer run),
+    until a verdict holds or ``case.t_end`` is reached; ``summary["refused_verdicts"]`` lists the refused
+    ones. If none held, ``summary["steady"]`` is False (``"declared_steady"`` says whether any verdict
+    was declared): the values are then not results. With ``out`` (a folder) the torque history is written to
     ``torque_phi{φ}_rate{γ̇}.csv`` and an interrupted run (Ctrl-C) leaves
     ``checkpoint_phi{φ}_rate{γ̇}.npz`` there for :meth:`CoupledRheometer.restart` (:func:`case_file`).
     ``sim``: continue this :class:`CoupledRheometer` instead of starting a new one."""
@@ -382,25 +385,43 @@ def run_to_steady_state(case: SuspensionCase, out=None, snapshot_times=(), *, di
                       + (", steady" if steady.steady else ""))
     checkpoint = None if out is None else case_file(case, out, "checkpoint", ".npz")
     t0 = time.perf_counter()
-    sim.run(trackers=(steady, bar, snaps), checkpoint=checkpoint,
-            until=lambda s: steady.steady and not snaps.wanted)
-    res = _summary(case, sim, steady, t_min, time.perf_counter() - t0)
-    res["declared_steady"] = bool(steady.steady)
-    if verify and steady.steady:
-        t_verdict, before = sim.time, res
+    refused, declared = [], False
+    while True:
+        sim.run(trackers=(steady, bar, snaps), checkpoint=checkpoint,
+                until=lambda s: steady.steady and not snaps.wanted)
+        res = _summary(case, sim, steady, t_min, time.perf_counter() - t0)
+        declared = declared or bool(steady.steady)
+        if not (verify and steady.steady):
+            break
+        t_verdict, before, t1 = sim.time, res, time.perf_counter()
         check = SteadyState(lambda t, s: s.records[-1].total_torque, min_time=0.0, rtol=rtol)
         for r in sim.records:
             check.times.append(r.time), check.samples.append(r.total_torque)
-        sim.run(t_end=2 * t_verdict, trackers=(check,))
+        sim.run(t_end=2 * t_verdict, trackers=(check, steady))     # steady keeps every sample for a search on
         after = check.result()
         combined = math.hypot(after.standard_error, before["total_torque_error"])
         moved = abs(after.mean - before["total_torque"])
         held = moved <= VERDICT_STANDARD_ERRORS * combined or check.negligible(moved, before["total_torque"])
-        res["verdict"] = {"declared_at": t_verdict, "continued_to": sim.time, "mean_then": before["total_torque"],
-                          "mean_continued": after.mean, "error_continued": after.standard_error,
-                          "moved_by_standard_errors": moved / combined, "held": bool(held),
-                          "wall_seconds": time.perf_counter() - t0 - res["wall_seconds"]}
+        verdict = {"declared_at": t_verdict, "continued_to": sim.time, "mean_then": before["total_torque"],
+                   "mean_continued": after.mean, "error_continued": after.standard_error,
+                   "moved_by_standard_errors": (moved / combined if combined > 0
+                                                else (0.0 if moved == 0 else math.inf)), "held": bool(held),
+                   "wall_seconds": time.perf_counter() - t1}
+        res["verdict"] = verdict
         res["steady"] = bool(held)
+        if held:
+            break
+        if sim.time >= case.t_end - 0.5 * case.cfd_dt:
+            # no time left to search on: the record of the whole run, not steady
+            steady.steady, steady.at_time = False, None
+            res = _summary(case, sim, steady, t_min, time.perf_counter() - t0)
+            res["verdict"] = verdict
+            break
+        # refused: search on from here, the rule on the second half of the longer run
+        refused.append(verdict)
+        steady.steady, steady.at_time, steady.min_time = False, None, sim.time
+    res["declared_steady"] = declared
+    res["refused_verdicts"] = refused
     if out is not None:
         h = sim.torque_history()
         with open(case_file(case, out, "torque", ".csv"), "w", newline="") as f:

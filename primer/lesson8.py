@@ -124,7 +124,7 @@ def compute(params: dict, seed: int = 0) -> dict:
         sector_jobs = ({kk: pool.submit(_run_case, study["case"] | dict(sector=kk, seed=seed), True)
                         for kk in study["sectors"]}
                        if study else {})
-        # every verdict tested: a case declared steady runs on to twice its time (steady only if it held)
+        # every verdict tested: a case declared steady runs on to twice its time (refused: it searches on)
         jobs = [pool.submit(_run_case, c, True) for c in cases]
         view_jobs = [pool.submit(_run_views, v, f8["times"]) for v in views]
         if params["checks"]:

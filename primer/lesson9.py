@@ -51,7 +51,7 @@ def _run_case(fields: dict, budget_strain: float = 0.0) -> dict:
     rim strain units with the power budget, whose batch-mean terms [W] go to ``res["power"]``."""
     from .coupling.rheometer import run_to_steady_state
     case = SuspensionCase(**fields)
-    res, _, sim = run_to_steady_state(case, verify=True)     # a verdict that moves at twice its time: not steady
+    res, _, sim = run_to_steady_state(case, verify=True)     # a verdict that moves at twice its time searches on
     if res["steady"] and sim.n and budget_strain > 0 and case.lubrication_model == "squeeze":
         power = PowerBudget(t_start=sim.time)
         t0 = sim.time

@@ -16,7 +16,7 @@ The grid is a TOML file:
     diffusion_times = 1.0          # no steady-state verdict before this many H²ρ/η ...
     strain_units = 20.0            # ... and this many rim strain units γ̇_R t (run_to_steady_state's defaults)
     history = false                # also store the torque history of every case
-    verify = true                  # continue each steady case to twice its time: a verdict that moves is not steady
+    verify = true                  # continue each steady case to twice its time: a verdict that moves searches on
 
 The sweep runs the Cartesian product of every list, one
 :func:`primer.coupling.rheometer.run_to_steady_state` per case, and writes one JSON file per case,

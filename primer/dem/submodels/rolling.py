@@ -39,7 +39,11 @@ EPSD2 = register(SubModel("rolling", "epsd2", ROLLING_EPSD2, ("rolling_friction"
 def rolling_cdt(wx, wy, wz, mu_r, rstar, fn_abs):
     """Constant directional rolling torque on i [N m] (LIGGGHTS ``rolling_friction cdt``).
 
-    ``w = omega_i - omega_j`` [rad/s]. j receives the opposite torque."""
+    ``w = omega_i - omega_j`` [rad/s]. j receives the opposite torque. Stepped explicitly, the sign
+    function has a dead zone: where the relative spin is below about M dt / (2 I) (a sphere on a plate:
+    v below about (5/7) mu_r g dt), one step's torque reverses the spin, the torque then alternates, its
+    mean is zero, and the sphere rolls on at constant speed instead of stopping (with the spin over the
+    step instead of the predicted one as well). ``epsd2``, a spring with the same cap, stops it."""
     wmag = math.sqrt(wx * wx + wy * wy + wz * wz)
     if wmag == 0.0 or mu_r == 0.0:
         return 0.0, 0.0, 0.0

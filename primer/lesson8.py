@@ -57,6 +57,14 @@ def _run_case(fields: dict, verify: bool = False) -> dict:
     return res
 
 
+def _run_window(fields: dict) -> dict:
+    """One case run to its ``t_end`` whatever the verdict, the rule tested once on the second half: the
+    sector study compares every k over the same window."""
+    from .coupling.rheometer import run_to_steady_state
+    res, _, _ = run_to_steady_state(SuspensionCase(**fields), stop_when_steady=False)
+    return res
+
+
 def _run_views(fields: dict, times: list) -> dict:
     """One Fig 8 run to the last of ``times``: positions at each time, the torque history."""
     from .coupling.rheometer import CoupledRheometer, Snapshots
@@ -120,8 +128,9 @@ def compute(params: dict, seed: int = 0) -> dict:
     checks = {}
     study = params.get("sector_study")
     with _pool(params["workers"]) as pool:
-        # verified as the cases are: each k compared at a verdict that held, not at its first one
-        sector_jobs = ({kk: pool.submit(_run_case, study["case"] | dict(sector=kk, seed=seed), True)
+        # every k over the same window, the second half of t_end (each stopping at its own first verdict
+        # compared a full disk at 0.07 s with sectors at 0.7 s, and the torque still relaxes then)
+        sector_jobs = ({kk: pool.submit(_run_window, study["case"] | dict(sector=kk, seed=seed))
                         for kk in study["sectors"]}
                        if study else {})
         # every verdict tested: a case declared steady runs on to twice its time (refused: it searches on)

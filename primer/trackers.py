@@ -184,8 +184,10 @@ class SteadyState(Tracker):
         """The samples of the second half of the run (by time)."""
         return self._part(0.5, 1.0)
 
-    def test(self) -> bool:
-        """The drift and precision test on the current window (see the class docstring)."""
+    def test(self, drift_tolerance: float = 1.0) -> bool:
+        """The drift and precision test on the current window (see the class docstring); the drift may be
+        up to ``drift_tolerance`` combined standard errors (1 as the run goes: it is tested again and
+        again until it passes; a test made once needs more, or stationary noise fails it one time in three)."""
         w, before = self.window(), self._part(0.25, 0.5)
         if before.size < self.n_batches:
             return False
@@ -193,7 +195,7 @@ class SteadyState(Tracker):
         combined = math.hypot(a.standard_error, b.standard_error)
         self.drift = (b.mean - a.mean) / combined if combined > 0 else (0.0 if b.mean == a.mean else math.inf)
         self.drift_abs = abs(b.mean - a.mean)
-        no_drift = abs(self.drift) <= 1.0 or self.negligible(self.drift_abs, b.mean)
+        no_drift = abs(self.drift) <= drift_tolerance or self.negligible(self.drift_abs, b.mean)
         return no_drift and b.standard_error <= self.rtol * abs(b.mean)
 
     def negligible(self, difference: float, mean: float) -> bool:

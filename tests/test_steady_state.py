@@ -175,3 +175,16 @@ def test_a_noiseless_converged_torque_is_verified():
     case = SuspensionCase(phi=0.10, t_end=2.0, cfd_dt=1e-3)
     res, _, _ = run_to_steady_state(case, verify=True, sim=_StandIn(case, 0.0, noise=0.0))
     assert res["steady"] and res["verdict"]["held"] and res["verdict"]["moved_by_standard_errors"] == 0.0
+
+
+def test_run_to_the_end_time_tests_the_rule_once_on_its_second_half():
+    """stop_when_steady=False: the run goes to t_end although stationary noise was steady long before,
+    and the record is that of the whole run's second half; with verify it is refused by name."""
+    from primer.coupling.rheometer import SuspensionCase, run_to_steady_state
+    case = SuspensionCase(phi=0.10, t_end=1.5, cfd_dt=1e-3)
+    res, _, sim = run_to_steady_state(case, sim=_StandIn(case, 0.0), stop_when_steady=False)
+    assert sim.time == pytest.approx(case.t_end) and res["t_end"] == pytest.approx(case.t_end)
+    assert res["steady"] and res["steady_at"] == pytest.approx(case.t_end)
+    assert res["total_torque"] == pytest.approx(1.0, abs=3 * res["total_torque_error"])
+    with pytest.raises(ValueError, match="verify = True is not allowed with stop_when_steady = False"):
+        run_to_steady_state(case, sim=_StandIn(case, 0.0), stop_when_steady=False, verify=True)

@@ -353,7 +353,8 @@ def steady_min_time(case: SuspensionCase, diffusion_times=STEADY_DIFFUSION_TIMES
 
 
 def run_to_steady_state(case: SuspensionCase, out=None, snapshot_times=(), *, diffusion_times=STEADY_DIFFUSION_TIMES,
-                        strain_units=STEADY_STRAIN_UNITS, rtol: float = 5e-3, verify: bool = False, sim=None):
+                        strain_units=STEADY_STRAIN_UNITS, rtol: float = 5e-3, verify: bool = False, sim=None,
+                        stop_when_steady: bool = True):
     """Run one case until its total torque is steady by :class:`~primer.trackers.SteadyState`, or to
     ``case.t_end``; returns ``(summary, snapshots, sim)``.
 
@@ -375,7 +376,13 @@ def run_to_steady_state(case: SuspensionCase, out=None, snapshot_times=(), *, di
     was declared): the values are then not results. With ``out`` (a folder) the torque history is written to
     ``torque_phi{φ}_rate{γ̇}.csv`` and an interrupted run (Ctrl-C) leaves
     ``checkpoint_phi{φ}_rate{γ̇}.npz`` there for :meth:`CoupledRheometer.restart` (:func:`case_file`).
-    ``sim``: continue this :class:`CoupledRheometer` instead of starting a new one."""
+    ``sim``: continue this :class:`CoupledRheometer` instead of starting a new one. ``stop_when_steady``
+    False: run to ``case.t_end`` whatever the verdict and test the rule once, on the whole run's second
+    half, with a drift up to :data:`VERDICT_STANDARD_ERRORS` (cases compared over one and the same window;
+    not with ``verify``)."""
+    if verify and not stop_when_steady:
+        raise ValueError("verify = True is not allowed with stop_when_steady = False: a verdict is tested by "
+                         "continuing a run that stopped at it")
     sim = CoupledRheometer(case) if sim is None else sim
     t_min = steady_min_time(case, diffusion_times, strain_units)
     steady = SteadyState(lambda t, s: s.records[-1].total_torque, min_time=t_min, rtol=rtol)
@@ -388,7 +395,12 @@ def run_to_steady_state(case: SuspensionCase, out=None, snapshot_times=(), *, di
     refused, declared = [], False
     while True:
         sim.run(trackers=(steady, bar, snaps), checkpoint=checkpoint,
-                until=lambda s: steady.steady and not snaps.wanted)
+                until=(lambda s: steady.steady and not snaps.wanted) if stop_when_steady else None)
+        if not stop_when_steady:
+            # the rule once, on the second half of the whole run (not its first verdict on the way), the
+            # drift allowed as a verdict's test allows it (a single test at one error fails noise 1 in 3)
+            steady.steady = bool(sim.time >= t_min and steady.test(VERDICT_STANDARD_ERRORS))
+            steady.at_time = sim.time if steady.steady else None
         res = _summary(case, sim, steady, t_min, time.perf_counter() - t0)
         declared = declared or bool(steady.steady)
         if not (verify and steady.steady):

@@ -23,7 +23,7 @@ from primer.dem.lubrication import (WALL_LEVER_FRACTION, pair_lever_fraction, pa
 ETA = 1e-3           # Pa s
 A0 = 100e-6          # m, the suite's particle radius
 ROUND = 1e-9
-PROPS = settings(max_examples=100, deadline=None)
+PROPS = settings(max_examples=100, deadline=None, derandomize=True, database=None)   # the same examples on every run (CI)
 
 radius = st.floats(0.5 * A0, 2.0 * A0)
 _flush = lambda x: 0.0 if abs(x) < 1e-12 else x       # no subnormal speeds (their squares underflow)
@@ -98,7 +98,10 @@ def test_pair_newton_angular_momentum_and_swap(raw_n, gap, ai, aj, vi, vj, wi, w
        hmin_frac, hmax_frac)
 def test_pair_frame_invariance(raw_n, gap, ai, aj, dv, wi, wj, q, hmin, hmax):
     """Rotating every input vector by a proper rotation Q rotates every output by Q (ω and T are axial,
-    so proper rotations only). Tolerance: ROUND of the force scale (_force_scale)."""
+    so proper rotations only). Tolerance: ROUND of the force scale (_force_scale). A gap at the cut-off
+    itself is left out: the law jumps to zero there, and the rotation's round-off decides the side
+    (hypothesis found h = h_max = 0.0625 a: 2.2e-10 N one way, 0 the other)."""
+    assume(abs(gap - hmax) > 1e-9)
     Q = _rotation(q)
     d = _pair(raw_n, gap, ai, aj)
     am = 0.5 * (ai + aj)

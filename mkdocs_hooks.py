@@ -17,6 +17,9 @@
   listed in ``primer-numbers.json`` of the built site for ``.ci/check_site.py``, which fails on a number
   in a page with ``check_numbers: true`` (front matter) that neither a run nor the page's ``constants``
   produced.
+* A lesson's full run, committed (``lessons/full-runs/lessonN/``: its ``results.json`` and figures, with the
+  commit and date it ran at): ``{{ lesson8_full/page/... }}`` reads that file as ``{{ lesson8/... }}`` reads
+  the quick run's. The build never runs a full lesson.
 * The benchmarks page (``lessons/benchmarks.md``): ``{{ benchmarks/dem_table }}`` and the other names of
   ``benchmarks/page.py``'s ``MAKERS`` are tables made from the committed measurement files
   ``benchmarks/results/*.json``, and its figures are drawn from them into ``lessons/img/generated/benchmarks/``
@@ -133,7 +136,15 @@ def _write_notebooks(docs: Path) -> None:
 
 # --- numbers from runs --------------------------------------------------------------------------
 
+FULL_RUNS = Path("full-runs")
+"""Committed results of lessons' full runs (``lessons/full-runs/lessonN/results.json`` and figures), too long
+for a build: ``{{ lesson8_full/... }}`` reads them. The build never runs them."""
+
+
 def _results(docs: Path, name: str):
+    if name.endswith("_full"):
+        p = docs / FULL_RUNS / name.removesuffix("_full") / "results.json"
+        return json.loads(p.read_text()) if p.exists() else None
     p = docs / GENERATED / name / "results.json"
     return json.loads(p.read_text()) if p.exists() else None
 

@@ -9,8 +9,17 @@
   (:func:`tangential_history`).
 
 Both rotate the history into the current tangent plane keeping its length (LAMMPS GRANULAR) and cap
-|F_t| <= mu |F_n| with the history rescaled so that -k_t xi - gamma_t v_t equals the capped force. The
-history is columns 0–2 of a contact's history row.
+|F_t| <= mu |F_n| with the history rescaled so that -k_t xi - gamma_t v_t equals the capped force (as
+LAMMPS's ``gran/hertz/history``; LIGGGHTS caps the spring alone). At first touch that rescale divides by
+k_t ~ delta^(1/2) a force ~ delta^(1/4), so a capped first step stores xi ~ delta^(-1/4): between stick
+and slip the rebound then converges only as about dt^(1/4).
+
+* ``history_force`` (:data:`TANGENTIAL_FORCE`): the incremental spring, whose history is the elastic force
+  (:func:`tangential_force_history`); nothing is divided by k_t, and it converges well above first order
+  through stick, slip and the transition (``verification.dem.check_force_history``).
+
+The history is columns 0–2 of a contact's history row (a displacement [m], or a force [N] for
+``history_force``).
 """
 
 from __future__ import annotations
@@ -125,7 +134,8 @@ def tangential_spring_dashpot(hx, hy, hz, nx, ny, nz, dux, duy, duz, vtx, vty, v
     tangential displacement of the step; the force on i is F_t = -k_t h - gamma_t v_t with v_t [m/s]
     the tangential relative velocity at the time of the force, capped at ``fscrit = mu |F_n|`` [N]
     (Eqs 18–23). If ``rescale`` (in contact), a capped step stores the history for which
-    -k_t h - gamma_t v_t equals the capped force (LAMMPS/LIGGGHTS); ``kt`` > 0 [N/m] then.
+    -k_t h - gamma_t v_t equals the capped force (LAMMPS ``gran/hertz/history``; LIGGGHTS's ``tangential
+    history`` tests and rescales the spring alone); ``kt`` > 0 [N/m] then.
     ``gt`` [kg/s]. Returns (F_t on i [N] x3, new h [m] x3)."""
     hx, hy, hz = _rotate_history(hx, hy, hz, nx, ny, nz)
     hx += dux

@@ -32,17 +32,22 @@ SECTOR_STUDY = dict(case=dict(phi=0.30, shear_rate=400.0, plate_radius=3e-3, vis
 """The sector against the full disk: a small plate (R = 3 mm, ~1,000 particles on the disk) and a
 viscous fluid (diffusion time 50 ms; CFD step within the slip relaxation time) make the full disk
 affordable; the rule and code are the lesson's."""
+CHECKS = {"E x 10": lambda ref: dict(youngs_modulus=10 * ref.youngs_modulus),
+          "E x 100": lambda ref: dict(youngs_modulus=100 * ref.youngs_modulus),
+          "DEM step / 2": lambda ref: dict(steps_per_contact=2 * ref.steps_per_contact)}
+"""The numerical checks on the densest, fastest case (the parameters' ``checks`` name which to run): the
+stiffness and the DEM step, each changed alone."""
 PARAMETERS = {
     "quick": dict(phis=[0.0, 0.10, 0.30], rates=[50.0, 100.0], sector=DEFAULT_SECTOR, t_end=1.0, workers=2,
-                  fig8=dict(phi=0.10, rate=100.0, times=[0.25, 0.5], seeds=[0]), checks=False,
+                  fig8=dict(phi=0.10, rate=100.0, times=[0.25, 0.5], seeds=[0]), checks=[],
                   sector_study=None),
     "full": dict(phis=[0.0, 0.10, 0.30], rates=[10.0, 30.0, 50.0, 70.0, 100.0], sector=DEFAULT_SECTOR, t_end=4.0,
                  workers=2, fig8=dict(phi=0.10, rate=100.0, times=list(PAPER_FIG8_TIMES), seeds=[0, 1, 2]),
-                 checks=True, sector_study=SECTOR_STUDY),
+                 checks=list(CHECKS), sector_study=SECTOR_STUDY),
     # the notebook's run (notebooks/lesson8.py): one φ against the pure fluid at one rate, 0.05 s on a wedge
     # of 2π/32 — about a minute, and far from steady (the lesson reports it so); never the lesson's result
     "notebook": dict(phis=[0.0, 0.10], rates=[100.0], sector=32, t_end=0.05, workers=2,
-                     fig8=dict(phi=0.10, rate=100.0, times=[0.025, 0.05], seeds=[0]), checks=False,
+                     fig8=dict(phi=0.10, rate=100.0, times=[0.025, 0.05], seeds=[0]), checks=[],
                      sector_study=None),
 }
 SUMMARY = "summary"
@@ -136,11 +141,8 @@ def compute(params: dict, seed: int = 0) -> dict:
         # every verdict tested: a case declared steady runs on to twice its time (refused: it searches on)
         jobs = [pool.submit(_run_case, c, True) for c in cases]
         view_jobs = [pool.submit(_run_views, v, f8["times"]) for v in views]
-        if params["checks"]:
-            for name, kw in (("E x 10", dict(youngs_modulus=10 * ref.youngs_modulus)),
-                             ("E x 100", dict(youngs_modulus=100 * ref.youngs_modulus)),
-                             ("DEM step / 2", dict(steps_per_contact=2 * ref.steps_per_contact))):
-                checks[name] = pool.submit(_run_case, base | top | kw, True)     # verified as the cases are
+        for name in params["checks"]:
+            checks[name] = pool.submit(_run_case, base | top | CHECKS[name](ref), True)     # verified as the cases are
         rows = [j.result() for j in jobs]
         view_runs = [j.result() for j in view_jobs]
         checks = {name: j.result() for name, j in checks.items()}

@@ -9,7 +9,7 @@ from primer import lesson8
 @pytest.fixture(scope="module")
 def short():
     params = dict(phis=[0.0, 0.10], rates=[50.0, 100.0], sector=8, t_end=0.002, workers=2,
-                  fig8=dict(phi=0.10, rate=100.0, times=[0.001, 0.002], seeds=[0, 1]), checks=False,
+                  fig8=dict(phi=0.10, rate=100.0, times=[0.001, 0.002], seeds=[0, 1]), checks=[],
                   sector_study=dict(case=lesson8.SECTOR_STUDY["case"] | dict(t_end=0.001), sectors=[1, 4]))
     return lesson8.compute(params)
 

@@ -104,11 +104,19 @@ def profiles(positions, case: SuspensionCase, nz: int = 10, nr: int = 15) -> dic
 
 # --- the lesson ------------------------------------------------------------------------------------
 
+FIT_ERROR_FLOOR = 1e-4
+"""The smallest relative standard error a fitted torque is given: the drift the steady rule counts as none
+(:attr:`~primer.trackers.SteadyState.DRIFT_FLOOR` × its 0.5 %), below which it resolves nothing."""
+
+
 def _fit(rows):
-    """Weighted first-order fit T = s γ̇ + c of steady rows: (slope, intercept, their standard errors)."""
+    """Weighted first-order fit T = s γ̇ + c of steady rows: (slope, intercept, their standard errors).
+    A standard error below :data:`FIT_ERROR_FLOOR` × |T| counts as that floor: a noiseless torque (the
+    particle-free fluid) has errors of 0 … 1e-15 N m, and weights spanning 15 decades make the fit's
+    normal matrix singular (the full run stopped on it)."""
     g = np.array([r["shear_rate"] for r in rows])
     T = np.array([r["total_torque"] for r in rows])
-    e = np.array([max(r["total_torque_error"], 1e-30) for r in rows])
+    e = np.array([max(r["total_torque_error"], FIT_ERROR_FLOOR * abs(r["total_torque"]), 1e-300) for r in rows])
     if len(rows) < 2:
         return None
     if len(rows) == 2:
@@ -343,7 +351,8 @@ def plot(results: dict, out) -> None:
             a_.set_xscale("log", base=2)
             a_.set_xticks([x["sector"] for x in xs], [str(x["sector"]) for x in xs])
             a_.set(xlabel="k")
-        ax.set(ylabel="total torque [nN m]", title="(a) plate torque, steady, ± 2 SE")
+        verdict = "steady" if all(x["steady"] for x in xs) else "not all steady"
+        ax.set(ylabel="total torque [nN m]", title=f"(a) plate torque over one window, ± 2 SE\n({verdict})")
         bx.set(ylabel="contact torque [nN m]", title="(b) its particle–plate contact part")
         ax.legend(fontsize=8)
         c = results["parameters"]["sector_study"]["case"]

@@ -66,7 +66,10 @@ def contact_force(model, n, overlap, dv, wsum, wrel, wrel_half, rstar, mstar, hi
       reaches into the contact (``overlap <= 0``: a capped dashpot force, no history);
     * :data:`TANGENTIAL_ENDPOINT`: by ``v_t dt`` with the velocity of the force (LAMMPS/LIGGGHTS with
       their half-step velocity; with the predicted v(t) the history is then half a step ahead of the
-      positions: first order in dt), the dashpot sampled at t (:func:`tangential_history`).
+      positions: first order in dt), the dashpot sampled at t (:func:`tangential_history`);
+    * :data:`TANGENTIAL_FORCE`: the history is the elastic force, advanced by -k_t du with the midpoint
+      du over the whole step and k_t averaged over it (:func:`step_mean_stiffness`,
+      :func:`tangential_force_history`); the dashpot as for the midpoint history.
 
     ``hw`` [s] is the half-width of the window over which the damping is averaged
     (:func:`normal_damping_mean`; dt/2 in a run, 0 for the point law). With ``overlap <= 0`` the only

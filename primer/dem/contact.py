@@ -99,6 +99,21 @@ def contact_force(model, n, overlap, dv, wsum, wrel, wrel_half, rstar, mstar, hi
 
 
 @njit(cache=True, inline="always")
+def _force_history_step(model, kt, gamma, overlap, vn, ur, n, rstar, mstar, dt, hw):
+    """The force history's inputs for one step (:data:`TANGENTIAL_FORCE`): the stiffness averaged over
+    the step, the dashpot averaged over the damping window (``gamma`` its value at the overlap) and
+    the tangential displacement of the contact points over the whole step (midpoint rule, from ``ur``
+    at t - dt/2). Returns (k_t [N/m], gamma_t [kg/s], du [m] x3)."""
+    urx, ury, urz = ur
+    nx, ny, nz = n
+    vnh = urx * nx + ury * ny + urz * nz
+    kst = step_mean_stiffness(model.normal, kt, overlap, vnh, dt, model.gstar, rstar)
+    gtm = tangential_window_means(model.normal, kt, gamma, overlap, vn, hw, model.ystar, model.gstar, rstar, mstar,
+                                  model.beta)[1]
+    return kst, gtm, (urx - vnh * nx) * dt, (ury - vnh * ny) * dt, (urz - vnh * nz) * dt
+
+
+@njit(cache=True, inline="always")
 def _normal_and_tangential(model, n, overlap, dv, wsum, rstar, mstar, hist, dt, hw, ur):
     """The normal, damping and tangential sub-models of :func:`contact_force` (same arguments). Returns
     (F on i [N] x3, tq [N] x3, new history [m] x3, |F_n| [N], k_t [N/m]): k_t the tangential stiffness
@@ -127,13 +142,11 @@ def _normal_and_tangential(model, n, overlap, dv, wsum, rstar, mstar, hist, dt, 
         if tangential == TANGENTIAL_ENDPOINT or fn == 0.0:
             return fn * nx, fn * ny, fn * nz, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, abs(fn), 0.0
         if tangential == TANGENTIAL_FORCE:
-            vnh = urx * nx + ury * ny + urz * nz
-            kst = step_mean_stiffness(normal_model, kt, overlap, vnh, dt, gstar, rstar)
-            gtm = tangential_window_means(normal_model, kt, gn, overlap, vn, hw, ystar, gstar, rstar, mstar, beta)[1]
+            kst, gtm, dux, duy, duz = _force_history_step(model, kt, gn, overlap, vn, ur, n, rstar, mstar, dt, hw)
             vrx, vry, vrz = contact_point_velocity(dvx, dvy, dvz, wsx, wsy, wsz, nx, ny, nz)
             ftx, fty, ftz, hx, hy, hz = tangential_force_history(
-                hx, hy, hz, nx, ny, nz, (urx - vnh * nx) * dt, (ury - vnh * ny) * dt, (urz - vnh * nz) * dt,
-                vrx - vn * nx, vry - vn * ny, vrz - vn * nz, kst, gtm, mu * abs(fn))
+                hx, hy, hz, nx, ny, nz, dux, duy, duz, vrx - vn * nx, vry - vn * ny, vrz - vn * nz, kst, gtm,
+                mu * abs(fn))
             return (fn * nx + ftx, fn * ny + fty, fn * nz + ftz, -(ny * ftz - nz * fty), -(nz * ftx - nx * ftz),
                     -(nx * fty - ny * ftx), hx, hy, hz, abs(fn), 0.0)
         # the window reaches into a contact that starts in the next half step (h = 0) or ended in the
@@ -160,12 +173,7 @@ def _normal_and_tangential(model, n, overlap, dv, wsum, rstar, mstar, hist, dt, 
     vtz = vrz - vn * nz
     fn = kn * overlap + normal_damping_mean(normal_model, gn, overlap, vn, hw, ystar, rstar, mstar, beta)
     if tangential == TANGENTIAL_FORCE:
-        vnh = urx * nx + ury * ny + urz * nz
-        kst = step_mean_stiffness(normal_model, kt, overlap, vnh, dt, gstar, rstar)
-        gtm = tangential_window_means(normal_model, kt, gt, overlap, vn, hw, ystar, gstar, rstar, mstar, beta)[1]
-        dux = (urx - vnh * nx) * dt
-        duy = (ury - vnh * ny) * dt
-        duz = (urz - vnh * nz) * dt
+        kst, gtm, dux, duy, duz = _force_history_step(model, kt, gt, overlap, vn, ur, n, rstar, mstar, dt, hw)
         if vn > 0.0 and fn < 0.0:
             since = normal_force_zero_since(fn, kn * overlap, overlap, vn, dt)
             if since > 0.0:

@@ -132,10 +132,10 @@ def check_force_history(restitutions=(0.9, 0.5), angles=tuple(range(5, 90, 10)),
     against a cap and a dashpot ~ delta^(1/4) at first touch xi ~ delta^(-1/4) depends on the overlap
     of the first step (errors ~ dt^(1/4)); the force history is never divided by k_t.
 
-    The order is not a clean 2: measured 1.7 (e = 0.9) and 1.4 (e = 0.5) over T_c/25 … T_c/400, 1.8 and
-    1.5 over T_c/25 … T_c/800 against T_c/6400. The errors are 1e-4 … 1e-5 there and change sign
-    between levels at several angles (a stick–slip switch inside a step leaves a kink in the force).
-    ``min_order`` = 1.25 asks for clearly better than first order, which is what this check can claim."""
+    The order is not a clean 2: the errors are 1e-4 … 1e-5 at the finer steps and change sign between
+    levels at several angles (a stick–slip switch inside a step leaves a kink in the force), so
+    ``min_order`` = 1.25 asks for clearly better than first order, which is what this check can claim
+    (the measured orders are in the check's record)."""
     out = []
     for e in restitutions:
         c = convergence(e, angles, pers, tangential="history_force")

@@ -18,7 +18,12 @@ The grid is a TOML file:
     history = false                # also store the torque history of every case
     verify = true                  # continue each steady case to twice its time: a verdict that moves searches on
 
-The sweep runs the Cartesian product of every list, one
+    [rows.default]                 # optional: named variants, each crossed with the grid (lesson 11's atlas)
+    [rows.centre]
+    void_fraction = "centre"       # a row changes SuspensionCase fields from the grid's values
+    note = "particle-centre void fraction"   # (a row's note is text for the reader, not a field)
+
+The sweep runs the Cartesian product of every list (times every row, if there are rows), one
 :func:`primer.coupling.rheometer.run_to_steady_state` per case, and writes one JSON file per case,
 ``case-<hash>.json``, where the hash is the SHA-256 of the case's fields (every
 :class:`~primer.coupling.rheometer.SuspensionCase` field, defaults included, as canonical JSON): the
@@ -26,7 +31,9 @@ same physical case always gets the same file name. A case whose file exists is s
 interrupted sweep only runs what is missing. The workers return their results to this process, which
 writes each file atomically (a temporary file renamed into place), so a crash loses only the cases still
 running and never leaves a half-written result; a case that raises is reported (``summary.json``) and
-retried on the next run. Dask workers therefore need no shared disk.
+retried on the next run. Dask workers therefore need no shared disk. With rows, a case at φ = 0 is the
+row's pure fluid (:meth:`~primer.coupling.case.SuspensionCase.pure_fluid`): rows that change only the
+particles share one.
 
 Executors: ``concurrent.futures.ProcessPoolExecutor`` (``--workers N``) by default; with
 ``--scheduler ADDRESS`` a ``dask.distributed.Client(ADDRESS)`` is the executor (``client.submit`` and
@@ -95,6 +102,38 @@ class Sweep:
     history: bool = False
     axes: dict = dataclasses.field(default_factory=dict)
     verify: bool = True
+    rows: dict = dataclasses.field(default_factory=dict)    # name -> the fields the row changes (empty: no rows)
+
+    def row_case(self, row: str, **axes):
+        """The case of ``row`` at the grid values ``axes`` (every axis named; φ = 0: the row's pure fluid)."""
+        return _build_case(dict(axes) | self.rows[row], self.rows != {})
+
+
+def _build_case(kw: dict, pure_fluid: bool):
+    from .coupling.rheometer import SuspensionCase
+    try:
+        case = SuspensionCase(**kw)
+    except (ValueError, TypeError) as e:
+        raise GridError(f"case {kw}: {e}") from None
+    return case.pure_fluid() if pure_fluid and case.phi == 0 else case
+
+
+def _parse_rows(rows, fields: dict, axes: dict) -> dict:
+    if not isinstance(rows, dict) or not all(isinstance(v, dict) for v in rows.values()):
+        raise GridError("rows is not allowed as given: write each row as a table [rows.NAME] of field = value")
+    out = {}
+    for name, table in rows.items():
+        changes = {}
+        for key, value in table.items():
+            if key == "note":
+                continue
+            if key not in fields:
+                raise GridError(f"[rows.{name}] key {key!r} is not allowed: use a SuspensionCase field or note")
+            if key in axes:
+                raise GridError(f"[rows.{name}] key {key!r} is not allowed: it is an axis of the grid")
+            changes[key] = _coerce(key, value, fields[key].type)
+        out[name] = changes
+    return out
 
 
 def parse_grid(data: dict, base: Path = Path("."), *, quick: bool = False, seed: int | None = None) -> Sweep:
@@ -107,6 +146,7 @@ def parse_grid(data: dict, base: Path = Path("."), *, quick: bool = False, seed:
     fields = _case_fields()
     data = dict(data)
     run = data.pop("run", {})
+    rows_table = data.pop("rows", None)
     if not isinstance(run, dict):
         raise GridError(f"run = {run!r} is not allowed: [run] must be a table")
     for key in run:
@@ -127,24 +167,24 @@ def parse_grid(data: dict, base: Path = Path("."), *, quick: bool = False, seed:
             raise GridError(f"{key} = [] is not allowed: give at least one value")
         kind = fields[key].type
         axes[key] = [_coerce(key, v, kind) for v in values]
+    rows = {} if rows_table is None else _parse_rows(rows_table, fields, axes)
     axes.setdefault("seed", [0])
     if seed is not None:
         axes["seed"] = [int(seed)]
     if quick:
         axes["t_end"] = [min(t, 0.01) for t in axes.get("t_end", [SuspensionCase.t_end])]
         axes["mesh"] = ["M1"]
+    if quick and rows:
+        rows = {name: {k: v for k, v in changes.items() if k not in ("t_end", "mesh")} for name, changes in rows.items()}
     names = list(axes)
     cases, seen = [], set()
     for combo in itertools.product(*(axes[n] for n in names)):
-        kw = dict(zip(names, combo))
-        try:
-            case = SuspensionCase(**kw)
-        except (ValueError, TypeError) as e:
-            raise GridError(f"case {kw}: {e}") from None
-        h = case_hash(case)
-        if h not in seen:
-            seen.add(h)
-            cases.append(case)
+        for changes in (rows or {None: {}}).values():
+            case = _build_case(dict(zip(names, combo)) | changes, bool(rows))
+            h = case_hash(case)
+            if h not in seen:
+                seen.add(h)
+                cases.append(case)
     out = Path(run.get("out", "sweep-out"))
     if not out.is_absolute():
         out = Path(base) / out
@@ -157,7 +197,7 @@ def parse_grid(data: dict, base: Path = Path("."), *, quick: bool = False, seed:
         if not (math.isfinite(rule[key]) and rule[key] >= 0):
             raise GridError(f"{key} = {rule[key]!r} is not allowed: it must be finite and ≥ 0")
     return Sweep(cases, out, workers, run.get("scheduler"), rule["diffusion_times"], rule["strain_units"],
-                 bool(run.get("history", False)), axes, bool(run.get("verify", True)))
+                 bool(run.get("history", False)), axes, bool(run.get("verify", True)), rows)
 
 
 def load_grid(path, **kw) -> Sweep:

@@ -15,6 +15,11 @@ VOID_FRACTIONS = ("kernel", "centre")
 LUBRICATION_MODELS = ("squeeze", "full")
 
 
+FLUID_FIELDS = ("shear_rate", "plate_radius", "gap", "viscosity", "flow_index", "fluid_density", "cfd_dt", "t_end",
+                "mesh")
+"""The fields a run without particles reads (:meth:`SuspensionCase.pure_fluid`)."""
+
+
 def _number(name, value, lo=-math.inf, hi=math.inf, *, lo_open=False, hi_open=False, integer=False):
     """Check that ``value`` is a real number (an integer if asked) in the interval; raise a ValueError
     that names the parameter, the value and the allowed range."""
@@ -59,6 +64,9 @@ class SuspensionCase:
     cfd_dt: float = 4e-4              # [s]; the paper: 1e-5 (interval 100)
     t_end: float = 0.5                # [s]
     gravity: float = 9.81             # [m/s²], along -z
+    buoyancy: bool = True             # add the hydrostatic buoyancy ρ_f V g to the particles (the fluid pressure has
+    #                                   no hydrostatic part); False leaves it out, as a CFD pressure without its
+    #                                   hydrostatic part and no buoyancy force would: the particles are then heavy
     drag: str = "di_felice"
     void_fraction: str = "kernel"     # "kernel" | "centre"
     kernel_width: float = 0.0         # b [m]; 0 = the particle diameter
@@ -102,8 +110,9 @@ class SuspensionCase:
         if 1 < self.sector < SECTOR_MIN:
             raise ValueError(f"sector = {self.sector!r} is not allowed: use 1 (the full disk) or k in "
                              f"[{SECTOR_MIN}, {SECTOR_MAX}] (a wedge of 2π/k)")
-        if not isinstance(self.lubrication, bool):
-            raise ValueError(f"lubrication = {self.lubrication!r} is not allowed: use true or false")
+        for name in ("lubrication", "buoyancy"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"{name} = {getattr(self, name)!r} is not allowed: use true or false")
         _number("lubrication_cutoff", self.lubrication_cutoff, 0.0, 1.0, lo_open=True)
         _number("lubrication_min_gap", self.lubrication_min_gap, 0.0, self.lubrication_cutoff, lo_open=True,
                 hi_open=True)
@@ -136,20 +145,23 @@ class SuspensionCase:
     @property
     def slip_relaxation_time(self) -> float:
         """τ_s [s], the time in which the slip u - v between particles and fluid relaxes: the Stokes τ_p
-        shortened by the Di Felice crowding factor 0.96 ε^(2-χ) (χ = 3.7 at small Re_p, ε = 1 - φ) and by
-        the fluid's own response, 1 + φ ρ_p / ((1 - φ) ρ_f) (both phases move). Held (explicit) drag
-        relaxes the slip monotonically only for cfd_dt ≤ τ_s (a run at 1.13 τ_s diverged)."""
+        shortened by the drag law's crowding factor at small Re_p (Di Felice 0.96 ε^(2-χ), χ = 3.7, ε = 1 - φ;
+        the paper's printed form 0.96 ε^(-χ); 1 for the laws without a voidage factor) and by the fluid's
+        own response, 1 + φ ρ_p / ((1 - φ) ρ_f) (both phases move). Held (explicit) drag relaxes the slip
+        monotonically only for cfd_dt ≤ τ_s (a run at 1.13 τ_s diverged)."""
         eps = 1.0 - self.phi
-        crowding = 0.96 * eps ** (2.0 - 3.7)
+        crowding = {"di_felice": 0.96 * eps ** (2.0 - 3.7), "di_felice_paper": 0.96 * eps ** -3.7}.get(self.drag, 1.0)
         mutual = 1.0 + self.phi * self.particle_density / (eps * self.fluid_density)
         return self.particle_relaxation_time / (crowding * mutual)
 
     @property
     def contact_speed(self) -> float:
         """v_ref [m/s], the relative speed the DEM step is chosen for: the larger of twice the shear
-        velocity across one diameter at the rim, 2 γ̇_R d, and twice the Stokes settling speed."""
+        velocity across one diameter at the rim, 2 γ̇_R d, and twice the Stokes settling speed (with the
+        particle's weight less its buoyancy, or its whole weight when ``buoyancy`` is False)."""
         a = self.particle_radius
-        settling = 2.0 / 9.0 * abs(self.particle_density - self.fluid_density) * self.gravity * a**2 / self.viscosity
+        heavy = self.particle_density - (self.fluid_density if self.buoyancy else 0.0)
+        settling = 2.0 / 9.0 * abs(heavy) * self.gravity * a**2 / self.viscosity
         return max(2.0 * self.shear_rate * 2 * a, 2.0 * settling)
 
     @property
@@ -181,6 +193,11 @@ class SuspensionCase:
     def paper(cls, **kw) -> "SuspensionCase":
         """The paper's exact parameters (E = 3 GPa, DEM dt 1e-7 s, CFD dt 1e-5 s)."""
         return cls(**({"youngs_modulus": 3e9, "dem_dt": 1e-7, "cfd_dt": 1e-5} | kw))
+
+    def pure_fluid(self) -> "SuspensionCase":
+        """The same fluid set-up without particles: φ = 0 and every field only the particles read at its
+        default (:data:`FLUID_FIELDS` kept), so one pure-fluid run serves every particle option."""
+        return type(self)(**{k: v for k, v in self.as_dict().items() if k in FLUID_FIELDS} | {"phi": 0.0})
 
     def replace(self, **kw) -> "SuspensionCase":
         """A copy with some fields changed (validated again)."""

@@ -13,7 +13,7 @@ fraction ε [-], the fluid viscosity η [Pa s] and density ρ [kg/m³], vectoris
 
   The paper prints ε^(-χ) in Eq 30; CFDEMcoupling multiplies by ε² as Di Felice's derivation does
   (the ε² turns the superficial into the interstitial dynamic pressure). ``voidage_form="paper"``
-  gives the printed ε^(-χ). At Re_p → 0, C_d → 23.04/Re_p and the drag tends to 23.04/24 = 0.96 of
+  gives the printed ε^(-χ) (the law ``"di_felice_paper"``). At Re_p → 0, C_d → 23.04/Re_p and the drag tends to 23.04/24 = 0.96 of
   Stokes' law (both at ε = 1).
 * :func:`stokes` — F = 3π η d (u - v) (creeping flow, no voidage correction).
 * :func:`schiller_naumann` — C_d = 24/Re (1 + 0.15 Re^0.687) for Re < 1000, 0.44 above.
@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-LAWS = ("di_felice", "stokes", "schiller_naumann")
+LAWS = ("di_felice", "di_felice_paper", "stokes", "schiller_naumann")
 """The names :func:`drag_law` accepts."""
 TINY = 1e-300
 
@@ -57,6 +57,12 @@ def di_felice(relative_speed, diameter, void_fraction, viscosity, density, voida
     return 0.125 * cd_w * density * np.pi * diameter**2 * eps**power
 
 
+def di_felice_paper(relative_speed, diameter, void_fraction, viscosity, density):
+    """β [kg/s] of the Di Felice drag with the voidage factor ε^(-χ) as the paper prints Eq 30 (CFDEM,
+    and :func:`di_felice`: ε^(2-χ)): a drag 1/ε² times stronger where ε < 1."""
+    return di_felice(relative_speed, diameter, void_fraction, viscosity, density, voidage_form="paper")
+
+
 def stokes(relative_speed, diameter, void_fraction, viscosity, density):
     """β = 3π η d [kg/s]."""
     return np.broadcast_to(3.0 * np.pi * viscosity * np.asarray(diameter, float),
@@ -73,7 +79,7 @@ def schiller_naumann(relative_speed, diameter, void_fraction, viscosity, density
 
 def drag_law(name: str):
     """The drag function called ``name`` (one of :data:`LAWS`)."""
-    table = {"di_felice": di_felice, "stokes": stokes, "schiller_naumann": schiller_naumann}
+    table = {"di_felice": di_felice, "di_felice_paper": di_felice_paper, "stokes": stokes, "schiller_naumann": schiller_naumann}
     if name not in table:
         raise ValueError(f"drag = {name!r} is not allowed: use one of {LAWS}")
     return table[name]

@@ -215,7 +215,9 @@ class CoupledRheometer:
             imbalance = float(np.abs(lost_local - gained).max() / max(m * np.abs(f_drag_local).sum(), 1e-300))
             pressure_viscous = self._pressure_and_stress_forces(k, self.x)
             local = f_drag_local + pressure_viscous
-            self.forces = to_cartesian(local, th) + fp.buoyancy(self.volume, c.fluid_density, c.gravity)
+            self.forces = to_cartesian(local, th)
+            if c.buoyancy:
+                self.forces = self.forces + fp.buoyancy(self.volume, c.fluid_density, c.gravity)
             # what the budgets (primer.coupling.budgets) read after the step; nothing here feeds back
             self.exchange = {"beta": beta, "fluid_velocity": u_new, "particle_velocity": v_local,
                              "drag": f_drag_local, "pressure_viscous": pressure_viscous, "theta": th,
@@ -454,7 +456,8 @@ def _summary(case, sim, steady, t_min, wall_seconds) -> dict:
            "steady": steady.steady, "steady_at": steady.at_time, "wall_seconds": wall_seconds}
     window = h["time"] > 0.5 * sim.time
     n_b = steady.n_batches if window.sum() >= steady.n_batches else 2
-    for key in ("fluid_torque", "contact_torque", "total_torque", "motor_torque", "lubrication_torque"):
+    for key in ("fluid_torque", "contact_torque", "total_torque", "motor_fluid_torque", "motor_torque",
+                "lubrication_torque"):
         if window.sum() >= 2:
             sm = batch_means(h[key][window], n_b)
             res[key], res[key + "_error"] = sm.mean, sm.standard_error
@@ -472,6 +475,7 @@ def _summary(case, sim, steady, t_min, wall_seconds) -> dict:
     res["max_overlap"] = float(max(r.max_overlap for r in recs))
     res["max_momentum_imbalance"] = float(max(r.momentum_imbalance for r in recs))
     res["min_void_fraction"] = float(min(r.min_void_fraction for r in recs))
+    res["max_clipped_vertices"] = int(max(r.clipped_vertices for r in recs))
     res["seconds_fluid"] = float(sum(r.fluid_seconds for r in recs))
     res["seconds_dem"] = float(sum(r.dem_seconds for r in recs))
     res["seconds_coupling"] = float(sum(r.coupling_seconds for r in recs))

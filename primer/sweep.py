@@ -25,9 +25,10 @@ The grid is a TOML file:
 
 The sweep runs the Cartesian product of every list (times every row, if there are rows), one
 :func:`primer.coupling.rheometer.run_to_steady_state` per case, and writes one JSON file per case,
-``case-<hash>.json``, where the hash is the SHA-256 of the case's fields (every
-:class:`~primer.coupling.rheometer.SuspensionCase` field, defaults included, as canonical JSON): the
-same physical case always gets the same file name. A case whose file exists is skipped, so rerunning an
+``case-<hash>.json``, where the hash is the SHA-256 of the case's fields (the
+:class:`~primer.coupling.rheometer.SuspensionCase` fields not at their defaults, and φ and γ̇_R, as
+canonical JSON): the same physical case always gets the same file name, and a field added later at
+its default renames no earlier case. A case whose file exists is skipped, so rerunning an
 interrupted sweep only runs what is missing. The workers return their results to this process, which
 writes each file atomically (a temporary file renamed into place), so a crash loses only the cases still
 running and never leaves a half-written result; a case that raises is reported (``summary.json``) and
@@ -219,9 +220,18 @@ def canonical_fields(case) -> dict:
             for k, v in case.as_dict().items()}
 
 
+def _hashed_fields(case) -> dict:
+    """The canonical fields that differ from their defaults, and φ and γ̇_R always: a field added to
+    SuspensionCase later, at its default, leaves every earlier case's name as it was."""
+    fields = _case_fields()
+    return {k: v for k, v in canonical_fields(case).items()
+            if k in GRID_AXES_REQUIRED or v != fields[k].default}
+
+
 def case_hash(case) -> str:
-    """Stable 16-hex-digit name of a case: SHA-256 of its (canonical) fields as sorted, compact JSON."""
-    text = json.dumps(canonical_fields(case), sort_keys=True, separators=(",", ":"), allow_nan=False)
+    """Stable 16-hex-digit name of a case: SHA-256 of its (canonical) fields that are not at their defaults
+    (and φ, γ̇_R), as sorted, compact JSON."""
+    text = json.dumps(_hashed_fields(case), sort_keys=True, separators=(",", ":"), allow_nan=False)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 

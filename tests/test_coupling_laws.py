@@ -138,11 +138,14 @@ def test_bad_case(kwargs, name):
                          ids=["inertia", "steady-inertia", "no-inertia"])
 @pytest.mark.parametrize("law", [Newtonian(1e-3), __import__("primer.rheology", fromlist=["PowerLaw"]).PowerLaw(1e-3, 0.5)],
                          ids=["newtonian", "power"])
-def test_vans_fast_assembly_equals_forms(law, density, dt):
+@pytest.mark.parametrize("viscous_stress", ["eps_div_tau", "div_eps_tau"])
+def test_vans_fast_assembly_equals_forms(law, density, dt, viscous_stress):
     """The numba kernels against the decorated forms on a random state with a non-uniform ε, ∂ε/∂t
-    and uⁿ: the same residual and Jacobian to round-off (relative to the largest entry)."""
+    and uⁿ: the same residual and Jacobian to round-off (relative to the largest entry), for both
+    viscous terms."""
     d = ns_discretisation(PLATE, (5, 3))
     f = VolumeAveragedFluid(d, law, density)
+    f.viscous_stress = viscous_stress
     rng = np.random.default_rng(7)
     nv = d.mesh.p.shape[1]
     f.eps, f.deps_dt, f.dt = 0.6 + 0.4 * rng.random(nv), rng.standard_normal(nv), dt
@@ -153,6 +156,43 @@ def test_vans_fast_assembly_equals_forms(law, density, dt):
     R_ref, J_ref = f.residual(x), f.jacobian(x)
     assert np.abs(R - R_ref).max() <= 1e-12 * np.abs(R_ref).max()
     assert abs(J - J_ref).max() <= 1e-12 * abs(J_ref).max()
+
+
+def test_cfdem_viscous_term_drops_exactly_the_tau_grad_eps_body_force():
+    """ε ∇·τ = ∇·(ετ) - τ·∇ε: the two forms' residuals differ by ∫ (τ·∇ε)·v r, assembled here by an
+    independent form from the strain rate of skfem's own interpolation, and agree where ε is uniform."""
+    from skfem import LinearForm
+    from skfem.helpers import dot
+    from primer.fem.forms import strain_rate
+    d = ns_discretisation(PLATE, (5, 3))
+    rng = np.random.default_rng(3)
+    nv = d.mesh.p.shape[1]
+    x = d.torsional_guess(1.0) + 1e-3 * rng.standard_normal(d.basis.N)
+    residuals = {}
+    for form in ("eps_div_tau", "div_eps_tau"):
+        f = VolumeAveragedFluid(d, Newtonian(1e-3), 1000.0)
+        f.viscous_stress, f.dt = form, 1e-3
+        f.eps = 0.6 + 0.4 * d.mesh.p[0] / d.mesh.p[0].max() * d.mesh.p[1] / d.mesh.p[1].max()
+        residuals[form] = f.residual(x)
+    eps = f.p1.interpolate(f.eps)
+
+    @LinearForm
+    def tau_grad_eps(v, q, w):
+        D = strain_rate(w.u, w.x[0])
+        t = 2e-3 * np.array([D[k, 0] * w.e.grad[0] + D[k, 2] * w.e.grad[1] for k in range(3)])
+        return dot(t, v) * w.x[0]
+
+    u = d.basis.interpolate(x)[0]
+    expected = tau_grad_eps.assemble(d.basis, u=u, e=eps)
+    diff = residuals["eps_div_tau"] - residuals["div_eps_tau"]
+    assert np.abs(expected).max() > 1e-9 * np.abs(residuals["eps_div_tau"]).max()
+    np.testing.assert_allclose(diff, expected, rtol=0, atol=1e-12 * np.abs(residuals["eps_div_tau"]).max())
+    uniform = []
+    for form in ("eps_div_tau", "div_eps_tau"):
+        f = VolumeAveragedFluid(d, Newtonian(1e-3), 1000.0)
+        f.viscous_stress, f.dt, f.eps = form, 1e-3, np.full(nv, 0.7)
+        uniform.append(f.residual(x))
+    np.testing.assert_array_equal(uniform[0], uniform[1])
 
 
 def test_vans_inputs_are_reinterpolated_when_set():

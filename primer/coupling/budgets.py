@@ -159,6 +159,7 @@ def fluid_torque_terms(rheo, edges) -> dict:
     docstring): ``fluid_viscous``, ``fluid_advection``, and the sources ``fluid_storage``,
     ``eps_gradient``, ``drag_on_fluid`` (signs: torques on the fluid above the bin), with ``plate_fluid``
     (the reaction torque) and ``identity`` (carriers - sources - plate torque: zero to the Newton tolerance)."""
+    _check_fluid_model(rheo)
     f = _fluid_fields(rheo)
     chi, dchi = ramps(f["z"], edges)
     r, w, eps, rho = f["r"], f["w"], f["eps"], f["rho"]
@@ -181,6 +182,12 @@ def fluid_torque_terms(rheo, edges) -> dict:
 
 
 # --- the particles ---------------------------------------------------------------------------------
+
+def _check_fluid_model(rheo):
+    if rheo.fluid.viscous_stress != "eps_div_tau":
+        raise NotImplementedError(f"viscous_stress = {rheo.fluid.viscous_stress!r} is not in the budgets: they book "
+                                  "the τ·∇ε term of ε ∇·τ (set II as Eq 27 prints it) as a source")
+
 
 def _check_particle_model(rheo):
     if rheo.case.force_update != "held":
@@ -462,6 +469,7 @@ def fluid_power_terms(rheo) -> dict:
     ``convection_work`` C, ``viscous_dissipation`` Φ, ``eps_gradient_work`` W_ε, ``pressure_work`` W_p,
     ``drag_power_fluid`` P_drag, ``backward_euler_dissipation`` N, ``eps_change_energy`` (the ε part of
     K) and ``identity`` = motor_fluid - (K + C + Φ + W_ε + W_p + P_drag) (zero to the Newton tolerance)."""
+    _check_fluid_model(rheo)
     f = _fluid_fields(rheo)
     u, uo, w, eps, rho = np.asarray(f["u"]), f["u_old"], f["w"], f["eps"], f["rho"]
     out = {}

@@ -13,10 +13,11 @@ from . import drag as drag_laws
 FORCE_UPDATES = ("held", "every_step")
 VOID_FRACTIONS = ("kernel", "centre")
 LUBRICATION_MODELS = ("squeeze", "full")
+VISCOUS_STRESS = ("eps_div_tau", "div_eps_tau")   # primer.coupling.fluid.VISCOUS_STRESS_FORMS
 
 
 FLUID_FIELDS = ("shear_rate", "plate_radius", "gap", "viscosity", "flow_index", "fluid_density", "cfd_dt", "t_end",
-                "mesh")
+                "mesh")      # (viscous_stress: the same fluid where ε ≡ 1)
 """The fields a run without particles reads (:meth:`SuspensionCase.pure_fluid`)."""
 
 
@@ -72,6 +73,7 @@ class SuspensionCase:
     kernel_width: float = 0.0         # b [m]; 0 = the particle diameter
     void_fraction_min: float = 0.3
     force_update: str = "held"
+    viscous_stress: str = "eps_div_tau"  # "eps_div_tau": ε ∇·τ (Eq 27); "div_eps_tau": ∇·(ε τ), as CFDEM assembles it
     mesh: str = "M1"
     seed: int = 0
     dem_threads: int = 1              # DEM threads (at most numba's thread count; results do not depend on it)
@@ -119,6 +121,7 @@ class SuspensionCase:
         for name, value, allowed in (("drag", self.drag, drag_laws.LAWS), ("void_fraction", self.void_fraction,
                                      VOID_FRACTIONS), ("force_update", self.force_update, FORCE_UPDATES),
                                      ("lubrication_model", self.lubrication_model, LUBRICATION_MODELS),
+                                     ("viscous_stress", self.viscous_stress, VISCOUS_STRESS),
                                      ("mesh", self.mesh, PAPER_MESHES)):
             if not isinstance(value, str):
                 raise ValueError(f"{name} = {value!r} is not allowed: use one of {tuple(allowed)}")

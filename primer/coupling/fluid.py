@@ -12,7 +12,9 @@ and their weak forms (weight r, 2π dropped as everywhere in primer.fem) are
       - ∫ p (ε div v + v·∇ε) + (drag) = 0,      - ∫ q (ε div u + u·∇ε + ∂ε/∂t) = 0,
 
 from ε∇·τ = ∇·(ετ) - τ·∇ε and ε∇p = ∇(εp) - p∇ε integrated by parts (the natural conditions are
-then ε τ·n = 0 and ε p n = 0 where nothing is prescribed). The drag is implicit in u: the fluid
+then ε τ·n = 0 and ε p n = 0 where nothing is prescribed). ``VolumeAveragedFluid.viscous_stress =
+"div_eps_tau"`` drops the τ·∇ε term: the viscous term is then ∇·(ε τ), as CFDEM assembles it
+(:data:`VISCOUS_STRESS_FORMS`). The drag is implicit in u: the fluid
 loses Σᵢ βᵢ (ũᵢ - vᵢ) sᵢ with ũᵢ = Σⱼ sᵢⱼ uⱼ (see :mod:`.kernel`), i.e. the symmetric operator
 C = Σᵢ βᵢ sᵢ sᵢᵀ on the velocity vertex DOFs minus the load Σᵢ βᵢ vᵢ sᵢ. With ε ≡ 1 and no
 particles the forms reduce to :func:`primer.fem.forms.ns_residual` (tested).
@@ -40,6 +42,13 @@ from ..fem.forms import TINY_RATE, convection, divergence, strain_rate
 from .forces import DragOperator
 
 
+VISCOUS_STRESS_FORMS = {"eps_div_tau": 1.0, "div_eps_tau": 0.0}
+"""The viscous term of the momentum equation and the weight of its τ·∇ε part in the weak form:
+``"eps_div_tau"`` ε ∇·τ, set II as the paper prints Eq 27 (= ∇·(ετ) - τ·∇ε); ``"div_eps_tau"`` ∇·(ε τ), what
+CFDEM's solvers assemble (``cfdemCloud::divVoidfractionTau``, the Laplacian of ε ν u), without the τ·∇ε body
+force. They differ only where ε varies."""
+
+
 def _eps_terms(w):
     eps = w.eps
     return np.asarray(eps), eps.grad[0], eps.grad[1]
@@ -51,8 +60,8 @@ def vans_residual(v, q, w):
     eps, er, ez = _eps_terms(w)
     u, p = w.u_h, w.p_h
     D = strain_rate(u, r)
-    tau_grad_eps = 2.0 * w.eta * np.array([D[0, 0] * er + D[0, 2] * ez, D[1, 0] * er + D[1, 2] * ez,
-                                           D[2, 0] * er + D[2, 2] * ez])
+    tau_grad_eps = w.grad_eps_weight * 2.0 * w.eta * np.array([D[0, 0] * er + D[0, 2] * ez, D[1, 0] * er + D[1, 2] * ez,
+                                                               D[2, 0] * er + D[2, 2] * ez])
     inertia = w.density * eps * (convection(u, u, r) + (np.asarray(u) - np.asarray(w.u_old)) * w.inv_dt)
     return (np.sum((inertia + tau_grad_eps) * v, axis=0)
             + 2.0 * w.eta * eps * ddot(D, strain_rate(v, r))
@@ -72,6 +81,7 @@ def vans_jacobian(du, dp, v, q, w):
     dtau = 4.0 * w.deta * ddot(D, Ddu)
     tau_grad_eps += dtau * np.array([D[0, 0] * er + D[0, 2] * ez, D[1, 0] * er + D[1, 2] * ez,
                                      D[2, 0] * er + D[2, 2] * ez])
+    tau_grad_eps *= w.grad_eps_weight
     inertia = w.density * eps * (convection(du, u, r) + convection(u, du, r) + np.asarray(du) * w.inv_dt)
     return (np.sum((inertia + tau_grad_eps) * v, axis=0)
             + eps * (2.0 * w.eta * ddot(Ddu, Dv) + dtau * ddot(D, Dv))
@@ -134,9 +144,10 @@ def _vans_points(x, dofs, comp, val, dr, dz, r):
 
 @njit(cache=True)
 def _vans_residual(dofs, comp, val, dr, dz, r, w, u, g, p, eta, eps, eps_r, eps_z, deps_dt, u_old,
-                   rho, inv_dt, n_dofs):
+                   rho, inv_dt, n_dofs, kg):
     """The residual vector of :func:`vans_residual` (without the drag) at the fields u, g = ∇u, p
-    of :func:`_vans_points`, viscosity eta and the void fraction ε, ∇ε, ∂ε/∂t at the points."""
+    of :func:`_vans_points`, viscosity eta and the void fraction ε, ∇ε, ∂ε/∂t at the points; ``kg`` the
+    weight of the τ·∇ε term (1: ε ∇·τ, 0: ∇·(ε τ))."""
     N, E = dofs.shape
     Q = val.shape[2]
     out = np.zeros(n_dofs)
@@ -159,8 +170,8 @@ def _vans_residual(dofs, comp, val, dr, dz, r, w, u, g, p, eta, eps, eps_r, eps_
             i1 = m * (ur * utr + uz * utz + ut * ur / rq) + mt * (ut - u_old[1, e, q])
             i2 = m * (ur * uzr + uz * uzz) + mt * (uz - u_old[2, e, q])
             # τ·∇ε with τ = 2η D(u)
-            g0, g1, g2 = (2.0 * eta_q * (d_rr * er + d_rz * ez), 2.0 * eta_q * (d_rt * er + d_tz * ez),
-                          2.0 * eta_q * (d_rz * er + d_zz * ez))
+            ke = kg * 2.0 * eta_q
+            g0, g1, g2 = ke * (d_rr * er + d_rz * ez), ke * (d_rt * er + d_tz * ez), ke * (d_rz * er + d_zz * ez)
             f0, f1, f2 = i0 + g0, i1 + g1, i2 + g2         # what multiplies v
             ets = 2.0 * eta_q * eps_q                      # ε τ = ets D(u), tested with D(v)
             pe = p_q * eps_q                               # p ε, tested with div v
@@ -185,7 +196,7 @@ def _vans_residual(dofs, comp, val, dr, dz, r, w, u, g, p, eta, eps, eps_r, eps_
 
 
 @njit(cache=True)
-def _vans_jacobian(dofs, comp, val, dr, dz, r, w, u, g, eta, deta, eps, eps_r, eps_z, rho, inv_dt):
+def _vans_jacobian(dofs, comp, val, dr, dz, r, w, u, g, eta, deta, eps, eps_r, eps_z, rho, inv_dt, kg):
     """The element matrices (E, N, N) of :func:`vans_jacobian` (rows test, columns trial functions),
     deta = (dη/dγ̇)/γ̇; the other arguments as :func:`_vans_residual`."""
     N, E = dofs.shape
@@ -227,7 +238,8 @@ def _vans_jacobian(dofs, comp, val, dr, dz, r, w, u, g, eta, deta, eps, eps_r, e
                 i0 = m * (du[0] * urr + du[2] * urz - du[1] * ut / rq + ur * dgr[0] + uz * dgz[0] - ut * du[1] / rq) + mt * du[0]
                 i1 = m * (du[0] * utr + du[2] * utz + du[1] * ur / rq + ur * dgr[1] + uz * dgz[1] + ut * du[0] / rq) + mt * du[1]
                 i2 = m * (du[0] * uzr + du[2] * uzz + ur * dgr[2] + uz * dgz[2]) + mt * du[2]
-                f0, f1, f2 = i0 + t_rr * er + t_rz * ez, i1 + t_rt * er + t_tz * ez, i2 + t_rz * er + t_zz * ez
+                gr, gz = kg * er, kg * ez
+                f0, f1, f2 = i0 + t_rr * gr + t_rz * gz, i1 + t_rt * gr + t_tz * gz, i2 + t_rz * gr + t_zz * gz
                 pe, pe_r, pe_z = dp * eps_q, dp * er, dp * ez
                 a[j, 0, q], b[j, 0, q], d[j, 0, q] = ((f0 + (eps_q * t_tt - pe) / rq - pe_r) * wq,
                                                       (eps_q * t_rr - pe) * wq, eps_q * t_rz * wq)
@@ -352,12 +364,17 @@ class VolumeAveragedFluid:
                 "eta": self.law.viscosity(rate),
                 "deta": self.law.viscosity_derivative(rate) / np.maximum(rate, TINY_RATE),
                 "eps": eps, "deps_dt": deps_dt,
-                "density": self.density, "inv_dt": self._inv_dt()}
+                "density": self.density, "inv_dt": self._inv_dt(), "grad_eps_weight": self._grad_eps_weight}
+
+    @property
+    def _grad_eps_weight(self) -> float:
+        return VISCOUS_STRESS_FORMS[self.viscous_stress]
 
     def _inv_dt(self):
         return 0.0 if not np.isfinite(self.dt) else 1.0 / self.dt
 
     assembly = "fast"   # or "forms": the decorated forms above, the readable reference
+    viscous_stress = "eps_div_tau"   # or "div_eps_tau" (VISCOUS_STRESS_FORMS)
 
     def residual(self, x):
         drag = self.drag
@@ -379,9 +396,10 @@ class VolumeAveragedFluid:
         rho, inv_dt = float(self.density), self._inv_dt()
         if not jacobian:
             return _vans_residual(T.dofs, T.comp, T.val, T.dr, T.dz, T.r, T.w, u, g, p, eta, e, er, ez,
-                                  de, self._interpolated("u_old"), rho, inv_dt, T.n_dofs)
+                                  de, self._interpolated("u_old"), rho, inv_dt, T.n_dofs, self._grad_eps_weight)
         deta = np.ascontiguousarray(self.law.viscosity_derivative(rate) / np.maximum(rate, TINY_RATE), dtype=float)
-        K = _vans_jacobian(T.dofs, T.comp, T.val, T.dr, T.dz, T.r, T.w, u, g, eta, deta, e, er, ez, rho, inv_dt)
+        K = _vans_jacobian(T.dofs, T.comp, T.val, T.dr, T.dz, T.r, T.w, u, g, eta, deta, e, er, ez, rho, inv_dt,
+                           self._grad_eps_weight)
         return self.d.features._matrix(K)
 
     def _kernel_inputs(self):

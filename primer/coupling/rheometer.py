@@ -124,6 +124,7 @@ class CoupledRheometer:
         self.d = ns_discretisation(self.plate, c.mesh)
         self.fluid = VolumeAveragedFluid(self.d, self.law, c.fluid_density)
         self.fluid.dt = c.cfd_dt
+        self.fluid.viscous_stress = c.viscous_stress
         iu, ip = self.d.basis.split_indices()
         self._pressure_vertex_dofs = ip[self.d.pbasis.nodal_dofs[0]]
         self.x = self.d.torsional_guess(self.omega)

@@ -1,0 +1,303 @@
+"""Lesson 11 — Why the paper gets +5 % and +35 %: a sensitivity atlas of the choices a CFDEM user makes.
+
+Run: ``python -m primer.lesson11 [--out DIR] [--quick]``. The atlas is the grid ``primer/atlas.toml``: one
+row per model choice that the paper does not report (void fraction and mesh, the Di Felice exponent,
+buoyancy, gravity, friction, the force update, the coupling interval, the stiffness), each crossed with
+φ × γ̇_R and compared with its own pure fluid, every case run by ``primer sweep``'s machinery (resumable:
+one result file per case; ``PRIMER_ATLAS_SCHEDULER`` runs it on a Dask cluster) to a steady torque by
+lesson 8's rule, the verdict tested. One run gives four torques, the ways a user can measure it
+(:data:`MEASURES`), so the table also says how much the *measurement* moves the answer. A case that is
+not steady is reported as such and never as a result.
+"""
+from __future__ import annotations
+
+import itertools
+import math
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ._lesson import figure, lesson_main, print_table, save
+from ._toml import tomllib
+from .reference import PAPER_INCREASE_AT_100
+
+TITLE = "A sensitivity atlas"
+GRID = Path(__file__).with_name("atlas.toml")
+MEASURES = {"total_torque": "Eq 7 (τ) + contacts",
+            "fluid_torque": "fluid τ only",
+            "motor_fluid_torque": "fluid ε τ only",
+            "motor_torque": "motor (ε τ) + contacts"}
+"""The torques one run gives [N m]: Eq 7's stress integral of τ at the top plate plus the particles' contacts
+(the suite's torque); the fluid's stress alone, as OpenFOAM's ``forces`` function object reads it from τ;
+the fluid alone with ε, the reaction of the discrete set II equations at the plate (their flux is ε τ); and
+the motor's torque, that reaction plus the contacts. Each is compared with the same measure of the pure fluid."""
+CASES = os.environ.get("PRIMER_ATLAS_CASES", str(Path("primer-output") / "atlas-cases"))
+"""Where the case files go (a folder per version of the code that runs them: a result is never reused by
+other code)."""
+PARAMETERS = {
+    "quick": dict(rows=["default", "no_buoyancy", "di_felice_paper", "centre"], phis=[0.0, 0.1],
+                  rates=[100.0, 20.0], t_end=2.0, workers=2, cases=None),
+    "full": dict(rows=None, phis=None, rates=None, t_end=None, workers=2, cases=None),
+    # the notebook's run (notebooks/lesson11.py): two rows at one φ and rate for 0.05 s, far from steady
+    "notebook": dict(rows=["default", "no_buoyancy"], phis=[0.0, 0.1], rates=[100.0], t_end=0.05, workers=2,
+                     cases=None),
+}
+"""None: the grid file's value (the full atlas is the whole grid)."""
+SUMMARY = "summary"
+
+
+def grid_data(params: dict) -> dict:
+    """The atlas grid (``primer/atlas.toml``) with the parameters' rows, φ, rates and t_end."""
+    data = tomllib.loads(GRID.read_text(encoding="utf-8"))
+    if params.get("rows") is not None:
+        unknown = sorted(set(params["rows"]) - set(data["rows"]))
+        if unknown:
+            raise ValueError(f"rows = {unknown} is not allowed: use rows of {GRID.name} ({sorted(data['rows'])})")
+        data["rows"] = {name: data["rows"][name] for name in params["rows"]}
+    for key, axis in (("phis", "phi"), ("rates", "shear_rate"), ("t_end", "t_end")):
+        if params.get(key) is not None:
+            data[axis] = params[key]
+    if params.get("workers") is not None:
+        data["run"] = dict(data.get("run", {}), workers=params["workers"])
+    return data
+
+
+def notes() -> dict:
+    """Each row's note (what it changes, in words) from the grid file."""
+    rows = tomllib.loads(GRID.read_text(encoding="utf-8"))["rows"]
+    return {name: table.get("note", "") for name, table in rows.items()}
+
+
+def _code_key() -> str:
+    """A key of the primer code a case runs (the modules the coupled driver and the sweep import)."""
+    from . import registry, sweep  # noqa: F401
+    from .coupling import rheometer  # noqa: F401
+    files = {Path(m.__file__).resolve().relative_to(registry.ROOT).as_posix() for m in list(sys.modules.values())
+             if getattr(m, "__file__", None) and Path(m.__file__).resolve().is_relative_to(registry.PACKAGE)
+             and Path(m.__file__).suffix == ".py" and not Path(m.__file__).stem.startswith("lesson")}
+    return registry.code_key(files, True, 0)[:16]
+
+
+def _increase(r, b, key):
+    """T/T0 - 1 of measure ``key`` and its standard error (the two runs' batch-means errors combined)."""
+    value = r[key] / b[key] - 1.0
+    error = math.hypot(r[key + "_error"] / r[key], b[key + "_error"] / b[key]) * (1.0 + value)
+    return value, error
+
+
+def _line_fit(rates, values, errors):
+    """Intercept c and slope s of T = s γ̇ + c by weighted least squares, with the intercept's standard
+    error from the points' errors (two rates: the line through them, its error propagated)."""
+    A = np.column_stack([rates, np.ones(len(rates))])
+    w = 1.0 / np.maximum(np.asarray(errors, float), 1e-4 * np.abs(values).max()) ** 2
+    cov = np.linalg.inv(A.T @ (w[:, None] * A))
+    slope, intercept = cov @ (A.T @ (w * np.asarray(values)))
+    return float(intercept), float(math.sqrt(cov[1, 1])), float(slope)
+
+
+def compute(params: dict, seed: int = 0) -> dict:
+    """Every row × φ × rate to a steady torque (the sweep's result files), then the increase over the row's
+    pure fluid by each measure, the intercepts of T(γ̇) and of the particles' part T - T0, and the page's words."""
+    from .sweep import parse_grid, result_path, run_sweep
+    import json
+
+    data = grid_data(params)
+    data.setdefault("seed", [seed])
+    sweep = parse_grid(data, GRID.parent)
+    sweep.out = Path(params.get("cases") or Path(CASES) / _code_key())
+    sweep.scheduler = os.environ.get("PRIMER_ATLAS_SCHEDULER") or None
+    status = run_sweep(sweep)
+    failed = [{"phi": r["phi"], "shear_rate": r["shear_rate"], "file": r["file"], "error": r["error"]}
+              for r in status if r["status"] == "failed"]
+    axes = sweep.axes
+    phis, rates = axes["phi"], axes["shear_rate"]
+    fixed = {k: v[0] for k, v in axes.items() if k not in ("phi", "shear_rate")}
+    found = {}
+    for row, phi, rate in itertools.product(sweep.rows, phis, rates):
+        path = result_path(sweep.out, sweep.row_case(row, phi=phi, shear_rate=rate, **fixed))
+        found[row, phi, rate] = json.loads(path.read_text())["result"] if path.exists() else None
+    cases, table, fits = [], [], []
+    for (row, phi, rate), r in found.items():
+        if r is None:
+            continue
+        cases.append({"row": row, "phi": phi, "shear_rate": rate} | {k: r.get(k) for k in (
+            "steady", "t_end", "strain_units", "total_torque", "total_torque_error", "fluid_torque", "motor_torque",
+            "motor_fluid_torque", "contact_torque", "min_void_fraction", "max_clipped_vertices", "max_overlap",
+            "wall_seconds", "n_particles")})
+        b = found.get((row, 0.0, rate))
+        if phi == 0.0 or b is None:
+            continue
+        entry = {"row": row, "phi": phi, "shear_rate": rate, "steady": bool(r["steady"] and b["steady"]),
+                 "t_end": r["t_end"], "strain_units": r["strain_units"]}
+        for key in MEASURES:
+            entry[key], entry[key + "_error"] = _increase(r, b, key)
+        table.append(entry)
+    for row, phi in itertools.product(sweep.rows, phis):
+        pts = [(g, found.get((row, phi, g)), found.get((row, 0.0, g))) for g in rates]
+        if phi == 0.0 or len(rates) < 2 or any(r is None or b is None for _, r, b in pts):
+            continue
+        steady = all(r["steady"] and b["steady"] for _, r, b in pts)
+        g = np.array([p[0] for p in pts])
+        T = np.array([r["total_torque"] for _, r, _ in pts])
+        eT = np.array([r["total_torque_error"] for _, r, _ in pts])
+        dT = T - np.array([b["total_torque"] for _, _, b in pts])
+        edT = np.hypot(eT, [b["total_torque_error"] for _, _, b in pts])
+        c, ec, _ = _line_fit(g, T, eT)
+        cd, ecd, sd = _line_fit(g, dT, edT)
+        fits.append({"row": row, "phi": phi, "steady": steady, "intercept": c, "intercept_error": ec,
+                     "particle_intercept": cd, "particle_intercept_error": ecd, "particle_slope": sd})
+    results = {"parameters": params, "grid": str(GRID.name), "rows": list(sweep.rows), "notes": notes(),
+               "changes": sweep.rows, "axes": {k: v for k, v in axes.items()},
+               "phis": phis, "rates": rates, "cases_dir": str(sweep.out), "cases": cases, "increase": table,
+               "fits": fits, "failed": failed, "paper_increase_at_100": {f"{k:.2f}": v for k, v in PAPER_INCREASE_AT_100.items()}}
+    ref = sweep.row_case(next(iter(sweep.rows)), phi=max(phis), shear_rate=max(rates), **fixed)
+    a = ref.particle_radius
+    settling = 2.0 / 9.0 * ref.particle_density * ref.gravity * a**2 / ref.viscosity
+    results["settling"] = {"speed": settling, "gap_time": ref.gap / settling, "diffusion_time": ref.diffusion_time,
+                           "particle_density": ref.particle_density, "fluid_density": ref.fluid_density}
+    results["page"] = _page(results)
+    results["summary"] = _summary(results)
+    return results
+
+
+def _status(entry) -> str:
+    return "steady" if entry["steady"] else "NOT STEADY"
+
+
+def _cell(value, error, steady, spec=".2f") -> str:
+    text = f"{100 * value:+{spec}} ± {200 * error:{spec}} %"
+    return text if steady else f"({text}, not steady)"
+
+
+def _word(value, error, steady) -> str:
+    """A change in words the page can quote: rises / falls beyond two standard errors, or neither."""
+    if not steady:
+        return "is not steady (no verdict held)"
+    if abs(value) <= 2 * error:
+        return "is unchanged within two standard errors"
+    return "rises" if value > 0 else "falls"
+
+
+def _page(res) -> dict:
+    """The page's tables (markdown, made from the results) and its verdicts in words."""
+    page = {"tables": {}, "verdicts": {}, "intercepts": ""}
+    lines = ["| row | changes | what it is |", "|---|---|---|"]
+    for row in res["rows"]:
+        change = ", ".join(f"`{k} = {v!r}`" for k, v in res["changes"][row].items()) or "nothing (the reference)"
+        lines.append(f"| `{row}` | {change} | {res['notes'].get(row, '')} |")
+    page["rows"] = "\n".join(lines)
+    n_cases = len(res["cases"])
+    page["cases_run"] = f"{n_cases} cases"
+    for rate in res["rates"]:
+        for phi in (p for p in res["phis"] if p > 0):
+            rows = [e for e in res["increase"] if e["phi"] == phi and e["shear_rate"] == rate]
+            lines = ["| row | " + " | ".join(MEASURES.values()) + " | run |", "|---" * (len(MEASURES) + 2) + "|"]
+            for e in rows:
+                cells = [_cell(e[k], e[k + "_error"], e["steady"]) for k in MEASURES]
+                lines.append(f"| `{e['row']}` | " + " | ".join(cells) +
+                             f" | {e['t_end']:.2f} s, {e['strain_units']:.0f} strain units |")
+            page["tables"][f"{phi:.2f}_{rate:g}"] = "\n".join(lines)
+    page["words"], page["contact_share"] = {}, {}
+    for e in res["increase"]:
+        key = f"{e['row']}_{e['phi']:.2f}_{e['shear_rate']:g}"
+        page["words"][key] = {k: _word(e[k], e[k + "_error"], e["steady"]) for k in MEASURES}
+    for c in res["cases"]:
+        if c["phi"] > 0 and c["total_torque"]:
+            page["contact_share"][f"{c['row']}_{c['phi']:.2f}_{c['shear_rate']:g}"] = c["contact_torque"] / c["total_torque"]
+    paper = res["paper_increase_at_100"]
+    for e in res["increase"]:
+        if e["shear_rate"] != 100.0 or f"{e['phi']:.2f}" not in paper:
+            continue
+        target = paper[f"{e['phi']:.2f}"]
+        reached = [MEASURES[k] for k in MEASURES if e[k] + 2 * e[k + "_error"] >= target]
+        word = ("is not steady" if not e["steady"] else
+                ("reaches the paper's increase by " + ", ".join(reached)) if reached else
+                "stays below the paper's increase by every measure")
+        page["verdicts"][f"{e['row']}_{e['phi']:.2f}"] = word
+    lines = ["| row | φ | intercept of T [nN m] | intercept of T - T0 [nN m] | steady |", "|---|---|---|---|---|"]
+    for f in res["fits"]:
+        lines.append(f"| `{f['row']}` | {f['phi']:.2f} | {1e9 * f['intercept']:+.3f} ± {2e9 * f['intercept_error']:.3f} | "
+                     f"{1e9 * f['particle_intercept']:+.3f} ± {2e9 * f['particle_intercept_error']:.3f} | "
+                     f"{'yes' if f['steady'] else 'NO'} |")
+    page["intercepts"] = "\n".join(lines)
+    positive = [f"`{f['row']}` (φ = {f['phi']:.2f})" for f in res["fits"]
+                if f["steady"] and f["particle_intercept"] - 2 * f["particle_intercept_error"] > 0]
+    page["positive_intercepts"] = (", ".join(positive) if positive else
+                                   "none of the steady rows")
+    steady = [e for e in res["increase"] if e["steady"]]
+    page["steady_count"] = f"{len(steady)} of {len(res['increase'])}"
+    return page
+
+
+def _summary(res) -> list:
+    rows = []
+    for e in res["increase"]:
+        if e["row"] != "default" and e["row"] != "no_buoyancy":
+            continue
+        if e["shear_rate"] != 100.0:
+            continue
+        paper = res["paper_increase_at_100"].get(f"{e['phi']:.2f}")
+        rows.append({"figure": "Fig 7 (atlas)", "quantity": f"increase at φ = {e['phi']:.2f}, 100/s, `{e['row']}`",
+                     "paper": f"{100 * paper:+.0f} %" if paper is not None else "—",
+                     "primer": _cell(e["total_torque"], e["total_torque_error"], e["steady"]), "mesh": "M1",
+                     "time": f"{e['t_end']:.2f} s", "status": _status(e)})
+    return rows
+
+
+def plot(results: dict, out) -> None:
+    """The atlas: every row's increase over its pure fluid by the four measures (2 SE bars; hollow: not
+    steady), one panel per φ and rate, the paper's value at 100/s as a dashed line."""
+    phis = [p for p in results["phis"] if p > 0]
+    rates = results["rates"]
+    rows = results["rows"]
+    fig, axes = figure(len(rates), len(phis), figsize=(5.2 * len(phis), (0.45 * len(rows) + 1.2) * len(rates) + 1.0),
+                       squeeze=False, sharey=True, layout="constrained")
+    styles = dict(zip(MEASURES, [("o", "C0"), ("s", "C1"), ("D", "C2"), ("^", "C3")]))
+    y = {row: i for i, row in enumerate(rows)}
+    for (i, rate), (j, phi) in itertools.product(enumerate(rates), enumerate(phis)):
+        ax = axes[i][j]
+        for k, (key, label) in enumerate(MEASURES.items()):
+            m, c = styles[key]
+            for e in (e for e in results["increase"] if e["phi"] == phi and e["shear_rate"] == rate):
+                yy = y[e["row"]] + (k - 1.5) * 0.17
+                ax.errorbar(100 * e[key], yy, xerr=200 * e[key + "_error"], fmt=m, color=c, ms=5, capsize=2,
+                            mfc=c if e["steady"] else "white", label=label if e["row"] == rows[0] else None)
+        paper = results["paper_increase_at_100"].get(f"{phi:.2f}")
+        if rate == 100.0 and paper is not None:
+            ax.axvline(100 * paper, color="k", ls="--", lw=1, label="paper")
+        ax.axvline(0.0, color="0.6", lw=0.8)
+        ax.set_title(f"φ = {phi:.2f}, γ̇_R = {rate:g} 1/s")
+        ax.set_xlabel("torque increase over the pure fluid [%]")
+        ax.grid(axis="x", alpha=0.3)
+    axes[0][0].set_yticks(range(len(rows)), rows)
+    axes[0][0].set_ylim(len(rows) - 0.5, -0.5)
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=len(labels), fontsize=8)
+    fig.suptitle("Sensitivity atlas: filled = steady (verdict tested), hollow = not steady; bars: 2 SE")
+    save(fig, out, "lesson11_atlas.png")
+
+
+def report(results: dict) -> None:
+    for f in results["failed"]:
+        print(f"FAILED: φ = {f['phi']:g}, γ̇ = {f['shear_rate']:g} ({f['file']}): {f['error']}")
+    for rate in results["rates"]:
+        for phi in (p for p in results["phis"] if p > 0):
+            rows = [[e["row"]] + [f"{100 * e[k]:+.2f} ± {200 * e[k + '_error']:.2f}" for k in MEASURES]
+                    + [f"{e['t_end']:.2f}", _status(e)]
+                    for e in results["increase"] if e["phi"] == phi and e["shear_rate"] == rate]
+            print_table(f"Torque increase over the pure fluid [%] (2 SE), φ = {phi:.2f}, γ̇_R = {rate:g} 1/s",
+                        ["row", *MEASURES.values(), "t [s]", "status"], rows)
+    print_table("Intercepts of T = s γ̇ + c [nN m] (2 SE)", ["row", "φ", "c of T", "c of T - T0", "status"],
+                [[f["row"], f["phi"], f"{1e9 * f['intercept']:+.3f} ± {2e9 * f['intercept_error']:.3f}",
+                  f"{1e9 * f['particle_intercept']:+.3f} ± {2e9 * f['particle_intercept_error']:.3f}",
+                  "steady" if f["steady"] else "NOT STEADY"] for f in results["fits"]])
+
+
+def run(argv=None) -> dict:
+    return lesson_main(sys.modules[__name__], argv)
+
+
+if __name__ == "__main__":
+    run()

@@ -1,0 +1,82 @@
+"""Lesson 11, the sensitivity atlas: a tiny real run through the sweep's machinery, its numbers recomputed from
+the case files, every placeholder of the page found in the results, and the fits checked by hand."""
+from __future__ import annotations
+
+import json
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from primer import lesson11
+
+PAGE = Path(__file__).resolve().parents[1] / "lessons" / "lesson11.md"
+# three coupling steps: far from steady (the lesson must say so), enough to exercise every path
+TINY = dict(lesson11.PARAMETERS["quick"], rows=["default", "no_buoyancy"], t_end=0.0012, workers=0)
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    cases = tmp_path_factory.mktemp("atlas-cases")
+    return lesson11.compute(dict(TINY, cases=str(cases))), cases
+
+
+def test_every_number_is_the_case_files_and_nothing_short_is_called_steady(tiny):
+    res, cases = tiny
+    files = {}
+    for p in cases.glob("case-*.json"):
+        d = json.loads(p.read_text())
+        files[(d["case"]["phi"], d["case"]["shear_rate"], d["case"]["buoyancy"])] = d["result"]
+    assert len(files) == 2 + 4          # one pure fluid per rate (shared), two rows × two rates at φ = 0.1
+    assert len(res["increase"]) == 4 and not any(e["steady"] for e in res["increase"])
+    for e in res["increase"]:
+        r = files[(0.1, e["shear_rate"], e["row"] == "default")]
+        b = files[(0.0, e["shear_rate"], True)]
+        for key in lesson11.MEASURES:
+            assert e[key] == pytest.approx(r[key] / b[key] - 1.0, rel=1e-12)
+    assert all(s["status"] == "NOT STEADY" and "not steady" in s["primer"] for s in res["summary"])
+    assert all("not steady" in cell for table in res["page"]["tables"].values()
+               for cell in table.split("|") if "%" in cell)
+
+
+def test_the_page_reads_only_what_the_results_hold(tiny):
+    res, _ = tiny
+    full = lesson11.compute(dict(TINY, cases=res["cases_dir"], rows=["default", "no_buoyancy"]))
+    assert full["increase"] == res["increase"]          # resumed: the files are read, nothing is rerun
+    paths = re.findall(r"\{\{\s*lesson11/([^\s}]+)", PAGE.read_text())
+    assert paths
+    for path in paths:
+        node = res
+        for part in path.split("/"):
+            node = node[part]
+        assert node is not None, path
+
+
+def test_the_line_fit_is_the_line_through_two_points_with_its_error_propagated():
+    g, T, e = np.array([20.0, 100.0]), np.array([1.0, 4.0]), np.array([0.1, 0.2])
+    c, ec, s = lesson11._line_fit(g, T, e)
+    assert s == pytest.approx(3.0 / 80.0) and c == pytest.approx(1.0 - 20.0 * 3.0 / 80.0)
+    # c = (γ2 T1 - γ1 T2)/(γ2 - γ1): its error is √(γ2² e1² + γ1² e2²)/(γ2 - γ1)
+    assert ec == pytest.approx(math.hypot(100.0 * 0.1, 20.0 * 0.2) / 80.0, rel=1e-12)
+
+
+def test_the_plot_is_drawn(tiny, tmp_path):
+    res, _ = tiny
+    lesson11.plot(res, tmp_path)
+    assert (tmp_path / "lesson11_atlas.png").stat().st_size > 10_000
+
+
+def test_unknown_rows_are_refused_by_name():
+    with pytest.raises(ValueError, match=r"rows = \['nope'\] is not allowed"):
+        lesson11.grid_data(dict(TINY, rows=["default", "nope"]))
+
+
+def test_notebook_run_is_declared_short():
+    from primer.coupling.rheometer import steady_min_time
+    from primer.sweep import parse_grid
+    nbp, quick = lesson11.PARAMETERS["notebook"], lesson11.PARAMETERS["quick"]
+    assert set(nbp) == set(quick) and nbp["t_end"] < quick["t_end"]
+    sweep = parse_grid(lesson11.grid_data(nbp))
+    assert all(nbp["t_end"] < steady_min_time(c) for c in sweep.cases)

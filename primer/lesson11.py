@@ -40,6 +40,7 @@ PARAMETERS = {
     "quick": dict(rows=["default", "no_buoyancy", "di_felice_paper", "centre"], phis=[0.0, 0.1],
                   rates=[100.0, 20.0], t_end=2.0, workers=2, cases=None),
     "full": dict(rows=None, phis=None, rates=None, t_end=None, workers=2, cases=None),
+    # (``read_only=True`` with ``cases``: read a sweep's folder as it stands, running nothing)
     # the notebook's run (notebooks/lesson11.py): two rows at one φ and rate for 0.05 s, far from steady
     "notebook": dict(rows=["default", "no_buoyancy"], phis=[0.0, 0.1], rates=[100.0], t_end=0.05, workers=2,
                      cases=None),
@@ -108,9 +109,14 @@ def compute(params: dict, seed: int = 0) -> dict:
     sweep = parse_grid(data, GRID.parent)
     sweep.out = Path(params.get("cases") or Path(CASES) / _code_key())
     sweep.scheduler = os.environ.get("PRIMER_ATLAS_SCHEDULER") or None
-    status = run_sweep(sweep)
+    if params.get("read_only"):
+        # a run in progress, read as it stands: the cases without a file are counted, not run
+        status = [{"status": "done" if result_path(sweep.out, c).exists() else "missing"} for c in sweep.cases]
+    else:
+        status = run_sweep(sweep)
     failed = [{"phi": r["phi"], "shear_rate": r["shear_rate"], "file": r["file"], "error": r["error"]}
               for r in status if r["status"] == "failed"]
+    missing = sum(r["status"] == "missing" for r in status)
     axes = sweep.axes
     phis, rates = axes["phi"], axes["shear_rate"]
     fixed = {k: v[0] for k, v in axes.items() if k not in ("phi", "shear_rate")}
@@ -151,7 +157,8 @@ def compute(params: dict, seed: int = 0) -> dict:
     results = {"parameters": params, "grid": str(GRID.name), "rows": list(sweep.rows), "notes": notes(),
                "changes": sweep.rows, "axes": {k: v for k, v in axes.items()},
                "phis": phis, "rates": rates, "cases_dir": str(sweep.out), "cases": cases, "increase": table,
-               "fits": fits, "failed": failed, "paper_increase_at_100": {f"{k:.2f}": v for k, v in PAPER_INCREASE_AT_100.items()}}
+               "fits": fits, "failed": failed, "missing": missing, "total_cases": len(sweep.cases),
+               "paper_increase_at_100": {f"{k:.2f}": v for k, v in PAPER_INCREASE_AT_100.items()}}
     ref = sweep.row_case(next(iter(sweep.rows)), phi=max(phis), shear_rate=max(rates), **fixed)
     a = ref.particle_radius
     settling = 2.0 / 9.0 * ref.particle_density * ref.gravity * a**2 / ref.viscosity
@@ -188,8 +195,8 @@ def _page(res) -> dict:
         change = ", ".join(f"`{k} = {v!r}`" for k, v in res["changes"][row].items()) or "nothing (the reference)"
         lines.append(f"| `{row}` | {change} | {res['notes'].get(row, '')} |")
     page["rows"] = "\n".join(lines)
-    n_cases = len(res["cases"])
-    page["cases_run"] = f"{n_cases} cases"
+    page["cases_run"] = (f"{res['total_cases']} cases" if not res["missing"] else
+                         f"{res['total_cases'] - res['missing']} of its {res['total_cases']} cases (the rest still running)")
     for rate in res["rates"]:
         for phi in (p for p in res["phis"] if p > 0):
             rows = [e for e in res["increase"] if e["phi"] == phi and e["shear_rate"] == rate]

@@ -80,3 +80,18 @@ def test_notebook_run_is_declared_short():
     assert set(nbp) == set(quick) and nbp["t_end"] < quick["t_end"]
     sweep = parse_grid(lesson11.grid_data(nbp))
     assert all(nbp["t_end"] < steady_min_time(c) for c in sweep.cases)
+
+
+def test_read_only_counts_the_missing_cases_and_runs_nothing(tiny, tmp_path):
+    res, cases = tiny
+    # a folder holding only some of the files: the page says how many, nothing is run
+    partial = tmp_path / "partial"
+    partial.mkdir()
+    files = sorted(cases.glob("case-*.json"))
+    for p in files[:3]:
+        (partial / p.name).write_text(p.read_text())
+    read = lesson11.compute(dict(TINY, cases=str(partial), read_only=True))
+    assert sorted(p.name for p in partial.glob("case-*.json")) == [p.name for p in files[:3]]
+    assert read["total_cases"] == res["total_cases"] == len(files)
+    assert read["missing"] == len(files) - 3 and res["missing"] == 0
+    assert read["page"]["cases_run"].startswith(f"3 of its {len(files)} cases")

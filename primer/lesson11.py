@@ -223,6 +223,19 @@ def _page(res) -> dict:
                 ("reaches the paper's increase by " + ", ".join(reached)) if reached else
                 "stays below the paper's increase by every measure")
         page["verdicts"][f"{e['row']}_{e['phi']:.2f}"] = word
+    page["reaching"], page["largest"] = {}, {}
+    for key, target in paper.items():
+        at = [e for e in res["increase"] if e["shear_rate"] == 100.0 and f"{e['phi']:.2f}" == key]
+        steady_at = [e for e in at if e["steady"]]
+        reach = [f"`{e['row']}` ({', '.join(MEASURES[k] for k in MEASURES if e[k] + 2 * e[k + '_error'] >= target)})"
+                 for e in steady_at if any(e[k] + 2 * e[k + "_error"] >= target for k in MEASURES)]
+        page["reaching"][key] = (", ".join(reach) if reach else
+                                 f"none of the {len(steady_at)} steady rows (of {len(at)} run)")
+        if steady_at:
+            e, k = max(((e, k) for e in steady_at for k in MEASURES), key=lambda ek: ek[0][ek[1]])
+            page["largest"][key] = f"`{e['row']}` by {MEASURES[k]}, {_cell(e[k], e[k + '_error'], True)}"
+        else:
+            page["largest"][key] = "none (no steady row)"
     lines = ["| row | φ | intercept of T [nN m] | intercept of T - T0 [nN m] | steady |", "|---|---|---|---|---|"]
     for f in res["fits"]:
         lines.append(f"| `{f['row']}` | {f['phi']:.2f} | {1e9 * f['intercept']:+.3f} ± {2e9 * f['intercept_error']:.3f} | "

@@ -95,3 +95,19 @@ def test_read_only_counts_the_missing_cases_and_runs_nothing(tiny, tmp_path):
     assert read["total_cases"] == res["total_cases"] == len(files)
     assert read["missing"] == len(files) - 3 and res["missing"] == 0
     assert read["page"]["cases_run"].startswith(f"3 of its {len(files)} cases")
+
+
+def test_a_row_reaches_the_papers_increase_only_when_steady_and_within_two_errors():
+    def entry(row, value, error, steady):
+        return ({"row": row, "phi": 0.1, "shear_rate": 100.0, "steady": steady, "t_end": 4.0, "strain_units": 400.0}
+                | {k: value for k in lesson11.MEASURES} | {k + "_error": error for k in lesson11.MEASURES})
+    res = {"rows": ["a", "b", "c"], "changes": {"a": {}, "b": {}, "c": {}}, "notes": {}, "total_cases": 4,
+           "missing": 0, "rates": [100.0], "phis": [0.0, 0.1], "cases": [], "fits": [],
+           "paper_increase_at_100": {"0.10": 0.05},
+           # a: 4 % ± 0.4 % misses 5 % by more than two errors; b: 4.5 ± 0.3 % reaches it; c: 20 %, not steady
+           "increase": [entry("a", 0.04, 0.002, True), entry("b", 0.045, 0.003, True), entry("c", 0.2, 0.001, False)]}
+    page = lesson11._page(res)
+    assert page["reaching"]["0.10"].startswith("`b` (") and "`a`" not in page["reaching"]["0.10"]
+    assert "`c`" not in page["reaching"]["0.10"] and page["largest"]["0.10"].startswith("`b` by")
+    res["increase"] = [entry("a", 0.04, 0.002, True), entry("c", 0.2, 0.001, False)]
+    assert lesson11._page(res)["reaching"]["0.10"] == "none of the 1 steady rows (of 2 run)"

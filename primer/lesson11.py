@@ -196,7 +196,7 @@ def _page(res) -> dict:
         lines.append(f"| `{row}` | {change} | {res['notes'].get(row, '')} |")
     page["rows"] = "\n".join(lines)
     page["cases_run"] = (f"{res['total_cases']} cases" if not res["missing"] else
-                         f"{res['total_cases'] - res['missing']} of its {res['total_cases']} cases (the rest still running)")
+                         f"{res['total_cases'] - res['missing']} of its {res['total_cases']} cases, the others not run yet")
     for rate in res["rates"]:
         for phi in (p for p in res["phis"] if p > 0):
             rows = [e for e in res["increase"] if e["phi"] == phi and e["shear_rate"] == rate]

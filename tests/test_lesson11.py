@@ -94,7 +94,7 @@ def test_read_only_counts_the_missing_cases_and_runs_nothing(tiny, tmp_path):
     assert sorted(p.name for p in partial.glob("case-*.json")) == [p.name for p in files[:3]]
     assert read["total_cases"] == res["total_cases"] == len(files)
     assert read["missing"] == len(files) - 3 and res["missing"] == 0
-    assert read["page"]["cases_run"].startswith(f"3 of its {len(files)} cases")
+    assert read["page"]["cases_run"] == f"3 of its {len(files)} cases, the others not run yet"
 
 
 def test_a_row_reaches_the_papers_increase_only_when_steady_and_within_two_errors():
@@ -111,3 +111,17 @@ def test_a_row_reaches_the_papers_increase_only_when_steady_and_within_two_error
     assert "`c`" not in page["reaching"]["0.10"] and page["largest"]["0.10"].startswith("`b` by")
     res["increase"] = [entry("a", 0.04, 0.002, True), entry("c", 0.2, 0.001, False)]
     assert lesson11._page(res)["reaching"]["0.10"] == "none of the 1 steady rows (of 2 run)"
+
+
+def test_the_committed_full_run_holds_every_word_the_page_reads_and_its_words_follow_from_its_numbers():
+    path = PAGE.parent / "full-runs" / "lesson11" / "results.json"
+    res = json.loads(path.read_text())
+    paths = re.findall(r"\{\{\s*lesson11_full/([^\s}]+)", PAGE.read_text())
+    assert paths
+    for p in paths:
+        node = res
+        for part in p.split("/"):
+            node = node[part]
+        assert node is not None, p
+    assert lesson11._page(res) == res["page"]
+    assert res["run"]["cases_done"] == res["total_cases"] - res["missing"]

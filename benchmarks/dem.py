@@ -209,7 +209,7 @@ def time_kernels(name: str, threads: int = 1, warmup: int = 200) -> dict | None:
         "pair_forces": lambda: pair_forces(sim._particles(), sim._pairs(), sim.model, hdt, sim.dt, hw, margin, box,
                                            sim.overlap_limit),
         "gather_and_integrate": lambda: gather_and_integrate(
-            sim._particles(), External(s.ext_force, s.ext_torque, 0, sim.gravity, 0), sim._pairs(), sim._walls(), sim.model,
+            sim._particles(), External(s.ext_force, s.ext_torque, 0, sim.gravity, 0), sim._pairs(), sim._walls(), sim.wall_model,
             sim.dt, hdt, hw, margin, False, box, sim.overlap_limit),
     }
     out = dict(case=name, threads=threads)

@@ -74,7 +74,7 @@ def _case_fields() -> dict:
 
 def _coerce(name: str, value, kind):
     """A TOML value as the type of the SuspensionCase field (so 0 and 0.0 give the same case and hash)."""
-    kind = {"float": float, "int": int, "str": str}.get(kind, kind) if isinstance(kind, str) else kind
+    kind = {"float": float, "float | None": float, "int": int, "str": str}.get(kind, kind) if isinstance(kind, str) else kind
     if kind is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise GridError(f"{name} = {value!r} is not allowed: it must be a number")
@@ -216,7 +216,7 @@ def load_grid(path, **kw) -> Sweep:
 def canonical_fields(case) -> dict:
     """The case's fields with numbers in their declared type (100 and 100.0 are the same shear rate)."""
     fields = _case_fields()
-    return {k: (float(v) if fields[k].type in ("float", float) and isinstance(v, int) and not isinstance(v, bool) else v)
+    return {k: (float(v) if fields[k].type in ("float", "float | None", float) and isinstance(v, int) and not isinstance(v, bool) else v)
             for k, v in case.as_dict().items()}
 
 

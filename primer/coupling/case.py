@@ -60,6 +60,7 @@ class SuspensionCase:
     poisson_ratio: float = 0.33
     restitution: float = 0.9
     friction: float = 0.3
+    wall_friction: float | None = None  # μ of particle–plate contacts [-]; None: ``friction`` (one material)
     dem_dt: float = 0.0               # [s]; 0: chosen from the contact time (:attr:`dem_time_step`); paper: 1e-7
     steps_per_contact: float = 50.0   # DEM steps per Hertz contact time when dem_dt = 0
     cfd_dt: float = 4e-4              # [s]; the paper: 1e-5 (interval 100)
@@ -102,6 +103,8 @@ class SuspensionCase:
         _number("poisson_ratio", self.poisson_ratio, -1.0, 0.5, lo_open=True, hi_open=True)
         _number("restitution", self.restitution, 0.0, 1.0, lo_open=True)
         _number("friction", self.friction, 0.0, math.inf, hi_open=True)
+        if self.wall_friction is not None:
+            _number("wall_friction", self.wall_friction, 0.0, math.inf, hi_open=True)
         _number("gravity", self.gravity, 0.0, math.inf, hi_open=True)
         _number("kernel_width", self.kernel_width, 0.0, self.gap)
         _number("void_fraction_min", self.void_fraction_min, 0.0, 1.0, lo_open=True, hi_open=True)
@@ -222,6 +225,6 @@ class SuspensionCase:
             raise ValueError(f"unknown case keys {sorted(unknown)} in {path}; allowed: {sorted(names)}")
         paper = data.pop("paper", False)
         for key, value in data.items():
-            if names[key].type == "float" and isinstance(value, int) and not isinstance(value, bool):
+            if names[key].type in ("float", "float | None") and isinstance(value, int) and not isinstance(value, bool):
                 data[key] = float(value)
         return cls.paper(**data) if paper else cls(**data)

@@ -189,11 +189,12 @@ def _wall_contact(w, i, pos, vel, omg, force, torque, radius, mass, inv_mass, in
 
 
 @njit(cache=True, parallel=True)
-def gather_and_integrate(particles, external, pairs, walls, model, dt, hdt, hw, margin, do_next, box,
+def gather_and_integrate(particles, external, pairs, walls, wall_model, dt, hdt, hw, margin, do_next, box,
                          overlap_limit):
     """Gather pair forces (the chunk sums of :func:`~primer.dem.forces.pair_forces` in ``pairs.acc``,
     :class:`~primer.dem.records.PairList`, read in chunk order and cleared), add walls
-    (:class:`~primer.dem.records.Walls`, by the composed contact ``model``), the ``external`` force (:class:`~primer.dem.records.External`) and gravity, final half
+    (:class:`~primer.dem.records.Walls`, by the composed particle–wall law ``wall_model``, their
+    ``walls.model``: passed apart, as numba's parfors cannot lower a record's record inside the loop), the ``external`` force (:class:`~primer.dem.records.External`) and gravity, final half
     kick and (if ``do_next``) the next step's half kick and drift. Wall contacts see
     ``v + hdt F_old/m`` (``hdt``, ``hw`` and ``margin`` as in :func:`~primer.dem.forces.pair_forces`;
     walls closer than the radius + ``margin`` are tested). Returns (largest |v|^2 of the drift
@@ -201,7 +202,7 @@ def gather_and_integrate(particles, external, pairs, walls, model, dt, hdt, hw, 
     # the arrays out of the records before the prange loop (see primer.dem.records)
     n = particles.pos.shape[0]
     pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia = particles
-    wall_flag, wall_hist, wall_force, wp, wflags = walls
+    wall_flag, wall_hist, wall_force, wp, wflags, _ = walls
     ext_force, ext_torque, has_ext, gravity, has_gravity = external
     acc = pairs.acc
     chunk_lo = pairs.chunk_lo
@@ -262,7 +263,7 @@ def gather_and_integrate(particles, external, pairs, walls, model, dt, hdt, hw, 
                     continue
                 wfx, wfy, wfz, wtx, wty, wtz, code = _wall_contact(
                     w, i, pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia, wall_flag,
-                    wall_hist, wall_force, wp, model, dt, hdt, hw, margin, overlap_limit)
+                    wall_hist, wall_force, wp, wall_model, dt, hdt, hw, margin, overlap_limit)
                 fx += wfx
                 fy += wfy
                 fz += wfz
@@ -397,7 +398,7 @@ def run_steps(nsteps, particles, pairs, walls, box, model, external, travel, dt,
     in a sector its base and fluid velocity are turned with the folds."""
     pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia = particles
     nb_start, pair_i, nb_j, nb_m, pair_flag, pair_hist, pair_ft, chunk_lo, chunk_offset, chunk_mask, acc = pairs
-    wall_flag, wall_hist, wall_force, wp, wflags = walls
+    wall_flag, wall_hist, wall_force, wp, wflags, wall_model = walls
     lo, hi, length, periodic, cell, ncell, nsec, rot, reach, skin = box
     ext_force, ext_torque = external.force, external.torque
     info = np.zeros(6, np.int64)
@@ -444,7 +445,7 @@ def run_steps(nsteps, particles, pairs, walls, box, model, external, travel, dt,
                          acc)
         ncontact, nbad = pair_forces(particles, pairs, model, hdt, dt, hw, margin, box, overlap_limit)
         fuse_next = s < nsteps - 1 and not per_step     # the next step's kick and drift in the same loop
-        vmax2, nwall, nbadw = gather_and_integrate(particles, external, pairs, walls, model, dt, hdt, hw, margin,
+        vmax2, nwall, nbadw = gather_and_integrate(particles, external, pairs, walls, wall_model, dt, hdt, hw, margin,
                                                    fuse_next, box, overlap_limit)
         vmax = math.sqrt(vmax2)
         travel += vmax * dt

@@ -59,13 +59,16 @@ class PairList(NamedTuple):
 class Walls(NamedTuple):
     """Wall contacts: ``flag`` (N, W), ``hist`` (N, W, H) and ``force`` (N, W, 3) per particle and wall
     (bottom, top, rim); ``params`` the walls' parameters and ``active`` their flags
-    (:meth:`~primer.dem.walls.Domain.wall_params`, :meth:`~primer.dem.walls.Domain.wall_flags`)."""
+    (:meth:`~primer.dem.walls.Domain.wall_params`, :meth:`~primer.dem.walls.Domain.wall_flags`); ``model``
+    the composed contact law of particle–wall contacts (:class:`~primer.dem.submodels.ContactModel`: the
+    pairs' law, or one with the walls' own friction, as LIGGGHTS's per-type-pair coefficients give)."""
 
     flag: np.ndarray
     hist: np.ndarray
     force: np.ndarray
     params: np.ndarray
     active: np.ndarray
+    model: object
 
 
 class Box(NamedTuple):

@@ -99,6 +99,9 @@ class Simulation:
         incremental spring whose history is the elastic force (advanced by the midpoint rule, no
         division by k_t at first touch; converges at second order through stick, slip and the
         transition: :func:`~primer.dem.submodels.tangential.tangential_force_history`).
+    wall_friction : the Coulomb coefficient of particle–wall contacts [-], >= 0 (default None: the
+        material's ``friction``, walls and particles of one material). Every other coefficient of the wall
+        law is the material's (LIGGGHTS's ``coefficientFriction`` entry of the particle–wall type pair).
 
     Notes
     -----
@@ -116,7 +119,8 @@ class Simulation:
                  char_speed: float = 1.0, rolling: bool | None = None, overlap_limit: float = 0.1,
                  failure_dir=".", velocity_estimate: str = "predicted", min_parallel_n: int = 4096,
                  damping_quadrature: str = "window", tangential_quadrature: str = "midpoint",
-                 pair_chunks: int | None = None, tangential: str | None = None):
+                 pair_chunks: int | None = None, tangential: str | None = None,
+                 wall_friction: float | None = None):
         self.material = material
         self.state = state
         self.domain = domain
@@ -160,6 +164,13 @@ class Simulation:
                              tangential=TANGENTIAL_QUADRATURES[tangential_quadrature] if tangential is None else tangential,
                              rolling=rolling, char_speed=char_speed)
         """The composed contact model (:class:`~primer.dem.submodels.ContactModel`) every kernel receives."""
+        if wall_friction is not None and (isinstance(wall_friction, bool) or not isinstance(wall_friction, (int, float))
+                                          or not math.isfinite(wall_friction) or wall_friction < 0):
+            raise ValueError(f"wall_friction={wall_friction!r} is outside the allowed range [0, inf) (or None: "
+                             "the material's friction)")
+        self.wall_friction = material.friction if wall_friction is None else float(wall_friction)
+        self.wall_model = self.model if wall_friction is None else self.model._replace(friction=self.wall_friction)
+        """The particle–wall contact law: :attr:`model` with the walls' friction coefficient."""
         self._fit_history_width(state)
         self.overlap_limit = float(overlap_limit)
         self.failure_dir = Path(failure_dir)
@@ -247,7 +258,7 @@ class Simulation:
 
     def _walls(self) -> Walls:
         s = self.state
-        return Walls(s.wall_flag, s.wall_hist, s.wall_force, self.wp, self.wflags)
+        return Walls(s.wall_flag, s.wall_hist, s.wall_force, self.wp, self.wflags, self.wall_model)
 
     def _box(self) -> Box:
         return Box(self.lo, self.hi, self.length, self.periodic, self.cell, self.ncell, self.nsec, self.rot,
@@ -286,7 +297,7 @@ class Simulation:
         box = self._box()
         pair_forces(self._particles(), self._pairs(), self.model, 0.0, 0.0, hw, margin, box,
                     self.overlap_limit)
-        gather_and_integrate(self._particles(), self._external(self._has_ext()), self._pairs(), self._walls(), self.model,
+        gather_and_integrate(self._particles(), self._external(self._has_ext()), self._pairs(), self._walls(), self.wall_model,
                              0.0, 0.0, hw, margin, False, box, self.overlap_limit)
         s.list_built = True
         s.meta["list_for"] = self._list_key()

@@ -101,7 +101,7 @@ def _line_fit(rates, values, errors):
 def compute(params: dict, seed: int = 0) -> dict:
     """Every row × φ × rate to a steady torque (the sweep's result files), then the increase over the row's
     pure fluid by each measure, the intercepts of T(γ̇) and of the particles' part T - T0, and the page's words."""
-    from .sweep import parse_grid, result_path, run_sweep
+    from .sweep import failure_path, parse_grid, result_path, run_sweep
     import json
 
     data = grid_data(params)
@@ -114,9 +114,6 @@ def compute(params: dict, seed: int = 0) -> dict:
         status = [{"status": "done" if result_path(sweep.out, c).exists() else "missing"} for c in sweep.cases]
     else:
         status = run_sweep(sweep)
-    failed = [{"phi": r["phi"], "shear_rate": r["shear_rate"], "file": r["file"], "error": r["error"]}
-              for r in status if r["status"] == "failed"]
-    missing = sum(r["status"] == "missing" for r in status)
     axes = sweep.axes
     phis, rates = axes["phi"], axes["shear_rate"]
     fixed = {k: v[0] for k, v in axes.items() if k not in ("phi", "shear_rate")}
@@ -124,6 +121,16 @@ def compute(params: dict, seed: int = 0) -> dict:
     for row, phi, rate in itertools.product(sweep.rows, phis, rates):
         path = result_path(sweep.out, sweep.row_case(row, phi=phi, shear_rate=rate, **fixed))
         found[row, phi, rate] = json.loads(path.read_text())["result"] if path.exists() else None
+    # the cases that failed (the sweep keeps their error), by row: a row that cannot be run is a finding
+    failed = []
+    for row, phi, rate in itertools.product(sweep.rows, phis, rates):
+        case = sweep.row_case(row, phi=phi, shear_rate=rate, **fixed)
+        path = failure_path(sweep.out, case)
+        if found[row, phi, rate] is None and path.exists():
+            failed.append({"row": row, "phi": phi, "shear_rate": rate, "file": path.name,
+                           "error": json.loads(path.read_text())["error"]})
+    # not run yet: no result and no failure (a pure fluid shared by rows is one case)
+    missing = sum(not result_path(sweep.out, c).exists() for c in sweep.cases) - len({f["file"] for f in failed})
     cases, table, fits = [], [], []
     for (row, phi, rate), r in found.items():
         if r is None:
@@ -195,8 +202,13 @@ def _page(res) -> dict:
         change = ", ".join(f"`{k} = {v!r}`" for k, v in res["changes"][row].items()) or "nothing (the reference)"
         lines.append(f"| `{row}` | {change} | {res['notes'].get(row, '')} |")
     page["rows"] = "\n".join(lines)
-    page["cases_run"] = (f"{res['total_cases']} cases" if not res["missing"] else
-                         f"{res['total_cases'] - res['missing']} of its {res['total_cases']} cases, the others not run yet")
+    n_failed = len({f["file"] for f in res["failed"]})
+    done = res["total_cases"] - res["missing"] - n_failed
+    page["cases_run"] = (f"{done} cases" if done == res["total_cases"] else f"{done} of its {res['total_cases']} cases"
+                         + (f", {n_failed} failed" if n_failed else "")
+                         + (", the others not run yet" if res["missing"] else ""))
+    page["failed"] = ("; ".join(f"`{f['row']}` at φ = {f['phi']:.2f}, {f['shear_rate']:g} s⁻¹ ({f['error']})"
+                                for f in res["failed"]) or "none")
     for rate in res["rates"]:
         for phi in (p for p in res["phis"] if p > 0):
             rows = [e for e in res["increase"] if e["phi"] == phi and e["shear_rate"] == rate]
@@ -223,7 +235,7 @@ def _page(res) -> dict:
                 ("reaches the paper's increase by " + ", ".join(reached)) if reached else
                 "stays below the paper's increase by every measure")
         page["verdicts"][f"{e['row']}_{e['phi']:.2f}"] = word
-    page["reaching"], page["largest"] = {}, {}
+    page["reaching"], page["largest"], page["largest_any"] = {}, {}, {}
     for key, target in paper.items():
         at = [e for e in res["increase"] if e["shear_rate"] == 100.0 and f"{e['phi']:.2f}" == key]
         steady_at = [e for e in at if e["steady"]]
@@ -236,6 +248,13 @@ def _page(res) -> dict:
             page["largest"][key] = f"`{e['row']}` by {MEASURES[k]}, {_cell(e[k], e[k + '_error'], True)}"
         else:
             page["largest"][key] = "none (no steady row)"
+        if at:
+            # the largest of every row, steady or not: how far from the paper even the values still moving are
+            e, k = max(((e, k) for e in at for k in MEASURES), key=lambda ek: ek[0][ek[1]])
+            page["largest_any"][key] = (f"`{e['row']}` by {MEASURES[k]}, {_cell(e[k], e[k + '_error'], e['steady'])}"
+                                        f" at {e['t_end']:.2f} s")
+        else:
+            page["largest_any"][key] = "none (no row run)"
     lines = ["| row | φ | intercept of T [nN m] | intercept of T - T0 [nN m] | steady |", "|---|---|---|---|---|"]
     for f in res["fits"]:
         lines.append(f"| `{f['row']}` | {f['phi']:.2f} | {1e9 * f['intercept']:+.3f} ± {2e9 * f['intercept_error']:.3f} | "
@@ -301,7 +320,7 @@ def plot(results: dict, out) -> None:
 
 def report(results: dict) -> None:
     for f in results["failed"]:
-        print(f"FAILED: φ = {f['phi']:g}, γ̇ = {f['shear_rate']:g} ({f['file']}): {f['error']}")
+        print(f"FAILED: {f['row']}, φ = {f['phi']:g}, γ̇ = {f['shear_rate']:g} ({f['file']}): {f['error']}")
     for rate in results["rates"]:
         for phi in (p for p in results["phis"] if p > 0):
             rows = [[e["row"]] + [f"{100 * e[k]:+.2f} ± {200 * e[k + '_error']:.2f}" for k in MEASURES]

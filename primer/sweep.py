@@ -239,6 +239,15 @@ def result_path(out: Path, case) -> Path:
     return Path(out) / f"{RESULT_PREFIX}{case_hash(case)}.json"
 
 
+FAILURE_PREFIX = "failed-"
+
+
+def failure_path(out: Path, case) -> Path:
+    """Where the record of a case that failed is kept (its case and error; removed when it is run again and
+    succeeds). A resumed sweep runs such a case again: the code may have been mended since."""
+    return Path(out) / f"{FAILURE_PREFIX}{case_hash(case)}.json"
+
+
 def write_atomic(path: Path, payload: dict) -> Path:
     """Write JSON to a temporary file in the same folder, then rename it into place (all or nothing)."""
     path = Path(path)
@@ -367,10 +376,12 @@ def run_sweep(sweep: Sweep, *, client=None, log=print) -> list[dict]:
                     payload = fut.result()
                 except Exception as e:   # noqa: BLE001 - one failed case must not stop the sweep
                     row.update(status="failed", error=f"{type(e).__name__}: {e}")
+                    write_atomic(failure_path(out, case), {"case": canonical_fields(case), "error": row["error"]})
                     log(f"  [{i}/{len(todo)}] φ = {case.phi:g}, γ̇ = {case.shear_rate:g}, seed {case.seed}: "
                         f"FAILED ({row['error']})")
                     continue
                 write_atomic(result_path(out, case), payload)
+                failure_path(out, case).unlink(missing_ok=True)
                 T = payload["result"].get("total_torque")
                 row.update(status="done", total_torque=T, seconds=payload["seconds"])
                 log(f"  [{i}/{len(todo)}] φ = {case.phi:g}, γ̇ = {case.shear_rate:g}, seed {case.seed}: "

@@ -95,13 +95,28 @@ def test_read_only_counts_the_missing_cases_and_runs_nothing(tiny, tmp_path):
     assert read["total_cases"] == res["total_cases"] == len(files)
     assert read["missing"] == len(files) - 3 and res["missing"] == 0
     assert read["page"]["cases_run"] == f"3 of its {len(files)} cases, the others not run yet"
+    assert read["failed"] == [] and read["page"]["failed"] == "none"
+    # a case the sweep could not run is named with its row and error, and is not counted as still to run
+    from primer.sweep import failure_path, parse_grid, result_path
+    sweep = parse_grid(lesson11.grid_data(TINY), lesson11.GRID.parent)
+    fixed = {k: v[0] for k, v in sweep.axes.items() if k not in ("phi", "shear_rate")}
+    row, rate = next((r, g) for r in ("no_buoyancy", "default") for g in (100.0, 20.0)
+                     if not result_path(partial, sweep.row_case(r, phi=0.1, shear_rate=g, **fixed)).exists())
+    case = sweep.row_case(row, phi=0.1, shear_rate=rate, **fixed)
+    (partial / failure_path(partial, case).name).write_text(json.dumps({"case": {}, "error": "SimulationError: runaway"}))
+    read = lesson11.compute(dict(TINY, cases=str(partial), read_only=True))
+    assert read["failed"] == [{"row": row, "phi": 0.1, "shear_rate": rate,
+                               "file": failure_path(partial, case).name, "error": "SimulationError: runaway"}]
+    assert read["missing"] == len(files) - 4
+    assert read["page"]["cases_run"] == f"3 of its {len(files)} cases, 1 failed, the others not run yet"
+    assert read["page"]["failed"].startswith(f"`{row}` at φ = 0.10, {rate:g} s⁻¹ (SimulationError")
 
 
 def test_a_row_reaches_the_papers_increase_only_when_steady_and_within_two_errors():
     def entry(row, value, error, steady):
         return ({"row": row, "phi": 0.1, "shear_rate": 100.0, "steady": steady, "t_end": 4.0, "strain_units": 400.0}
                 | {k: value for k in lesson11.MEASURES} | {k + "_error": error for k in lesson11.MEASURES})
-    res = {"rows": ["a", "b", "c"], "changes": {"a": {}, "b": {}, "c": {}}, "notes": {}, "total_cases": 4,
+    res = {"rows": ["a", "b", "c"], "changes": {"a": {}, "b": {}, "c": {}}, "notes": {}, "total_cases": 4, "failed": [],
            "missing": 0, "rates": [100.0], "phis": [0.0, 0.1], "cases": [], "fits": [],
            "paper_increase_at_100": {"0.10": 0.05},
            # a: 4 % ± 0.4 % misses 5 % by more than two errors; b: 4.5 ± 0.3 % reaches it; c: 20 %, not steady
@@ -109,6 +124,8 @@ def test_a_row_reaches_the_papers_increase_only_when_steady_and_within_two_error
     page = lesson11._page(res)
     assert page["reaching"]["0.10"].startswith("`b` (") and "`a`" not in page["reaching"]["0.10"]
     assert "`c`" not in page["reaching"]["0.10"] and page["largest"]["0.10"].startswith("`b` by")
+    # the largest of all, steady or not, is c's, and says that it is not steady
+    assert page["largest_any"]["0.10"].startswith("`c` by") and "not steady" in page["largest_any"]["0.10"]
     res["increase"] = [entry("a", 0.04, 0.002, True), entry("c", 0.2, 0.001, False)]
     assert lesson11._page(res)["reaching"]["0.10"] == "none of the 1 steady rows (of 2 run)"
 

@@ -111,10 +111,15 @@ def test_failed_case_loses_only_itself(tmp_path, monkeypatch):
     assert [r["status"] for r in rows] == ["done", "failed"]
     assert "node lost" in rows[1]["error"]
     assert len(_results(tmp_path / "results")) == 1
+    # its failure is kept beside the results, with the case and the error, for whoever reads the folder
+    (record,) = (tmp_path / "results").glob("failed-*.json")
+    failed = json.loads(record.read_text())
+    assert failed["case"]["shear_rate"] == 100.0 and "node lost" in failed["error"]
     assert primer_main(["sweep", str(grid)]) == 1            # the CLI reports the failure
     monkeypatch.setattr(rheometer, "run_to_steady_state", real)
     rows = sw.run_sweep(sw.load_grid(grid), log=lambda *a: None)
     assert [r["status"] for r in rows] == ["skipped", "done"]
+    assert not list((tmp_path / "results").glob("failed-*.json"))     # run again and done: the record goes
 
 
 def test_atomic_write_leaves_nothing_on_error(tmp_path):

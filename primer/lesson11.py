@@ -218,10 +218,11 @@ def _page(res) -> dict:
                 lines.append(f"| `{e['row']}` | " + " | ".join(cells) +
                              f" | {e['t_end']:.2f} s, {e['strain_units']:.0f} strain units |")
             page["tables"][f"{phi:.2f}_{rate:g}"] = "\n".join(lines)
-    page["words"], page["contact_share"] = {}, {}
+    page["words"], page["cells"], page["contact_share"] = {}, {}, {}
     for e in res["increase"]:
         key = f"{e['row']}_{e['phi']:.2f}_{e['shear_rate']:g}"
         page["words"][key] = {k: _word(e[k], e[k + "_error"], e["steady"]) for k in MEASURES}
+        page["cells"][key] = {k: _cell(e[k], e[k + "_error"], e["steady"]) for k in MEASURES}
     for c in res["cases"]:
         if c["phi"] > 0 and c["total_torque"]:
             page["contact_share"][f"{c['row']}_{c['phi']:.2f}_{c['shear_rate']:g}"] = c["contact_torque"] / c["total_torque"]
@@ -303,6 +304,12 @@ def plot(results: dict, out) -> None:
                 yy = y[e["row"]] + (k - 1.5) * 0.17
                 ax.errorbar(100 * e[key], yy, xerr=200 * e[key + "_error"], fmt=m, color=c, ms=5, capsize=2,
                             mfc=c if e["steady"] else "white", label=label if e["row"] == rows[0] else None)
+        shown = {e["row"] for e in results["increase"] if e["phi"] == phi and e["shear_rate"] == rate}
+        failed = {f["row"] for f in results.get("failed", []) if f["phi"] in (phi, 0.0) and f["shear_rate"] == rate}
+        for row in rows:
+            if row not in shown:
+                ax.text(0.01, y[row], "failed" if row in failed else "not run", transform=ax.get_yaxis_transform(),
+                        va="center", ha="left", fontsize=8, color="C3" if row in failed else "0.5", style="italic")
         paper = results["paper_increase_at_100"].get(f"{phi:.2f}")
         if rate == 100.0 and paper is not None:
             ax.axvline(100 * paper, color="k", ls="--", lw=1, label="paper")

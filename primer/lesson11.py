@@ -109,26 +109,22 @@ def compute(params: dict, seed: int = 0) -> dict:
     sweep = parse_grid(data, GRID.parent)
     sweep.out = Path(params.get("cases") or Path(CASES) / _code_key())
     sweep.scheduler = os.environ.get("PRIMER_ATLAS_SCHEDULER") or None
-    if params.get("read_only"):
-        # a run in progress, read as it stands: the cases without a file are counted, not run
-        status = [{"status": "done" if result_path(sweep.out, c).exists() else "missing"} for c in sweep.cases]
-    else:
-        status = run_sweep(sweep)
+    if not params.get("read_only"):
+        # (read_only: a run in progress, read as it stands; the cases without a file are counted, not run)
+        run_sweep(sweep)
     axes = sweep.axes
     phis, rates = axes["phi"], axes["shear_rate"]
     fixed = {k: v[0] for k, v in axes.items() if k not in ("phi", "shear_rate")}
-    found = {}
-    for row, phi, rate in itertools.product(sweep.rows, phis, rates):
-        path = result_path(sweep.out, sweep.row_case(row, phi=phi, shear_rate=rate, **fixed))
-        found[row, phi, rate] = json.loads(path.read_text())["result"] if path.exists() else None
-    # the cases that failed (the sweep keeps their error), by row: a row that cannot be run is a finding
-    failed = []
+    # each row's results, and the cases that failed (the sweep keeps their error): a row that cannot be run
+    # is a finding
+    found, failed = {}, []
     for row, phi, rate in itertools.product(sweep.rows, phis, rates):
         case = sweep.row_case(row, phi=phi, shear_rate=rate, **fixed)
-        path = failure_path(sweep.out, case)
-        if found[row, phi, rate] is None and path.exists():
-            failed.append({"row": row, "phi": phi, "shear_rate": rate, "file": path.name,
-                           "error": json.loads(path.read_text())["error"]})
+        path, failure = result_path(sweep.out, case), failure_path(sweep.out, case)
+        found[row, phi, rate] = json.loads(path.read_text())["result"] if path.exists() else None
+        if found[row, phi, rate] is None and failure.exists():
+            failed.append({"row": row, "phi": phi, "shear_rate": rate, "file": failure.name,
+                           "error": json.loads(failure.read_text())["error"]})
     # not run yet: no result and no failure (a pure fluid shared by rows is one case)
     missing = sum(not result_path(sweep.out, c).exists() for c in sweep.cases) - len({f["file"] for f in failed})
     cases, table, fits = [], [], []
@@ -167,8 +163,7 @@ def compute(params: dict, seed: int = 0) -> dict:
                "fits": fits, "failed": failed, "missing": missing, "total_cases": len(sweep.cases),
                "paper_increase_at_100": {f"{k:.2f}": v for k, v in PAPER_INCREASE_AT_100.items()}}
     ref = sweep.row_case(next(iter(sweep.rows)), phi=max(phis), shear_rate=max(rates), **fixed)
-    a = ref.particle_radius
-    settling = 2.0 / 9.0 * ref.particle_density * ref.gravity * a**2 / ref.viscosity
+    settling = ref.replace(buoyancy=False).settling_speed      # its whole weight: heavy particles
     results["settling"] = {"speed": settling, "gap_time": ref.gap / settling, "diffusion_time": ref.diffusion_time,
                            "particle_density": ref.particle_density, "fluid_density": ref.fluid_density}
     results["page"] = _page(results)
@@ -192,6 +187,11 @@ def _word(value, error, steady) -> str:
     if abs(value) <= 2 * error:
         return "is unchanged within two standard errors"
     return "rises" if value > 0 else "falls"
+
+
+def _reaching(entry, target) -> list:
+    """The measures by which an increase reaches ``target`` within two standard errors."""
+    return [MEASURES[k] for k in MEASURES if entry[k] + 2 * entry[k + "_error"] >= target]
 
 
 def _page(res) -> dict:
@@ -231,7 +231,7 @@ def _page(res) -> dict:
         if e["shear_rate"] != 100.0 or f"{e['phi']:.2f}" not in paper:
             continue
         target = paper[f"{e['phi']:.2f}"]
-        reached = [MEASURES[k] for k in MEASURES if e[k] + 2 * e[k + "_error"] >= target]
+        reached = _reaching(e, target)
         word = ("is not steady" if not e["steady"] else
                 ("reaches the paper's increase by " + ", ".join(reached)) if reached else
                 "stays below the paper's increase by every measure")
@@ -240,8 +240,7 @@ def _page(res) -> dict:
     for key, target in paper.items():
         at = [e for e in res["increase"] if e["shear_rate"] == 100.0 and f"{e['phi']:.2f}" == key]
         steady_at = [e for e in at if e["steady"]]
-        reach = [f"`{e['row']}` ({', '.join(MEASURES[k] for k in MEASURES if e[k] + 2 * e[k + '_error'] >= target)})"
-                 for e in steady_at if any(e[k] + 2 * e[k + "_error"] >= target for k in MEASURES)]
+        reach = [f"`{e['row']}` ({', '.join(_reaching(e, target))})" for e in steady_at if _reaching(e, target)]
         page["reaching"][key] = (", ".join(reach) if reach else
                                  f"none of the {len(steady_at)} steady rows (of {len(at)} run)")
         if steady_at:

@@ -17,6 +17,17 @@ PAGE = Path(__file__).resolve().parents[1] / "lessons" / "lesson11.md"
 TINY = dict(lesson11.PARAMETERS["quick"], rows=["default", "no_buoyancy"], t_end=0.0012, workers=0)
 
 
+def assert_page_reads(res, name):
+    """Every ``{{ name/... }}`` placeholder of the page is a value that ``res`` holds."""
+    paths = re.findall(r"\{\{\s*" + name + r"/([^\s}]+)", PAGE.read_text())
+    assert paths
+    for path in paths:
+        node = res
+        for part in path.split("/"):
+            node = node[part]
+        assert node is not None, path
+
+
 @pytest.fixture(scope="module")
 def tiny(tmp_path_factory):
     cases = tmp_path_factory.mktemp("atlas-cases")
@@ -45,13 +56,7 @@ def test_the_page_reads_only_what_the_results_hold(tiny):
     res, _ = tiny
     full = lesson11.compute(dict(TINY, cases=res["cases_dir"], rows=["default", "no_buoyancy"]))
     assert full["increase"] == res["increase"]          # resumed: the files are read, nothing is rerun
-    paths = re.findall(r"\{\{\s*lesson11/([^\s}]+)", PAGE.read_text())
-    assert paths
-    for path in paths:
-        node = res
-        for part in path.split("/"):
-            node = node[part]
-        assert node is not None, path
+    assert_page_reads(res, "lesson11")
 
 
 def test_the_line_fit_is_the_line_through_two_points_with_its_error_propagated():
@@ -133,12 +138,6 @@ def test_a_row_reaches_the_papers_increase_only_when_steady_and_within_two_error
 def test_the_committed_full_run_holds_every_word_the_page_reads_and_its_words_follow_from_its_numbers():
     path = PAGE.parent / "full-runs" / "lesson11" / "results.json"
     res = json.loads(path.read_text())
-    paths = re.findall(r"\{\{\s*lesson11_full/([^\s}]+)", PAGE.read_text())
-    assert paths
-    for p in paths:
-        node = res
-        for part in p.split("/"):
-            node = node[part]
-        assert node is not None, p
+    assert_page_reads(res, "lesson11_full")
     assert lesson11._page(res) == res["page"]
     assert res["run"]["cases_done"] == res["total_cases"] - res["missing"]

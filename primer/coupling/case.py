@@ -165,10 +165,14 @@ class SuspensionCase:
         """v_ref [m/s], the relative speed the DEM step is chosen for: the larger of twice the shear
         velocity across one diameter at the rim, 2 γ̇_R d, and twice the Stokes settling speed (with the
         particle's weight less its buoyancy, or its whole weight when ``buoyancy`` is False)."""
-        a = self.particle_radius
+        return max(2.0 * self.shear_rate * 2 * self.particle_radius, 2.0 * self.settling_speed)
+
+    @property
+    def settling_speed(self) -> float:
+        """The Stokes settling speed 2/9 |ρ_p - ρ_f| g a² / η [m/s] of one particle (ρ_f only when ``buoyancy``
+        adds it: without, the particle carries its whole weight)."""
         heavy = self.particle_density - (self.fluid_density if self.buoyancy else 0.0)
-        settling = 2.0 / 9.0 * abs(heavy) * self.gravity * a**2 / self.viscosity
-        return max(2.0 * self.shear_rate * 2 * a, 2.0 * settling)
+        return 2.0 / 9.0 * abs(heavy) * self.gravity * self.particle_radius**2 / self.viscosity
 
     @property
     def dem_time_step(self) -> float:

@@ -36,8 +36,11 @@ def reproduce(out: Path, full: bool, lessons=None, seed: int = 0) -> int:
     t0 = time.perf_counter()
     for lesson in chosen:
         print(f"\n=== lesson {lesson.number}: {lesson.title}")
+        t_lesson = time.perf_counter()
         lesson.run(out / lesson.name, quick=not full, seed=seed)
         registry.write_stamp(lesson.number, out / lesson.name, quick=not full, seed=seed)
+        print(f"--- lesson {lesson.number}: {time.perf_counter() - t_lesson:.0f} s "
+              f"({time.perf_counter() - t0:.0f} s since the start)", flush=True)
     rows = _summary(out, [l.number for l in chosen])
     print_table(f"primer reproduce ({'full' if full else 'quick'}) — {time.perf_counter() - t0:.0f} s, output in {out}",
                 COLUMNS, rows)

@@ -21,10 +21,12 @@ from .shearcell.study import CellCase, run_case      # imported here too, so the
 
 TITLE = "A lubrication-resolved suspension"
 PARAMETERS = {
-    "quick": dict(phis=[0.3, 0.4, 0.5], frictions=[0.0, 1.0], n=400, min_strain=10.0, max_strain=60.0, rtol=0.02,
-                  workers=2, checks=[dict(phi=0.4, friction=0.0, strain_step=4e-3)],
+    # quick: the full run's cells at twice its strain step (the check below tests that step against the
+    # default one), sheared for half as long; minutes on two cores, verdicts by the same rules
+    "quick": dict(phis=[0.3, 0.4, 0.5], frictions=[0.0, 1.0], n=400, min_strain=10.0, max_strain=40.0, rtol=0.02,
+                  strain_step=4e-3, workers=2, checks=[dict(phi=0.4, friction=0.0, strain_step=2e-3)],
                   confinement=dict(phis=[0.3], gaps=[2.5, 5.0], sides=[20.0, 20.0], bulk_n=400,
-                                   min_strain=100.0, max_strain=300.0, checks=[])),
+                                   min_strain=40.0, max_strain=120.0, checks=[])),
     "full": dict(phis=[0.1, 0.2, 0.3, 0.4, 0.45, 0.5, 0.55], frictions=[0.0, 0.3, 1.0], n=500, min_strain=10.0,
                  max_strain=80.0, rtol=0.02, workers=2,
                  checks=[dict(phi=0.45, friction=0.0, strain_step=1e-3), dict(phi=0.45, friction=0.0, strain_step=4e-3),
@@ -46,6 +48,8 @@ NUMERICAL = ("strain_step", "n", "stiffness")
 def _case_fields(params: dict, phi: float, friction: float, seed: int, **over) -> dict:
     fields = dict(phi=phi, friction=friction, n=params["n"], seed=seed, min_strain=params["min_strain"],
                   max_strain=params["max_strain"], rtol=params["rtol"])
+    if "strain_step" in params:                      # else CellCase's default
+        fields["strain_step"] = params["strain_step"]
     fields.update(over)
     return fields
 
@@ -65,11 +69,11 @@ def compute(params: dict, seed: int = 0) -> dict:
                                                                      if k not in ("phi", "friction")})
               for c in params["checks"]]
     conf = params.get("confinement")
-    conf_jobs = _confinement_jobs(conf, seed) if conf else []
+    conf_jobs = _confinement_jobs(conf, seed, params.get("strain_step")) if conf else []
     jobs = main + checks + conf_jobs
     if params["workers"] > 1:
         with ProcessPoolExecutor(max_workers=params["workers"], mp_context=get_context("spawn")) as pool:
-            done = list(pool.map(_run, jobs))
+            done = list(pool.map(_run, jobs[::-1]))[::-1]   # the longest (between plates) handed out first
     else:
         done = [_run(f) for f in jobs]
     fd = {}
@@ -167,12 +171,14 @@ def _plate_n(phi: float, gap: float, side: float) -> int:
     return int(round(phi * side * side * 2.0 * gap / (4.0 / 3.0 * math.pi)))
 
 
-def _confinement_jobs(conf: dict, seed: int) -> list[dict]:
+def _confinement_jobs(conf: dict, seed: int, strain_step: float | None = None) -> list[dict]:
     """The plate cases (monodisperse, frictionless; the box's side in radii per gap), one unbounded cell per
     φ of the same spheres, then the checks; every case run to a verified steady state, tested from
     ``min_strain`` on (the layers between plates order over tens of strain units; the measurements behind
     that choice are in the project's notes, panel (b) of the figure shows each run's approach)."""
     base = dict(friction=0.0, size_ratio=1.0, seed=seed, min_strain=conf["min_strain"], max_strain=conf["max_strain"])
+    if strain_step is not None:
+        base["strain_step"] = strain_step
     side = dict(zip(conf["gaps"], conf["sides"]))
     jobs = [dict(base, phi=phi, n=_plate_n(phi, gap, side[gap]), plate_gap=gap)
             for phi in conf["phis"] for gap in conf["gaps"]]
@@ -298,8 +304,9 @@ def _check_status(c: dict) -> str:
 
 
 def _default(key: str, params: dict):
-    if key == "n":
-        return params["n"]
+    """The main cases' value of a case field: the lesson's parameter where it sets one, else CellCase's."""
+    if key in ("n", "strain_step") and key in params:
+        return params[key]
     return getattr(CellCase(phi=0.3), key)
 
 

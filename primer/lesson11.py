@@ -38,7 +38,7 @@ CASES = os.environ.get("PRIMER_ATLAS_CASES", str(Path("primer-output") / "atlas-
 other code)."""
 PARAMETERS = {
     "quick": dict(rows=["default", "no_buoyancy", "di_felice_paper", "centre"], phis=[0.0, 0.1],
-                  rates=[100.0, 20.0], t_end=2.0, workers=2, cases=None),
+                  rates=[100.0, 20.0], t_end=1.0, workers=2, cases=None),
     "full": dict(rows=None, phis=None, rates=None, t_end=None, workers=2, cases=None),
     # (``read_only=True`` with ``cases``: read a sweep's folder as it stands, running nothing)
     # the notebook's run (notebooks/lesson11.py): two rows at one φ and rate for 0.05 s, far from steady

@@ -27,14 +27,15 @@ from ._lesson import figure, lesson_main, print_table, save
 from .reference import PAPER_INCREASE_AT_100
 
 TITLE = "Beyond the paper: relative viscosity"
-PARAMETERS = {"quick": dict(rate=100.0, phis=[0.10, 0.30], sector=8, t_end=1.5, workers=2, cutoffs=[0.05, 0.5],
-                            full_cutoffs=[0.05], budget_strain=10.0),
+PARAMETERS = {"quick": dict(rate=100.0, phis=[0.10, 0.30], sector=8, t_end=0.8, workers=2, cutoffs=[0.05, 0.5],
+                            full_cutoffs=[0.05], full_t_end=0.3, budget_strain=5.0),
+              # (full_t_end: the full films' t_end [s]; None: t_end)
               "full": dict(rate=100.0, phis=[0.05, 0.10, 0.20, 0.30], sector=8, t_end=4.0, workers=2,
-                           cutoffs=[0.05, 0.5], full_cutoffs=[0.05, 0.5], budget_strain=40.0),
+                           cutoffs=[0.05, 0.5], full_cutoffs=[0.05, 0.5], full_t_end=None, budget_strain=40.0),
               # the notebook's run (notebooks/lesson9.py): one φ with and without lubrication against the pure
               # fluid, 0.05 s on a wedge of 2π/32 — about a minute, far from steady; never the lesson's result
               "notebook": dict(rate=100.0, phis=[0.10], sector=32, t_end=0.05, workers=2, cutoffs=[0.05],
-                               full_cutoffs=[], budget_strain=0.0)}
+                               full_cutoffs=[], full_t_end=None, budget_strain=0.0)}
 DEFAULT_CUTOFF = 0.05
 """The squeeze force's default cut-off h_max/a (:class:`~primer.coupling.case.SuspensionCase`); the page's
 "lubrication" column. A larger cut-off makes the films act over a wider gap: the strong case."""
@@ -78,11 +79,15 @@ def _variants(params) -> list:
 def compute(params: dict, seed: int = 0) -> dict:
     """η_r(φ) with and without lubrication against Einstein, Batchelor and Krieger–Dougherty."""
     base = dict(shear_rate=params["rate"], sector=params["sector"], t_end=params["t_end"], seed=seed)
+    # the full films step the DEM ~10 times finer: the quick run gives them a shorter time (``full_t_end``)
+    full_t_end = params.get("full_t_end") or params["t_end"]
     cases = [base | dict(phi=0.0)] + [base | dict(phi=phi) | ({} if c is None else dict(
-        lubrication=True, lubrication_cutoff=c, lubrication_model=model))
+        lubrication=True, lubrication_cutoff=c, lubrication_model=model)) | (
+        dict(t_end=full_t_end) if model == "full" else {})
         for phi in params["phis"] for model, c in _variants(params)]
     with ProcessPoolExecutor(max_workers=params["workers"], mp_context=get_context("spawn")) as pool:
-        results = list(pool.map(_run_case, cases, [params["budget_strain"]] * len(cases)))
+        # the longest cases (dense, full lubrication) are listed last: handed out first, they end no later
+        results = list(pool.map(_run_case, cases[::-1], [params["budget_strain"]] * len(cases)))[::-1]
     ref, rows = results[0], []
     T0, e0 = ref["total_torque"], ref["total_torque_error"]
     c0 = SuspensionCase(**cases[0])
@@ -119,7 +124,8 @@ def compute(params: dict, seed: int = 0) -> dict:
             "contact": {r["label"]: (r["contact_part"] if r["steady"] else ns) for r in rows},
             "plate_lubrication": {r["label"]: (r["wall_lubrication_part"] if r["steady"] else ns) for r in rows},
             "power": _power_page(rows, power), "motor_power_phi0": P0, "verdict": verdicts,
-            "theory": theory, "paper": {f"{p:.2f}": 1 + v for p, v in PAPER_INCREASE_AT_100.items()}}
+            "theory": theory, "paper": {f"{p:.2f}": 1 + v for p, v in PAPER_INCREASE_AT_100.items()},
+            "full_t_end": full_t_end}
     summary = [dict(figure="beyond", quantity=f"η_r at φ = {r['phi']:.2f}" + ("" if r["cutoff"] is None else
                                                                                f" + {_short(r)} (h_max = {r['cutoff']:g}a)"),
                     paper=f"K–D {theory[format(r['phi'], '.2f')]['krieger_dougherty']:.2f}",

@@ -145,6 +145,7 @@ def compute(params: dict, seed: int = 0) -> dict:
             "lubrication_share": {r["label"]: (r["lubrication"] / r["eta_r"] if r["steady"] else "—") for r in rows},
             "strain": {r["label"]: r["strain"] for r in rows},
             "boyer": {f"{p:.2f}": float(analytic.relative_viscosity_boyer(p)) for p in params["phis"]},
+            "strain_step": _default("strain_step", params),
             "checks": [{"change": c["change"], "phi": c["phi"], "friction": c["friction"],
                         "eta": c["eta_r"] if c["steady"] else ns, "base": c["base"] if c["steady"] else ns,
                         "in_errors": c["in_errors"] if c["steady"] else ns} for c in check_rows]}

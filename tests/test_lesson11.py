@@ -141,3 +141,22 @@ def test_the_committed_full_run_holds_every_word_the_page_reads_and_its_words_fo
     assert_page_reads(res, "lesson11_full")
     assert lesson11._page(res) == res["page"]
     assert res["run"]["cases_done"] == res["total_cases"] - res["missing"]
+
+
+def test_the_pages_words_on_friction_at_the_plates_hold_for_the_committed_numbers():
+    """The page's section "Friction at the plates": at 30 % the default is not steady, both frictionless rows
+    are steady, smooth plates lie more than two errors below the default and within two combined errors of
+    no friction at all; at 10 % the steady default lies more than two errors above smooth plates; the
+    fluid-τ part moves less than the total."""
+    res = json.loads((Path(__file__).resolve().parents[1] / "lessons" / "full-runs" / "lesson11" /
+                      "results.json").read_text())
+    inc = {(r["row"], r["phi"]): r for r in res["increase"] if r["shear_rate"] == 100.0}
+    d3, w3, f3 = inc[("default", 0.3)], inc[("wall_frictionless", 0.3)], inc[("frictionless", 0.3)]
+    assert not d3["steady"] and w3["steady"] and f3["steady"]
+    two = lambda a, b, key: 2 * math.hypot(a[key + "_error"], b[key + "_error"])   # noqa: E731
+    assert d3["total_torque"] - w3["total_torque"] > two(d3, w3, "total_torque")
+    assert abs(w3["total_torque"] - f3["total_torque"]) <= two(w3, f3, "total_torque")
+    d1, w1 = inc[("default", 0.1)], inc[("wall_frictionless", 0.1)]
+    assert d1["steady"] and w1["steady"] and d1["total_torque"] - w1["total_torque"] > two(d1, w1, "total_torque")
+    for d, w in ((d3, w3), (d1, w1)):
+        assert abs(d["fluid_torque"] - w["fluid_torque"]) < abs(d["total_torque"] - w["total_torque"])

@@ -37,8 +37,10 @@ CASES = os.environ.get("PRIMER_ATLAS_CASES", str(Path("primer-output") / "atlas-
 """Where the case files go (a folder per version of the code that runs them: a result is never reused by
 other code)."""
 PARAMETERS = {
+    # quick t_end: at 20 1/s the steady rule waits 20 strain units (1 s) and a verdict is tested to twice its
+    # time, so less than 2 s could never give a steady case there
     "quick": dict(rows=["default", "no_buoyancy", "di_felice_paper", "centre"], phis=[0.0, 0.1],
-                  rates=[100.0, 20.0], t_end=1.0, workers=2, cases=None),
+                  rates=[100.0, 20.0], t_end=2.0, workers=2, cases=None),
     "full": dict(rows=None, phis=None, rates=None, t_end=None, workers=2, cases=None),
     # (``read_only=True`` with ``cases``: read a sweep's folder as it stands, running nothing)
     # the notebook's run (notebooks/lesson11.py): two rows at one φ and rate for 0.05 s, far from steady

@@ -76,6 +76,16 @@ def _variants(params) -> list:
             + [("full", c) for c in params.get("full_cutoffs", [])])
 
 
+def _full_time_words(cases: list, full_t_end: float) -> str:
+    """Whether the full films' time can hold a tested verdict: the steady rule's minimum time, doubled."""
+    from .coupling.rheometer import steady_min_time
+    need = max((2 * steady_min_time(SuspensionCase(**c)) for c in cases if c.get("lubrication_model") == "full"),
+               default=0.0)
+    if full_t_end >= need:
+        return "long enough for a tested verdict"
+    return f"shorter than the {need:.2g} s a tested verdict needs: they cannot be steady in this run"
+
+
 def compute(params: dict, seed: int = 0) -> dict:
     """η_r(φ) with and without lubrication against Einstein, Batchelor and Krieger–Dougherty."""
     base = dict(shear_rate=params["rate"], sector=params["sector"], t_end=params["t_end"], seed=seed)
@@ -125,7 +135,7 @@ def compute(params: dict, seed: int = 0) -> dict:
             "plate_lubrication": {r["label"]: (r["wall_lubrication_part"] if r["steady"] else ns) for r in rows},
             "power": _power_page(rows, power), "motor_power_phi0": P0, "verdict": verdicts,
             "theory": theory, "paper": {f"{p:.2f}": 1 + v for p, v in PAPER_INCREASE_AT_100.items()},
-            "full_t_end": full_t_end}
+            "full_t_end": full_t_end, "full_t_end_words": _full_time_words(cases, full_t_end)}
     summary = [dict(figure="beyond", quantity=f"η_r at φ = {r['phi']:.2f}" + ("" if r["cutoff"] is None else
                                                                                f" + {_short(r)} (h_max = {r['cutoff']:g}a)"),
                     paper=f"K–D {theory[format(r['phi'], '.2f')]['krieger_dougherty']:.2f}",

@@ -160,3 +160,14 @@ def test_the_pages_words_on_friction_at_the_plates_hold_for_the_committed_number
     assert d1["steady"] and w1["steady"] and d1["total_torque"] - w1["total_torque"] > two(d1, w1, "total_torque")
     for d, w in ((d3, w3), (d1, w1)):
         assert abs(d["fluid_torque"] - w["fluid_torque"]) < abs(d["total_torque"] - w["total_torque"])
+
+
+def test_the_quick_run_is_long_enough_for_a_tested_verdict_at_every_rate():
+    """The steady rule waits its minimum time and a verdict is tested to twice it: a quick t_end below that at
+    any rate could only ever print 'not steady' there."""
+    from primer.coupling.case import SuspensionCase
+    from primer.coupling.rheometer import steady_min_time
+    quick = lesson11.PARAMETERS["quick"]
+    for rate in quick["rates"]:
+        case = SuspensionCase(phi=max(quick["phis"]), shear_rate=rate, sector=8, t_end=quick["t_end"])
+        assert quick["t_end"] >= 2 * steady_min_time(case), rate

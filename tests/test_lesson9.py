@@ -55,3 +55,11 @@ def test_shares_verdicts_figures_and_report(tmp_path, capsys):
     padded = lesson9._power_page(rows, lesson9._power_shares(rows, P0))
     assert padded["0.10_lub"]["change_motor_total"].startswith("cannot be compared")
     assert isinstance(padded["0.10_lub"]["motor_total"], float)
+
+
+def test_the_page_says_whether_the_full_films_time_can_hold_a_tested_verdict():
+    """At 100 1/s the steady rule's minimum is 0.25 s (one diffusion time) and a verdict is tested to twice it."""
+    case = dict(shear_rate=100.0, sector=8, phi=0.3, lubrication=True, lubrication_model="full")
+    assert "cannot be steady" in lesson9._full_time_words([case | dict(t_end=0.3)], 0.3)
+    assert "0.5 s" in lesson9._full_time_words([case | dict(t_end=0.3)], 0.3)
+    assert lesson9._full_time_words([case | dict(t_end=4.0)], 4.0) == "long enough for a tested verdict"

@@ -124,7 +124,8 @@ def compute(params: dict, seed: int = 0) -> dict:
     for phi in params["phis"]:
         a, b = by_label.get(_label(phi, 0.0)), by_label.get(_label(phi, 1.0))
         if a and b:
-            friction_factor[f"{phi:.2f}"] = b["eta_r"] / a["eta_r"] if a["steady"] and b["steady"] else ns
+            friction_factor[f"{phi:.2f}"] = (b["eta_r"] / a["eta_r"] if a["steady"] and b["steady"] else
+                                             "(no factor: a case is not steady or not verified)")
     boyer_place = {}
     for phi in params["phis"]:
         a, b = by_label.get(_label(phi, 0.0)), by_label.get(_label(phi, 1.0))
@@ -328,7 +329,7 @@ def plot(results: dict, out) -> None:
                    fmt="o", color=f"C{k}", capsize=3, label=f"cell, μ = {mu:g} (± 2 SE)")
         if bad:
             a.plot([r["phi"] for r in bad], [r["eta_r"] for r in bad], "o", mfc="none", color="0.6",
-                   label="not steady (no result)" if k == 0 else None)
+                   label="not steady or not verified (no result)" if k == 0 else None)
     a.set(xlabel="φ", ylabel="η_r", title="(a) relative viscosity", ylim=(0.9, 300))
     a.axvspan(0.4, 0.56, color="0.93", zorder=0)
     a.text(0.48, 1.05, "target: ±15 %\nof Boyer", ha="center", fontsize=7, color="0.4")
@@ -366,7 +367,7 @@ def plot(results: dict, out) -> None:
         shade = 0.35 + 0.65 * (phis.index(r["phi"]) + 1) / len(phis)
         colour = matplotlib.colormaps["Blues" if r["friction"] == 0 else "Reds" if r["friction"] >= 1 else "Greens"](shade)
         c.plot(fd[f"strain_{k}"], fd[f"eta_{k}"], lw=0.9, color=colour, ls="-" if r["steady"] else ":",
-               label=f"φ = {r['phi']:.2f}, μ = {r['friction']:g}" + ("" if r["steady"] else " (not steady)"))
+               label=f"φ = {r['phi']:.2f}, μ = {r['friction']:g}" + ("" if r["steady"] else f" ({r['state']})"))
     c.set_yscale("log")
     c.set(xlabel="strain γ̇t", ylabel="η_r", title="(c) η_r against strain")
     c.legend(fontsize=6, ncol=2, loc="upper center", bbox_to_anchor=(0.5, -0.12))

@@ -89,7 +89,7 @@ def _full_time_words(cases: list, full_t_end: float) -> str:
 def compute(params: dict, seed: int = 0) -> dict:
     """η_r(φ) with and without lubrication against Einstein, Batchelor and Krieger–Dougherty."""
     base = dict(shear_rate=params["rate"], sector=params["sector"], t_end=params["t_end"], seed=seed)
-    # the full films step the DEM ~10 times finer: the quick run gives them a shorter time (``full_t_end``)
+    # the full films are the dearest cases by far: the quick run gives them a shorter time (``full_t_end``)
     full_t_end = params.get("full_t_end") or params["t_end"]
     cases = [base | dict(phi=0.0)] + [base | dict(phi=phi) | ({} if c is None else dict(
         lubrication=True, lubrication_cutoff=c, lubrication_model=model)) | (

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from primer import lesson11
+from primer.reference import PAPER_INCREASE_AT_100
 
 PAGE = Path(__file__).resolve().parents[1] / "lessons" / "lesson11.md"
 # three coupling steps: far from steady (the lesson must say so), enough to exercise every path
@@ -171,3 +172,25 @@ def test_the_quick_run_is_long_enough_for_a_tested_verdict_at_every_rate():
     for rate in quick["rates"]:
         case = SuspensionCase(phi=max(quick["phis"]), shear_rate=rate, sector=8, t_end=quick["t_end"])
         assert quick["t_end"] >= 2 * steady_min_time(case), rate
+
+
+def test_the_pages_words_on_the_mesh_and_the_void_fraction_hold_for_the_committed_numbers():
+    """The page's section "The mesh and the void fraction" (φ = 10 %, 100 1/s): with the kernel the three meshes
+    lie within a fifth of their distance to the paper's +5 % of one another ("hardly moves"); the centre void
+    fraction on M2 lies more than two combined errors above it on M1; on M3 it failed; M2_centre's motor
+    reading is the largest increase of any steady row and measure, and more than two errors short of +5 %."""
+    res = json.loads((Path(__file__).resolve().parents[1] / "lessons" / "full-runs" / "lesson11" /
+                      "results.json").read_text())
+    inc = {r["row"]: r for r in res["increase"] if r["shear_rate"] == 100.0 and r["phi"] == 0.1}
+    kernel = [inc[row]["total_torque"] for row in ("default", "M2", "M3")]
+    assert all(inc[row]["steady"] for row in ("default", "M2", "M3", "centre", "M2_centre"))
+    paper = PAPER_INCREASE_AT_100[0.1]
+    assert max(kernel) - min(kernel) < 0.2 * (paper - max(kernel))
+    c1, c2 = inc["centre"], inc["M2_centre"]
+    assert c2["total_torque"] - c1["total_torque"] > 2 * math.hypot(c1["total_torque_error"], c2["total_torque_error"])
+    assert "M3_centre" not in inc or inc["M3_centre"]["total_torque"] is None
+    assert any(f["row"] == "M3_centre" and f["phi"] == 0.1 for f in res["failed"])
+    measures = ("total_torque", "fluid_torque", "motor_fluid_torque", "motor_torque")
+    best = max((r[m], r["row"], m) for r in inc.values() for m in measures if r["steady"] and r[m] is not None)
+    assert best[1:] == ("M2_centre", "motor_torque")
+    assert paper - c2["motor_torque"] > 2 * c2["motor_torque_error"]

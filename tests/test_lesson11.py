@@ -194,3 +194,17 @@ def test_the_pages_words_on_the_mesh_and_the_void_fraction_hold_for_the_committe
     best = max((r[m], r["row"], m) for r in inc.values() for m in measures if r["steady"] and r[m] is not None)
     assert best[1:] == ("M2_centre", "motor_torque")
     assert paper - c2["motor_torque"] > 2 * c2["motor_torque_error"]
+
+
+def test_the_full_runs_one_intercept_is_negative_as_the_page_says():
+    """The page: at 20 1/s only the default has run, and its particles' intercept at φ = 10 % is negative beyond
+    two standard errors (no "yield stress")."""
+    res = json.loads((Path(__file__).resolve().parents[1] / "lessons" / "full-runs" / "lesson11" /
+                      "results.json").read_text())
+    fits = {(f["row"], f["phi"]): f for f in res["fits"]}
+    assert list(fits) == [("default", 0.1)]
+    f = fits["default", 0.1]
+    assert f["steady"] and f["particle_intercept"] + 2 * f["particle_intercept_error"] < 0
+    assert res["page"]["positive_intercepts"] == "none of the steady rows"
+    ran_at_20 = {c["row"] for c in res["cases"] if c["shear_rate"] == 20.0 and c["phi"] > 0}
+    assert ran_at_20 == {"default"}

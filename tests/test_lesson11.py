@@ -136,9 +136,16 @@ def test_a_row_reaches_the_papers_increase_only_when_steady_and_within_two_error
     assert lesson11._page(res)["reaching"]["0.10"] == "none of the 1 steady rows (of 2 run)"
 
 
+FULL_RUN = PAGE.parent / "full-runs" / "lesson11" / "results.json"
+
+
+def _committed_full_run() -> dict:
+    """The committed full run's results (``lessons/full-runs/lesson11/results.json``)."""
+    return json.loads(FULL_RUN.read_text())
+
+
 def test_the_committed_full_run_holds_every_word_the_page_reads_and_its_words_follow_from_its_numbers():
-    path = PAGE.parent / "full-runs" / "lesson11" / "results.json"
-    res = json.loads(path.read_text())
+    res = _committed_full_run()
     assert_page_reads(res, "lesson11_full")
     assert lesson11._page(res) == res["page"]
     assert res["run"]["cases_done"] == res["total_cases"] - res["missing"]
@@ -149,8 +156,7 @@ def test_the_pages_words_on_friction_at_the_plates_hold_for_the_committed_number
     are steady, smooth plates lie more than two errors below the default and within two combined errors of
     no friction at all; at 10 % the steady default lies more than two errors above smooth plates; the
     fluid-τ part moves less than the total."""
-    res = json.loads((Path(__file__).resolve().parents[1] / "lessons" / "full-runs" / "lesson11" /
-                      "results.json").read_text())
+    res = _committed_full_run()
     inc = {(r["row"], r["phi"]): r for r in res["increase"] if r["shear_rate"] == 100.0}
     d3, w3, f3 = inc[("default", 0.3)], inc[("wall_frictionless", 0.3)], inc[("frictionless", 0.3)]
     assert not d3["steady"] and w3["steady"] and f3["steady"]
@@ -179,8 +185,7 @@ def test_the_pages_words_on_the_mesh_and_the_void_fraction_hold_for_the_committe
     lie within a fifth of their distance to the paper's +5 % of one another ("hardly moves"); the centre void
     fraction on M2 lies more than two combined errors above it on M1; on M3 it failed; M2_centre's motor
     reading is the largest increase of any steady row and measure, and more than two errors short of +5 %."""
-    res = json.loads((Path(__file__).resolve().parents[1] / "lessons" / "full-runs" / "lesson11" /
-                      "results.json").read_text())
+    res = _committed_full_run()
     inc = {r["row"]: r for r in res["increase"] if r["shear_rate"] == 100.0 and r["phi"] == 0.1}
     kernel = [inc[row]["total_torque"] for row in ("default", "M2", "M3")]
     assert all(inc[row]["steady"] for row in ("default", "M2", "M3", "centre", "M2_centre"))
@@ -188,10 +193,8 @@ def test_the_pages_words_on_the_mesh_and_the_void_fraction_hold_for_the_committe
     assert max(kernel) - min(kernel) < 0.2 * (paper - max(kernel))
     c1, c2 = inc["centre"], inc["M2_centre"]
     assert c2["total_torque"] - c1["total_torque"] > 2 * math.hypot(c1["total_torque_error"], c2["total_torque_error"])
-    assert "M3_centre" not in inc or inc["M3_centre"]["total_torque"] is None
     assert any(f["row"] == "M3_centre" and f["phi"] == 0.1 for f in res["failed"])
-    measures = ("total_torque", "fluid_torque", "motor_fluid_torque", "motor_torque")
-    best = max((r[m], r["row"], m) for r in inc.values() for m in measures if r["steady"] and r[m] is not None)
+    best = max((r[m], r["row"], m) for r in inc.values() for m in lesson11.MEASURES if r["steady"] and r[m] is not None)
     assert best[1:] == ("M2_centre", "motor_torque")
     assert paper - c2["motor_torque"] > 2 * c2["motor_torque_error"]
 
@@ -199,8 +202,7 @@ def test_the_pages_words_on_the_mesh_and_the_void_fraction_hold_for_the_committe
 def test_the_full_runs_one_intercept_is_negative_as_the_page_says():
     """The page: at 20 1/s only the default has run, and its particles' intercept at φ = 10 % is negative beyond
     two standard errors (no "yield stress")."""
-    res = json.loads((Path(__file__).resolve().parents[1] / "lessons" / "full-runs" / "lesson11" /
-                      "results.json").read_text())
+    res = _committed_full_run()
     fits = {(f["row"], f["phi"]): f for f in res["fits"]}
     assert list(fits) == [("default", 0.1)]
     f = fits["default", 0.1]

@@ -38,12 +38,12 @@ def _numba_subpath(py_file: Path) -> str:
         return f"{os.path.basename(folder)}_{hashlib.sha1(folder.encode()).hexdigest()}"
 
 
-def _cache_dirs(root: Path = _PRIMER):
-    """The cache directories of every folder that holds guarded sources: its ``__pycache__``, and with
+def _cache_dirs(sources: list[Path]):
+    """The cache directories of every folder that holds one of ``sources``: its ``__pycache__``, and with
     ``NUMBA_CACHE_DIR`` set the one numba derives from the folder's path (created here, so that the stamp
     is in place before numba writes the first cache there), plus any other folder there of the same name
     (the caches of another copy of the sources)."""
-    folders = sorted({p.parent for p in _sources(root)})
+    folders = sorted({p.parent for p in sources})
     cache_root = os.environ.get("NUMBA_CACHE_DIR")
     for folder in folders:
         yield folder / "__pycache__"
@@ -55,11 +55,11 @@ def _cache_dirs(root: Path = _PRIMER):
                 yield from (p for p in Path(cache_root).glob(f"{folder.name}_*") if p.is_dir() and p != mine)
 
 
-def sources_digest(root: Path = _PRIMER) -> str:
-    """SHA-1 of the guarded sources under ``root``, their paths relative to it included (a file that moves
-    is a change)."""
+def sources_digest(root: Path = _PRIMER, sources: list[Path] | None = None) -> str:
+    """SHA-1 of the guarded sources under ``root`` (``sources``: their list, if already made), their paths
+    relative to it included (a file that moves is a change)."""
     h = hashlib.sha1()
-    for p in _sources(root):
+    for p in _sources(root) if sources is None else sources:
         h.update(p.relative_to(root).as_posix().encode() + b"\0" + p.read_bytes())
     return h.hexdigest()
 
@@ -67,8 +67,9 @@ def sources_digest(root: Path = _PRIMER) -> str:
 def invalidate_stale_caches(root: Path = _PRIMER) -> None:
     """Drop the numba cache files (``.nbi``, ``.nbc``) of the guarded packages under ``root`` whose stamp
     is not the current :func:`sources_digest`, and stamp them."""
-    digest = sources_digest(root)
-    for d in _cache_dirs(root):
+    sources = _sources(root)
+    digest = sources_digest(root, sources)
+    for d in _cache_dirs(sources):
         try:
             stamp = d / _STAMP
             if stamp.exists() and stamp.read_text() == digest:

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import inspect
 import json
 import math
 import time
@@ -55,7 +56,10 @@ def run_shaped(module, out: Path, quick: bool = True, seed: int = 0) -> dict:
     parameters, write ``results.json``, draw the figures from the results, print its tables."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    results = module.compute(module.PARAMETERS["quick" if quick else "full"], seed=seed)
+    params = module.PARAMETERS["quick" if quick else "full"]
+    # a lesson that keeps intermediate files (lesson 11's sweep cases) takes the output folder as ``out``
+    takes_out = "out" in inspect.signature(module.compute).parameters
+    results = module.compute(params, seed=seed, **({"out": out} if takes_out else {}))
     write_results(out, results)
     module.plot(results, out)
     if hasattr(module, "report"):

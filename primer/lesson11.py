@@ -33,9 +33,10 @@ MEASURES = {"total_torque": "Eq 7 (τ) + contacts",
 (the suite's torque); the fluid's stress alone, as OpenFOAM's ``forces`` function object reads it from τ;
 the fluid alone with ε, the reaction of the discrete set II equations at the plate (their flux is ε τ); and
 the motor's torque, that reaction plus the contacts. Each is compared with the same measure of the pure fluid."""
-CASES = os.environ.get("PRIMER_ATLAS_CASES", str(Path("primer-output") / "atlas-cases"))
-"""Where the case files go (a folder per version of the code that runs them: a result is never reused by
-other code)."""
+CASES = "atlas-cases"
+"""The folder of the case files, inside the lesson's output folder (``./primer-output`` when ``compute`` is
+called without one; the environment variable ``PRIMER_ATLAS_CASES`` overrides both), with a folder per
+version of the code that runs them: a result is never reused by other code."""
 PARAMETERS = {
     # quick t_end: at 20 1/s the steady rule waits 20 strain units (1 s) and a verdict is tested to twice its
     # time, so less than 2 s could never give a steady case there
@@ -100,7 +101,16 @@ def _line_fit(rates, values, errors):
     return float(intercept), float(math.sqrt(cov[1, 1])), float(slope)
 
 
-def compute(params: dict, seed: int = 0) -> dict:
+def cases_folder(params: dict, out=None) -> Path:
+    """Where the sweep's case files are: ``params["cases"]`` as given, else ``PRIMER_ATLAS_CASES``, else
+    :data:`CASES` in ``out`` (``./primer-output`` without one), each with a folder for this code's key."""
+    if params.get("cases"):
+        return Path(params["cases"])
+    root = os.environ.get("PRIMER_ATLAS_CASES") or Path(out if out is not None else "primer-output") / CASES
+    return Path(root) / _code_key()
+
+
+def compute(params: dict, seed: int = 0, out=None) -> dict:
     """Every row × φ × rate to a steady torque (the sweep's result files), then the increase over the row's
     pure fluid by each measure, the intercepts of T(γ̇) and of the particles' part T - T0, and the page's words."""
     from .sweep import failure_path, parse_grid, result_path, run_sweep
@@ -109,7 +119,7 @@ def compute(params: dict, seed: int = 0) -> dict:
     data = grid_data(params)
     data.setdefault("seed", [seed])
     sweep = parse_grid(data, GRID.parent)
-    sweep.out = Path(params.get("cases") or Path(CASES) / _code_key())
+    sweep.out = cases_folder(params, out)
     sweep.scheduler = os.environ.get("PRIMER_ATLAS_SCHEDULER") or None
     if not params.get("read_only"):
         # (read_only: a run in progress, read as it stands; the cases without a file are counted, not run)

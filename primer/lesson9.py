@@ -250,7 +250,8 @@ def plot(results: dict, out) -> None:
                 # off the scale: an arrow at the top edge, with its value
                 ax.plot(x, top - 0.08, "^", color=colour, ms=8)
                 ax.annotate(f"{eta:.1f}", (x, top - 0.08), xytext=(7, -4), textcoords="offset points",
-                            fontsize=8, color=colour)
+                            fontsize=8, color=colour, zorder=5,
+                            bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.9))
             else:
                 ax.errorbar(x, eta, yerr=2 * r["error"], fmt=mark, color=colour, mfc="none")
         ax.plot([], [], mark, color=c, mfc="none", label=f"primer, {_variant(cut, model)} (steady, ± 2 SE)")

@@ -12,7 +12,8 @@ A lesson module in the *lesson shape* declares
   ``"notebook"`` set, smaller and declared, that its notebook runs — lessons 8 and 9);
 * ``compute(params, seed=0) -> dict`` — runs the numerics and returns the results (JSON-able; arrays that
   only figures need under ``results["figure_data"]``, a flat dict of arrays written to
-  ``figure_data.npz``);
+  ``figure_data.npz``); a lesson that keeps intermediate files (lesson 11's sweep cases) declares
+  ``compute(params, seed=0, out=None)`` and keeps them in ``out``, the lesson's output folder;
 * ``plot(results, out)`` — draws the figures from those results alone;
 * ``report(results)`` (optional) — prints its tables;
 * ``SUMMARY = "summary"`` — the field of the results that holds its rows of the paper-vs-primer table,

@@ -79,6 +79,32 @@ def test_unknown_rows_are_refused_by_name():
         lesson11.grid_data(dict(TINY, rows=["default", "nope"]))
 
 
+def test_the_case_files_go_into_the_lessons_output_folder(tmp_path, monkeypatch):
+    from primer import _lesson
+    monkeypatch.delenv("PRIMER_ATLAS_CASES", raising=False)
+    key = lesson11.cases_folder({}).name
+    assert lesson11.cases_folder({}, out=tmp_path) == tmp_path / lesson11.CASES / key
+    assert lesson11.cases_folder({}) == Path("primer-output") / lesson11.CASES / key
+    assert lesson11.cases_folder({"cases": str(tmp_path / "mine")}, out=tmp_path) == tmp_path / "mine"
+    monkeypatch.setenv("PRIMER_ATLAS_CASES", str(tmp_path / "env"))
+    assert lesson11.cases_folder({}, out=tmp_path) == tmp_path / "env" / key
+    # and the lesson runner hands its output folder to a compute that takes one
+    seen = {}
+
+    class Module:
+        PARAMETERS = {"quick": {}, "full": {}}
+
+        @staticmethod
+        def compute(params, seed=0, out=None):
+            seen["out"] = out
+            return {}
+
+        plot = staticmethod(lambda results, out: None)
+
+    _lesson.run_shaped(Module, tmp_path / "lesson11")
+    assert seen["out"] == tmp_path / "lesson11"
+
+
 def test_notebook_run_is_declared_short():
     from primer.coupling.rheometer import steady_min_time
     from primer.sweep import parse_grid

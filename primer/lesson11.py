@@ -139,6 +139,9 @@ def compute(params: dict, seed: int = 0, out=None) -> dict:
                            "error": json.loads(failure.read_text())["error"]})
     # not run yet: no result and no failure (a pure fluid shared by rows is one case)
     missing = sum(not result_path(sweep.out, c).exists() for c in sweep.cases) - len({f["file"] for f in failed})
+    failed_at = {(f["row"], f["phi"], f["shear_rate"]) for f in failed}
+    not_run = [{"row": row, "phi": phi, "shear_rate": rate} for (row, phi, rate), r in found.items()
+               if r is None and (row, phi, rate) not in failed_at]
     cases, table, fits = [], [], []
     for (row, phi, rate), r in found.items():
         if r is None:
@@ -172,7 +175,7 @@ def compute(params: dict, seed: int = 0, out=None) -> dict:
     results = {"parameters": params, "grid": str(GRID.name), "rows": list(sweep.rows), "notes": notes(),
                "changes": sweep.rows, "axes": {k: v for k, v in axes.items()},
                "phis": phis, "rates": rates, "cases_dir": str(sweep.out), "cases": cases, "increase": table,
-               "fits": fits, "failed": failed, "missing": missing, "total_cases": len(sweep.cases),
+               "fits": fits, "failed": failed, "missing": missing, "not_run": not_run, "total_cases": len(sweep.cases),
                "paper_increase_at_100": {f"{k:.2f}": v for k, v in PAPER_INCREASE_AT_100.items()}}
     ref = sweep.row_case(next(iter(sweep.rows)), phi=max(phis), shear_rate=max(rates), **fixed)
     settling = ref.replace(buoyancy=False).settling_speed      # its whole weight: heavy particles
@@ -277,9 +280,35 @@ def _page(res) -> dict:
                 if f["steady"] and f["particle_intercept"] - 2 * f["particle_intercept_error"] > 0]
     page["positive_intercepts"] = (", ".join(positive) if positive else
                                    "none of the steady rows")
+    negative = [f"`{f['row']}` (φ = {f['phi']:.2f})" for f in res["fits"]
+                if f["steady"] and f["particle_intercept"] + 2 * f["particle_intercept_error"] < 0]
+    page["negative_intercepts"] = _names(negative, "none of the steady rows")
+    page["fit_rows"] = _names([f"`{f['row']}` (φ = {f['phi']:.2f})" for f in res["fits"]], "no row")
+    page["left_out"] = _left_out(res)
     steady = [e for e in res["increase"] if e["steady"]]
     page["steady_count"] = f"{len(steady)} of {len(res['increase'])}"
     return page
+
+
+def _names(items: list, none: str) -> str:
+    """``a``, ``a and b``, ``a, b and c`` (``none`` for an empty list)."""
+    if not items:
+        return none
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
+
+
+def _left_out(res) -> str:
+    """The cases not run yet, in words: per φ and rate, the rows (all of them, or which; at φ = 0 a row's
+    pure fluid, which rows that change only the particles share)."""
+    parts = []
+    for phi, rate in itertools.product(res["phis"], res["rates"]):
+        rows = [c["row"] for c in res.get("not_run", []) if c["phi"] == phi and c["shear_rate"] == rate]
+        if not rows:
+            continue
+        which = (f"all {len(rows)} rows" if len(rows) == len(res["rows"]) else
+                 f"{len(rows)} of {len(res['rows'])} rows ({', '.join(f'`{r}`' for r in rows)})")
+        parts.append(f"at φ = {phi:.2f}, {rate:g} s⁻¹, {which}")
+    return "; ".join(parts) or "nothing"
 
 
 def _summary(res) -> list:
@@ -309,6 +338,16 @@ def plot(results: dict, out) -> None:
     y = {row: i for i, row in enumerate(rows)}
     for (i, rate), (j, phi) in itertools.product(enumerate(rates), enumerate(phis)):
         ax = axes[i][j]
+        if not any(e["phi"] == phi and e["shear_rate"] == rate for e in results["increase"]):
+            # nothing run here yet: one line, not a panel of "not run" labels
+            ax.text(0.5, 0.5, f"φ = {phi:.2f}, γ̇_R = {rate:g} 1/s:\nno row run yet", transform=ax.transAxes,
+                    ha="center", va="center", fontsize=10, color="0.4", style="italic")
+            ax.tick_params(left=False, bottom=False, labelbottom=False)
+            ax.grid(False)
+            ax.set_xticks([])
+            for spine in ax.spines.values():
+                spine.set_visible(False)
+            continue
         for k, (key, label) in enumerate(MEASURES.items()):
             m, c = styles[key]
             for e in (e for e in results["increase"] if e["phi"] == phi and e["shear_rate"] == rate):

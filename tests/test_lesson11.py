@@ -142,6 +142,14 @@ def test_read_only_counts_the_missing_cases_and_runs_nothing(tiny, tmp_path):
     assert read["missing"] == len(files) - 4
     assert read["page"]["cases_run"] == f"3 of its {len(files)} cases, 1 failed, the others not run yet"
     assert read["page"]["failed"].startswith(f"`{row}` at φ = 0.10, {rate:g} s⁻¹ (SimulationError")
+    # the cases not run are named, per φ and rate, and the failed one is not among them
+    assert res["not_run"] == [] and res["page"]["left_out"] == "nothing"
+    for c in read["not_run"]:
+        case = sweep.row_case(c["row"], phi=c["phi"], shear_rate=c["shear_rate"], **fixed)
+        assert not result_path(partial, case).exists() and not failure_path(partial, case).exists()
+        assert f"at φ = {c['phi']:.2f}, {c['shear_rate']:g} s⁻¹" in read["page"]["left_out"]
+    assert {"row": row, "phi": 0.1, "shear_rate": rate} not in read["not_run"]
+    assert len(read["not_run"]) + 3 + 1 >= len(files)     # (rows share their pure fluid: counted per row)
 
 
 def test_a_row_reaches_the_papers_increase_only_when_steady_and_within_two_errors():
@@ -225,14 +233,19 @@ def test_the_pages_words_on_the_mesh_and_the_void_fraction_hold_for_the_committe
     assert paper - c2["motor_torque"] > 2 * c2["motor_torque_error"]
 
 
-def test_the_full_runs_one_intercept_is_negative_as_the_page_says():
-    """The page: at 20 1/s only the default has run, and its particles' intercept at φ = 10 % is negative beyond
-    two standard errors (no "yield stress")."""
+def test_the_full_runs_intercepts_are_every_row_run_at_both_rates_and_none_is_a_yield_stress():
+    """The page's intercept table holds a fit for every row whose cases ran at both rates (φ = 10 %), and the
+    default's particle intercept is negative beyond two standard errors: no "yield stress" in the default
+    model, and none in any steady row."""
     res = _committed_full_run()
+    ran = {(c["row"], c["phi"], c["shear_rate"]) for c in res["cases"]}
+    both = {(row, 0.1) for row in res["rows"]
+            if all((row, phi, g) in ran for phi in (0.0, 0.1) for g in res["rates"])}
     fits = {(f["row"], f["phi"]): f for f in res["fits"]}
-    assert list(fits) == [("default", 0.1)]
+    assert set(fits) == both and ("default", 0.1) in both
     f = fits["default", 0.1]
     assert f["steady"] and f["particle_intercept"] + 2 * f["particle_intercept_error"] < 0
+    assert not any(f["steady"] and f["particle_intercept"] - 2 * f["particle_intercept_error"] > 0
+                   for f in fits.values())
     assert res["page"]["positive_intercepts"] == "none of the steady rows"
-    ran_at_20 = {c["row"] for c in res["cases"] if c["shear_rate"] == 20.0 and c["phi"] > 0}
-    assert ran_at_20 == {"default"}
+    assert "`default` (φ = 0.10)" in res["page"]["negative_intercepts"]

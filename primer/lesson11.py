@@ -177,6 +177,7 @@ def compute(params: dict, seed: int = 0, out=None) -> dict:
                "phis": phis, "rates": rates, "cases_dir": str(sweep.out), "cases": cases, "increase": table,
                "fits": fits, "failed": failed, "missing": missing, "not_run": not_run, "total_cases": len(sweep.cases),
                "paper_increase_at_100": {f"{k:.2f}": v for k, v in PAPER_INCREASE_AT_100.items()}}
+    results["plate_solid_fraction"] = _plate_solid_fractions(sweep, phis, max(rates), fixed)
     ref = sweep.row_case(next(iter(sweep.rows)), phi=max(phis), shear_rate=max(rates), **fixed)
     settling = ref.replace(buoyancy=False).settling_speed      # its whole weight: heavy particles
     results["settling"] = {"speed": settling, "gap_time": ref.gap / settling, "diffusion_time": ref.diffusion_time,
@@ -184,6 +185,30 @@ def compute(params: dict, seed: int = 0, out=None) -> dict:
     results["page"] = _page(results)
     results["summary"] = _summary(results)
     return results
+
+
+def reading_ratio(entry) -> float:
+    """How much the fluid's own reaction (ε τ) reads above (+) or below (-) Eq 7's τ in a row, both against
+    their pure fluid: (1 + increase by ε τ) / (1 + increase by τ) - 1."""
+    return (1.0 + entry["motor_fluid_torque"]) / (1.0 + entry["fluid_torque"]) - 1.0
+
+
+def _plate_solid_fractions(sweep, phis, rate, fixed) -> dict:
+    """Each row's solid fraction on the top plate at its initial packing, weighted as the torque weighs it
+    (:func:`~primer.coupling.budgets.plate_solid_fraction`), by ``"row_φ"``: what the void-fraction method
+    puts on the plate before the flow has moved a particle (a few seconds per coupling method, nothing run)."""
+    from .coupling.budgets import plate_solid_fraction
+    from .coupling.rheometer import CoupledRheometer
+    known, out = {}, {}
+    for row, phi in itertools.product(sweep.rows, (p for p in phis if p > 0)):
+        case = sweep.row_case(row, phi=phi, shear_rate=rate, **fixed)
+        # the packing and ε depend on these only: rows that change the forces share a value
+        key = (case.mesh, case.void_fraction, case.kernel_width, case.void_fraction_min, case.phi, case.seed,
+               case.sector, case.plate_radius, case.gap, case.particle_radius)
+        if key not in known:
+            known[key] = plate_solid_fraction(CoupledRheometer(case))
+        out[f"{row}_{phi:.2f}"] = known[key]
+    return out
 
 
 def _status(entry) -> str:
@@ -238,6 +263,8 @@ def _page(res) -> dict:
         key = f"{e['row']}_{e['phi']:.2f}_{e['shear_rate']:g}"
         page["words"][key] = {k: _word(e[k], e[k + "_error"], e["steady"]) for k in MEASURES}
         page["cells"][key] = {k: _cell(e[k], e[k + "_error"], e["steady"]) for k in MEASURES}
+        ratio = f"{100 * reading_ratio(e):+.2f} %"
+        page.setdefault("reading_ratio", {})[key] = ratio if e["steady"] else f"({ratio}, not steady)"
     for c in res["cases"]:
         if c["phi"] > 0 and c["total_torque"]:
             page["contact_share"][f"{c['row']}_{c['phi']:.2f}_{c['shear_rate']:g}"] = c["contact_torque"] / c["total_torque"]
@@ -285,6 +312,29 @@ def _page(res) -> dict:
     page["negative_intercepts"] = _names(negative, "none of the steady rows")
     page["fit_rows"] = _names([f"`{f['row']}` (φ = {f['phi']:.2f})" for f in res["fits"]], "no row")
     page["left_out"] = _left_out(res)
+    page["plate_solid"] = {}
+    for e in res["increase"]:
+        if e["shear_rate"] != max(res["rates"]):
+            continue
+        key = f"{e['row']}_{e['phi']:.2f}"
+        solid = res.get("plate_solid_fraction", {}).get(key)
+        if solid is not None:
+            ratio = f"{100 * reading_ratio(e):+.2f} %"
+            page["plate_solid"].setdefault(f"{e['phi']:.2f}", []).append(
+                f"| `{e['row']}` | {100 * solid:.2f} % | {ratio if e['steady'] else f'({ratio}, not steady)'} |")
+    solid_of = res.get("plate_solid_fraction", {})
+    page["plate_solid_value"] = {k: f"{100 * v:.2f} %" for k, v in solid_of.items()}
+    # the kernel rows whose particles stay spread (buoyant): how well the start's solid predicts the end's shortfall
+    spread = [e for e in res["increase"] if e["steady"] and e["shear_rate"] == max(res["rates"])
+              and res["changes"][e["row"]].get("void_fraction", "kernel") == "kernel"
+              and res["changes"][e["row"]].get("buoyancy", True) and f"{e['row']}_{e['phi']:.2f}" in solid_of]
+    page["plate_solid_agreement"] = {}
+    for phi in sorted({e["phi"] for e in spread}):
+        dev = max(abs(reading_ratio(e) + solid_of[f"{e['row']}_{phi:.2f}"]) for e in spread if e["phi"] == phi)
+        page["plate_solid_agreement"][f"{phi:.2f}"] = f"{100 * dev:.2f}"
+    page["plate_solid"] = {k: "\n".join(["| row | solid on the top plate at the start (r³-weighted) | "
+                                         "ε τ reading against τ reading, at the end |", "|---|---|---|"] + v)
+                           for k, v in page["plate_solid"].items()}
     steady = [e for e in res["increase"] if e["steady"]]
     page["steady_count"] = f"{len(steady)} of {len(res['increase'])}"
     return page

@@ -43,6 +43,26 @@ def test_ramps_and_layers():
     assert np.allclose(chi[:, 2], 1.0) and np.allclose(chi[:, 0], 0.0)
 
 
+def test_the_plate_weighting_is_the_torques_and_exact_for_p1():
+    """∫ r³ f dr / ∫ r³ dr on the plate: 1 for f = 1, 4/5 for f = r/R (both exact for P1 fields, to round-off),
+    and the two plates apart; the kernel's solid on the plates of a real packing lies between 0 and φ."""
+    from primer.fem.mesh import rheometer_mesh
+    from primer.geometry import ParallelPlate
+    mesh = rheometer_mesh(ParallelPlate(3e-3, 5e-4), "M1")
+    r, z = mesh.p
+    assert B.plate_weighted_mean(mesh, np.ones_like(r)) == pytest.approx(1.0, rel=1e-13)
+    assert B.plate_weighted_mean(mesh, r / r.max()) == pytest.approx(0.8, rel=1e-13)
+    assert B.plate_weighted_mean(mesh, z / z.max(), "top") == pytest.approx(1.0, rel=1e-13)
+    assert B.plate_weighted_mean(mesh, z / z.max(), "bottom") == pytest.approx(0.0, abs=1e-15)
+    with pytest.raises(ValueError, match="plate = 'side' is not allowed"):
+        B.plate_weighted_mean(mesh, r, "side")
+    sim = CoupledRheometer(SuspensionCase(**SMALL))
+    kernel, centre = B.plate_solid_fraction(sim), B.plate_solid_fraction(
+        CoupledRheometer(SuspensionCase(**(SMALL | dict(void_fraction="centre")))))
+    assert 0 < centre < kernel < SMALL["phi"]
+    assert B.plate_solid_fraction(CoupledRheometer(SuspensionCase(**(SMALL | dict(phi=0.0))))) == 0.0
+
+
 def test_torque_identity_of_the_fluid_is_exact(steady):
     """Testing the discrete equations with r χ_b e_θ (in the P2 space) must give, per step and bin,
     fluid carriers - fluid sources = the plate's reaction torque to the Newton tolerance (1e-10 of a

@@ -249,3 +249,26 @@ def test_the_full_runs_intercepts_are_every_row_run_at_both_rates_and_none_is_a_
                    for f in fits.values())
     assert res["page"]["positive_intercepts"] == "none of the steady rows"
     assert "`default` (φ = 0.10)" in res["page"]["negative_intercepts"]
+
+
+def test_the_kernels_solid_on_the_plate_accounts_for_the_fluid_readings_shortfall_at_ten_percent():
+    """The page's section "The fluid's reading and the solid on the plate" (φ = 10 %, 100 1/s): the kernel puts
+    about 6 % solid on the top plate at the start and the centre void fraction under 1 %; every steady, buoyant
+    kernel row's ε τ reading falls short of its τ reading by that solid fraction within half a percentage point
+    (the start's packing against the steady one; were the shortfall something else, the rows would scatter by
+    points, as they do at 30 %); without buoyancy the shortfall is smaller by more than two points; with the
+    centre void fraction the reading is not short."""
+    res = _committed_full_run()
+    solid = res["plate_solid_fraction"]
+    inc = {r["row"]: r for r in res["increase"] if r["shear_rate"] == 100.0 and r["phi"] == 0.1}
+    assert 0.05 < solid["default_0.10"] < 0.08 and solid["centre_0.10"] < 0.01 and solid["M2_centre_0.10"] < 0.01
+    kernel = [row for row, e in inc.items() if e["steady"] and "void_fraction" not in res["changes"][row]
+              and res["changes"][row].get("buoyancy", True)]
+    assert {"default", "M2", "M3", "frictionless", "stiffer"} <= set(kernel)
+    for row in kernel:
+        assert abs(lesson11.reading_ratio(inc[row]) + solid[f"{row}_0.10"]) < 0.005, row
+    assert lesson11.reading_ratio(inc["no_buoyancy"]) - lesson11.reading_ratio(inc["default"]) > 0.02
+    assert lesson11.reading_ratio(inc["centre"]) > -0.01 and lesson11.reading_ratio(inc["M2_centre"]) > 0
+    # at 30 % the start does not predict the end (the page says so): the steady rows scatter by points
+    at30 = [r for r in res["increase"] if r["shear_rate"] == 100.0 and r["phi"] == 0.3 and r["steady"]]
+    assert max(abs(lesson11.reading_ratio(r) + solid[f"{r['row']}_0.30"]) for r in at30) > 0.03

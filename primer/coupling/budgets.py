@@ -149,6 +149,39 @@ def plate_reaction_torque(rheo) -> float:
     return rheo.d.reaction_torque(rheo.fluid.residual(rheo.x), "top")
 
 
+def plate_weighted_mean(mesh, vertex_values, plate="top") -> float:
+    """∫ r³ f dr / ∫ r³ dr of a P1 field f along a plate (z = max or min of ``mesh``): f weighted as the plate
+    torque of the torsional flow weighs it (τ_θz ∝ r, so r² τ ∝ r³). Exact for P1 (3-point Gauss per edge)."""
+    if plate not in ("top", "bottom"):
+        raise ValueError(f"plate = {plate!r} is not allowed: use 'top' or 'bottom'")
+    p = mesh.p
+    on = np.flatnonzero(np.isclose(p[1], p[1].max() if plate == "top" else p[1].min()))
+    on = on[np.argsort(p[0, on])]
+    r, f = p[0, on], np.asarray(vertex_values, float)[on]
+    nodes, weights = np.polynomial.legendre.leggauss(3)
+    h = np.diff(r)[:, None]
+    x = r[:-1, None] + 0.5 * h * (nodes + 1.0)
+    fx = f[:-1, None] + (f[1:, None] - f[:-1, None]) * (x - r[:-1, None]) / h
+    return float(np.sum(0.5 * h * weights * x**3 * fx)) / ((r[-1] ** 4 - r[0] ** 4) / 4.0)
+
+
+def plate_solid_fraction(rheo, plate="top") -> float:
+    """The solid fraction 1 - ε on a plate [-], weighted as the plate torque weighs it
+    (:func:`plate_weighted_mean`), ε the void fraction of the case's coupling method at the particles'
+    present positions.
+
+    The fluid of set II carries ε τ (module docstring): where the void fraction puts solid on a plate, the
+    fluid's own reaction falls short of Eq 7's ∫ r² τ by about this fraction. Spheres touching a plane cover
+    none of its area, so a value above zero is the coupling method's smoothing, not the particles."""
+    if plate not in ("top", "bottom"):
+        raise ValueError(f"plate = {plate!r} is not allowed: use 'top' or 'bottom'")
+    if not rheo.n:
+        return 0.0
+    k, _ = rheo._kernel()
+    eps, _ = k.void_fraction(rheo.volume * rheo.multiplicity, rheo.case.void_fraction_min)
+    return plate_weighted_mean(rheo.d.mesh, 1.0 - eps, plate)
+
+
 def _drag_residual(rheo):
     drag = rheo.fluid.drag
     return drag.apply(rheo.x) - drag.load

@@ -50,6 +50,29 @@ def test_centre_method_also_balances():
     assert max(r.momentum_imbalance for r in run.records) < 1e-12
 
 
+def test_a_held_drag_that_would_amplify_the_slip_stops_the_run_at_once_and_says_why():
+    """The centre void fraction on M3 (cells smaller than a particle) crowds cells to the clip ε = 0.3: the
+    drag relaxation time m/β falls below half the coupling interval (β Δt/m ≈ 3 at the paper's scale at t = 0,
+    measured; the run then failed with a runaway overlap at DEM step 2499, the atlas's M3_centre case). The
+    run stops at its first coupling step and names the cause; with the drag re-evaluated every DEM step it
+    runs; and the kernel void fraction on M1 (β Δt/m ≈ 0.2) never trips it."""
+    from primer.coupling import forces as fp
+    from primer.coupling.rheometer import HeldDragError
+    case = SuspensionCase(**(SHORT | dict(phi=0.1, sector=8, mesh="M3", void_fraction="centre", t_end=0.0008)))
+    run = CoupledRheometer(case)
+    with pytest.raises(HeldDragError, match=r"held drag is unstable at t = 0 s: β Δt/m = \d+\.\d+ > 2 .*void "
+                                            r"fraction 0\.[0-9]+.*force_update = 'every_step', or cfd_dt <"):
+        run.step()
+    assert not run.records
+    every = CoupledRheometer(case.replace(force_update="every_step"))
+    every.run()
+    assert len(every.records) == 2
+    default = CoupledRheometer(SuspensionCase(**(SHORT | dict(sector=8, t_end=0.0008))))
+    default.run()
+    ex = default.exchange
+    assert fp.held_drag_ratio(ex["beta"], default.state.mass, default.case.cfd_dt).max() < 0.5
+
+
 def test_checkpoint_restart_is_bit_identical(tmp_path):
     case = SuspensionCase(**(SHORT | dict(t_end=0.0024)))
     ref = CoupledRheometer(case)

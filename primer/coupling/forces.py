@@ -28,6 +28,17 @@ def drag_coefficients(law, fluid_velocity, particle_velocity, void_fraction, dia
     return law(slip, diameter, void_fraction, viscosity, density)
 
 
+HELD_DRAG_LIMIT = 2.0
+"""The largest β Δt / m a drag held over Δt can have: the slip s = u - v it relaxes then changes over the step as
+s ← (1 - β Δt / m) s, which grows in size above 2 (and changes sign above 1)."""
+
+
+def held_drag_ratio(beta, mass, interval):
+    """β_i Δt / m_i [-] of each particle for a drag held over ``interval`` Δt [s] (``force_update="held"``):
+    the step over the particle's drag relaxation time m/β [s], to be below :data:`HELD_DRAG_LIMIT`."""
+    return np.asarray(beta) * interval / np.asarray(mass)
+
+
 def drag_force(beta, fluid_velocity, particle_velocity):
     """β (ũ - v) [N] on each particle."""
     return beta[:, None] * (fluid_velocity - particle_velocity)

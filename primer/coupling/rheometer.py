@@ -36,8 +36,14 @@ from .case import FORCE_UPDATES, SuspensionCase
 from .fluid import VolumeAveragedFluid
 from .kernel import build_kernel, cylindrical, to_cartesian, to_local
 
-__all__ = ["SuspensionCase", "CouplingRecord", "CoupledRheometer", "run_to_steady_state", "case_file",
-           "FORCE_UPDATES"]
+__all__ = ["SuspensionCase", "CouplingRecord", "CoupledRheometer", "HeldDragError", "run_to_steady_state",
+           "case_file", "FORCE_UPDATES"]
+
+
+class HeldDragError(RuntimeError):
+    """A coupled run stopped because a drag held over the coupling interval would amplify the slip it
+    relaxes (β Δt/m above :data:`~primer.coupling.forces.HELD_DRAG_LIMIT`); the message names the particle,
+    its void fraction and the remedies."""
 
 
 CHORD_CONTRACTION = 0.05
@@ -178,6 +184,23 @@ class CoupledRheometer:
         self.sim.step(c.coupling_interval, step_forces=forces)
         self._step_forces = forces
 
+    def _check_held_drag(self, beta, eps_at_particles) -> None:
+        """Stop before a held drag amplifies the slip (:data:`~.forces.HELD_DRAG_LIMIT`). The case's own check
+        (``SuspensionCase.slip_relaxation_time``) uses the mean void fraction; a crowded cell (a clipped
+        centre void fraction on cells smaller than a particle) shortens the relaxation far below it, and
+        the alternative to stopping here is a runaway overlap some thousands of DEM steps later."""
+        c = self.case
+        ratio = fp.held_drag_ratio(beta, self.state.mass, c.cfd_dt)
+        i = int(np.argmax(ratio))
+        if ratio[i] > fp.HELD_DRAG_LIMIT:
+            relax = self.state.mass[i] / beta[i]
+            raise HeldDragError(
+                f"held drag is unstable at t = {self.time:.4g} s: β Δt/m = {ratio[i]:.2f} > {fp.HELD_DRAG_LIMIT:g} "
+                f"for particle {i} (void fraction {eps_at_particles[i]:.3f}, drag = {c.drag!r}): its drag "
+                f"relaxation time m/β = {relax:.3g} s is shorter than half the coupling interval cfd_dt = "
+                f"{c.cfd_dt:g} s, so the drag held over it overshoots the slip it relaxes. Use "
+                f"force_update = 'every_step', or cfd_dt < {fp.HELD_DRAG_LIMIT * relax:.2g} s")
+
     def step(self):
         """One coupling step; returns its :class:`CouplingRecord`."""
         c = self.case
@@ -192,6 +215,8 @@ class CoupledRheometer:
             v_local = to_local(self.state.vel, th)
             beta = fp.drag_coefficients(self.drag_law, self._fluid_at_particles(k, self.x), v_local,
                                         k.interpolate(eps), 2 * c.particle_radius, c.viscosity, c.fluid_density)
+            if c.force_update == "held":
+                self._check_held_drag(beta, k.interpolate(eps))
             self.fluid.drag = fp.drag_operator(k.weights, beta, v_local, self.fluid.vertex_dofs, self.d.basis.N, m)
         else:
             eps, clipped, k = np.ones(self.d.mesh.p.shape[1]), 0, None

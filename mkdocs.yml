@@ -3,6 +3,9 @@ site_description: A teaching-and-verification suite for CFD-DEM of particle-fill
 docs_dir: lessons
 site_dir: site
 strict: true
+# a lesson's intermediate files (lesson 11's sweep cases) come along with its outputs; they are not pages
+exclude_docs: |
+  img/generated/*/atlas-cases/
 theme:
   name: material
   font: false            # no Google Fonts: the site must work offline

@@ -310,6 +310,9 @@ def _page(res) -> dict:
     negative = [f"`{f['row']}` (φ = {f['phi']:.2f})" for f in res["fits"]
                 if f["steady"] and f["particle_intercept"] + 2 * f["particle_intercept_error"] < 0]
     page["negative_intercepts"] = _names(negative, "none of the steady rows")
+    zero = [f"`{f['row']}` (φ = {f['phi']:.2f})" for f in res["fits"]
+            if f["steady"] and abs(f["particle_intercept"]) <= 2 * f["particle_intercept_error"]]
+    page["zero_intercepts"] = _names(zero, "none of the steady rows")
     page["fit_rows"] = _names([f"`{f['row']}` (φ = {f['phi']:.2f})" for f in res["fits"]], "no row")
     page["left_out"] = _left_out(res)
     page["plate_solid"] = {}

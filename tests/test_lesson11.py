@@ -249,6 +249,15 @@ def test_the_full_runs_intercepts_are_every_row_run_at_both_rates_and_none_is_a_
                    for f in fits.values())
     assert res["page"]["positive_intercepts"] == "none of the steady rows"
     assert "`default` (φ = 0.10)" in res["page"]["negative_intercepts"]
+    # the page: without plate friction no intercept; with it, an added torque that grows faster than the rate
+    for row in ("frictionless", "wall_frictionless"):
+        f = fits[row, 0.1]
+        assert f["steady"] and abs(f["particle_intercept"]) <= 2 * f["particle_intercept_error"], row
+    inc = {(e["row"], e["shear_rate"]): e for e in res["increase"] if e["phi"] == 0.1}
+    lo, hi = inc["default", 20.0], inc["default", 100.0]
+    assert hi["total_torque"] - lo["total_torque"] > 2 * math.hypot(hi["total_torque_error"], lo["total_torque_error"])
+    for rate in (20.0, 100.0):      # "almost nothing": under a tenth of the default's at the same rate
+        assert abs(inc["wall_frictionless", rate]["total_torque"]) < 0.1 * inc["default", rate]["total_torque"]
 
 
 def test_the_kernels_solid_on_the_plate_accounts_for_the_fluid_readings_shortfall_at_ten_percent():

@@ -247,7 +247,7 @@ def _page(res) -> dict:
     page["cases_run"] = (f"{done} cases" if done == res["total_cases"] else f"{done} of its {res['total_cases']} cases"
                          + (f", {n_failed} failed" if n_failed else "")
                          + (", the others not run yet" if res["missing"] else ""))
-    page["failed"] = ("; ".join(f"`{f['row']}` at φ = {f['phi']:.2f}, {f['shear_rate']:g} s⁻¹ ({f['error']})"
+    page["failed"] = ("; ".join(f"`{f['row']}` at φ = {f['phi']:.2f}, {f['shear_rate']:g} s⁻¹ ({_short_error(f['error'])})"
                                 for f in res["failed"]) or "none")
     for rate in res["rates"]:
         for phi in (p for p in res["phis"] if p > 0):
@@ -309,11 +309,15 @@ def _page(res) -> dict:
                                    "none of the steady rows")
     negative = [f"`{f['row']}` (φ = {f['phi']:.2f})" for f in res["fits"]
                 if f["steady"] and f["particle_intercept"] + 2 * f["particle_intercept_error"] < 0]
-    page["negative_intercepts"] = _names(negative, "none of the steady rows")
+    n_steady = sum(f["steady"] for f in res["fits"])
+    page["negative_intercepts"] = (f"{len(negative)} of the {n_steady} steady rows" if negative else
+                                   "none of the steady rows")
     zero = [f"`{f['row']}` (φ = {f['phi']:.2f})" for f in res["fits"]
             if f["steady"] and abs(f["particle_intercept"]) <= 2 * f["particle_intercept_error"]]
     page["zero_intercepts"] = _names(zero, "none of the steady rows")
-    page["fit_rows"] = _names([f"`{f['row']}` (φ = {f['phi']:.2f})" for f in res["fits"]], "no row")
+    fit_phis = sorted({f["phi"] for f in res["fits"]})
+    page["fit_rows"] = (f"{len(res['fits'])} rows, at φ = " + ", ".join(f"{100 * p:g} %" for p in fit_phis)
+                        if res["fits"] else "no row")
     page["left_out"] = _left_out(res)
     page["plate_solid"] = {}
     for e in res["increase"]:
@@ -341,6 +345,14 @@ def _page(res) -> dict:
     steady = [e for e in res["increase"] if e["steady"]]
     page["steady_count"] = f"{len(steady)} of {len(res['increase'])}"
     return page
+
+
+def _short_error(error: str) -> str:
+    """A failure's error up to its cause: without the checkpoint's file name or the remedies that follow the
+    first closing bracket (the sweep's failure file keeps the whole message)."""
+    text = error.split("; checkpoint")[0]
+    end = text.find("): ")
+    return text[:end + 1] if end > 0 else text
 
 
 def _names(items: list, none: str) -> str:

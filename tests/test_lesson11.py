@@ -152,6 +152,16 @@ def test_read_only_counts_the_missing_cases_and_runs_nothing(tiny, tmp_path):
     assert len(read["not_run"]) + 3 + 1 >= len(files)     # (rows share their pure fluid: counted per row)
 
 
+def test_a_failure_is_named_by_its_cause_without_the_remedies_or_the_checkpoint():
+    held = ("HeldDragError: held drag is unstable at t = 0 s: β Δt/m = 3.08 > 2 for particle 1 (void fraction "
+            "0.345, drag = 'di_felice'): its drag relaxation time m/β = 0.00013 s is shorter than ...")
+    assert lesson11._short_error(held).endswith("(void fraction 0.345, drag = 'di_felice')")
+    dem = ("SimulationError: DEM run stopped at step 242603: runaway overlap (overlap above the limit) (particle id "
+           "1104); checkpoint written to dem-failure-step242603.npz")
+    assert lesson11._short_error(dem) == dem.split("; checkpoint")[0]
+    assert lesson11._short_error("ValueError: bad") == "ValueError: bad"
+
+
 def test_a_row_reaches_the_papers_increase_only_when_steady_and_within_two_errors():
     def entry(row, value, error, steady):
         return ({"row": row, "phi": 0.1, "shear_rate": 100.0, "steady": steady, "t_end": 4.0, "strain_units": 400.0}
@@ -227,7 +237,9 @@ def test_the_pages_words_on_the_mesh_and_the_void_fraction_hold_for_the_committe
     assert max(kernel) - min(kernel) < 0.2 * (paper - max(kernel))
     c1, c2 = inc["centre"], inc["M2_centre"]
     assert c2["total_torque"] - c1["total_torque"] > 2 * math.hypot(c1["total_torque_error"], c2["total_torque_error"])
-    assert any(f["row"] == "M3_centre" and f["phi"] == 0.1 for f in res["failed"])
+    failed = {(f["row"], f["phi"]): f["error"] for f in res["failed"] if f["shear_rate"] == 100.0}
+    assert failed[("M3_centre", 0.1)].startswith("HeldDragError: held drag is unstable at t = 0 s")
+    assert failed[("M2_centre", 0.3)].startswith("HeldDragError: held drag is unstable at t = 0 s")
     best = max((r[m], r["row"], m) for r in inc.values() for m in lesson11.MEASURES if r["steady"] and r[m] is not None)
     assert best[1:] == ("M2_centre", "motor_torque")
     assert paper - c2["motor_torque"] > 2 * c2["motor_torque_error"]
@@ -248,7 +260,7 @@ def test_the_full_runs_intercepts_are_every_row_run_at_both_rates_and_none_is_a_
     assert not any(f["steady"] and f["particle_intercept"] - 2 * f["particle_intercept_error"] > 0
                    for f in fits.values())
     assert res["page"]["positive_intercepts"] == "none of the steady rows"
-    assert "`default` (φ = 0.10)" in res["page"]["negative_intercepts"]
+    assert res["page"]["negative_intercepts"].endswith(f"of the {sum(f['steady'] for f in fits.values())} steady rows")
     # the page: without plate friction no intercept; with it, an added torque that grows faster than the rate
     for row in ("frictionless", "wall_frictionless"):
         f = fits[row, 0.1]

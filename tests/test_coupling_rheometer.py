@@ -50,27 +50,46 @@ def test_centre_method_also_balances():
     assert max(r.momentum_imbalance for r in run.records) < 1e-12
 
 
-def test_a_held_drag_that_would_amplify_the_slip_stops_the_run_at_once_and_says_why():
+def test_the_slip_a_held_drag_amplifies_is_the_product_of_its_factors():
+    """|1 - β Δt/m| per step, never below 1: β Δt/m = 3 reaches the limit in 4 steps (2⁴ = 16 > 10, 2³ = 8 not);
+    2.02 for a hundred steps stays below it (1.02¹⁰⁰ = 7.2); a damped step cancels growth down to 1."""
+    from primer.coupling import forces as fp
+    g = np.ones(3)
+    for step in range(100):
+        g = fp.held_drag_growth(g, np.array([3.0, 2.02, 0.5]))
+        if step == 2:
+            assert g[0] == pytest.approx(8.0) and g[0] < fp.SLIP_GROWTH_LIMIT
+        if step == 3:
+            assert g[0] == pytest.approx(16.0) and g[0] > fp.SLIP_GROWTH_LIMIT
+    assert g[1] == pytest.approx(1.02**100) and g[1] < fp.SLIP_GROWTH_LIMIT and g[2] == 1.0
+    assert fp.held_drag_growth(np.array([5.0]), np.array([1.5]))[0] == pytest.approx(2.5)
+    assert fp.held_drag_growth(np.array([1.2]), np.array([1.9]))[0] == pytest.approx(1.08)
+
+
+def test_a_held_drag_that_amplifies_the_slip_stops_the_run_within_steps_and_says_why():
     """The centre void fraction on M3 (cells smaller than a particle) crowds cells to the clip ε = 0.3: the
-    drag relaxation time m/β falls below half the coupling interval (β Δt/m ≈ 3 at the paper's scale at t = 0,
-    measured; the run then failed with a runaway overlap at DEM step 2499, the atlas's M3_centre case). The
-    run stops at its first coupling step and names the cause; with the drag re-evaluated every DEM step it
-    runs; and the kernel void fraction on M1 (β Δt/m ≈ 0.2) never trips it."""
+    drag relaxation time m/β falls below half the coupling interval (β Δt/m ≈ 3.1 from t = 0 at the paper's
+    scale, measured; without the check the slip grew from 2e-5 to 0.13 m/s in 20 coupling steps and the run
+    failed with a runaway overlap at DEM step 2499, the atlas's M3_centre case). The run stops within a few
+    coupling steps and names the cause; with the drag re-evaluated every DEM step it runs; and the kernel void
+    fraction on M1 (β Δt/m < 0.5) never amplifies a slip."""
     from primer.coupling import forces as fp
     from primer.coupling.rheometer import HeldDragError
-    case = SuspensionCase(**(SHORT | dict(phi=0.1, sector=8, mesh="M3", void_fraction="centre", t_end=0.0008)))
+    case = SuspensionCase(**(SHORT | dict(phi=0.1, sector=8, mesh="M3", void_fraction="centre", t_end=0.004)))
     run = CoupledRheometer(case)
-    with pytest.raises(HeldDragError, match=r"held drag is unstable at t = 0 s: β Δt/m = \d+\.\d+ > 2 .*void "
-                                            r"fraction 0\.[0-9]+.*force_update = 'every_step', or cfd_dt <"):
-        run.step()
-    assert not run.records
-    every = CoupledRheometer(case.replace(force_update="every_step"))
+    with pytest.raises(HeldDragError, match=r"held drag is unstable at t = .* s: it has amplified the slip of "
+                                            r"particle \d+ \d+(\.\d+)?-fold \(β Δt/m = \d+\.\d+ > 2 now, void fraction "
+                                            r"0\.[0-9]+.*force_update = 'every_step', or cfd_dt <"):
+        run.run()
+    assert 1 <= len(run.records) <= 5
+    every = CoupledRheometer(case.replace(force_update="every_step", t_end=0.0008))
     every.run()
     assert len(every.records) == 2
     default = CoupledRheometer(SuspensionCase(**(SHORT | dict(sector=8, t_end=0.0008))))
     default.run()
     ex = default.exchange
     assert fp.held_drag_ratio(ex["beta"], default.state.mass, default.case.cfd_dt).max() < 0.5
+    assert np.all(default.slip_growth == 1.0)
 
 
 def test_checkpoint_restart_is_bit_identical(tmp_path):

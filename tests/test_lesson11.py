@@ -153,9 +153,10 @@ def test_read_only_counts_the_missing_cases_and_runs_nothing(tiny, tmp_path):
 
 
 def test_a_failure_is_named_by_its_cause_without_the_remedies_or_the_checkpoint():
-    held = ("HeldDragError: held drag is unstable at t = 0 s: β Δt/m = 3.08 > 2 for particle 1 (void fraction "
-            "0.345, drag = 'di_felice'): its drag relaxation time m/β = 0.00013 s is shorter than ...")
-    assert lesson11._short_error(held).endswith("(void fraction 0.345, drag = 'di_felice')")
+    held = ("HeldDragError: held drag is unstable at t = 0.0012 s: it has amplified the slip of particle 1 18.3-fold "
+            "(β Δt/m = 3.07 > 2 now, void fraction 0.345, drag = 'di_felice'): its drag relaxation time m/β = ...")
+    assert lesson11._short_error(held).endswith("18.3-fold (β Δt/m = 3.07 > 2 now, void fraction 0.345, drag = "
+                                                "'di_felice')")
     dem = ("SimulationError: DEM run stopped at step 242603: runaway overlap (overlap above the limit) (particle id "
            "1104); checkpoint written to dem-failure-step242603.npz")
     assert lesson11._short_error(dem) == dem.split("; checkpoint")[0]
@@ -238,8 +239,9 @@ def test_the_pages_words_on_the_mesh_and_the_void_fraction_hold_for_the_committe
     c1, c2 = inc["centre"], inc["M2_centre"]
     assert c2["total_torque"] - c1["total_torque"] > 2 * math.hypot(c1["total_torque_error"], c2["total_torque_error"])
     failed = {(f["row"], f["phi"]): f["error"] for f in res["failed"] if f["shear_rate"] == 100.0}
-    assert failed[("M3_centre", 0.1)].startswith("HeldDragError: held drag is unstable at t = 0 s")
-    assert failed[("M2_centre", 0.3)].startswith("HeldDragError: held drag is unstable at t = 0 s")
+    for key in (("M3_centre", 0.1), ("M2_centre", 0.3)):     # "within a few coupling steps" (0.4 ms each)
+        t = float(re.match(r"HeldDragError: held drag is unstable at t = ([0-9.e-]+) s", failed[key]).group(1))
+        assert t <= 5 * 4e-4, key
     best = max((r[m], r["row"], m) for r in inc.values() for m in lesson11.MEASURES if r["steady"] and r[m] is not None)
     assert best[1:] == ("M2_centre", "motor_torque")
     assert paper - c2["motor_torque"] > 2 * c2["motor_torque_error"]

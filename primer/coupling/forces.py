@@ -31,12 +31,22 @@ def drag_coefficients(law, fluid_velocity, particle_velocity, void_fraction, dia
 HELD_DRAG_LIMIT = 2.0
 """The largest β Δt / m a drag held over Δt can have: the slip s = u - v it relaxes then changes over the step as
 s ← (1 - β Δt / m) s, which grows in size above 2 (and changes sign above 1)."""
+SLIP_GROWTH_LIMIT = 10.0
+"""How far the held drag may amplify a particle's slip (the product of |1 - β Δt/m| over the coupling steps,
+never below 1) before a run is stopped: a particle that crosses the limit of stability for a moment
+(β Δt/m = 2.02 for one step is a growth of 2 %) is not an instability; β Δt/m = 3 reaches it in 4 steps."""
 
 
 def held_drag_ratio(beta, mass, interval):
     """β_i Δt / m_i [-] of each particle for a drag held over ``interval`` Δt [s] (``force_update="held"``):
     the step over the particle's drag relaxation time m/β [s], to be below :data:`HELD_DRAG_LIMIT`."""
     return np.asarray(beta) * interval / np.asarray(mass)
+
+
+def held_drag_growth(growth, ratio):
+    """Each particle's slip amplification after one more coupling step [-]: ``growth`` × |1 - β Δt/m|, held at
+    1 or more (a damped step cancels earlier growth, never more)."""
+    return np.maximum(np.asarray(growth) * np.abs(1.0 - np.asarray(ratio)), 1.0)
 
 
 def drag_force(beta, fluid_velocity, particle_velocity):

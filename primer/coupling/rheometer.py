@@ -41,9 +41,10 @@ __all__ = ["SuspensionCase", "CouplingRecord", "CoupledRheometer", "HeldDragErro
 
 
 class HeldDragError(RuntimeError):
-    """A coupled run stopped because a drag held over the coupling interval would amplify the slip it
-    relaxes (β Δt/m above :data:`~primer.coupling.forces.HELD_DRAG_LIMIT`); the message names the particle,
-    its void fraction and the remedies."""
+    """A coupled run stopped because a drag held over the coupling interval amplified a particle's slip instead
+    of relaxing it (β Δt/m above :data:`~primer.coupling.forces.HELD_DRAG_LIMIT` until the slip had grown past
+    :data:`~primer.coupling.forces.SLIP_GROWTH_LIMIT`); the message names the particle, its void fraction and
+    the remedies."""
 
 
 CHORD_CONTRACTION = 0.05
@@ -140,6 +141,7 @@ class CoupledRheometer:
         self.time = 0.0
         self.records: list[CouplingRecord] = []
         self.eps_prev = None
+        self.slip_growth = np.ones(self.n)   # what a held drag has amplified each slip by (see _check_held_drag)
         self.forces = np.zeros((self.n, 3))
         self._lu = None     # LU factors of the fluid Jacobian, reused across coupling steps while they serve
         # the fluid-particle exchange of the last coupling step, at its start (local components at the
@@ -185,21 +187,25 @@ class CoupledRheometer:
         self._step_forces = forces
 
     def _check_held_drag(self, beta, eps_at_particles) -> None:
-        """Stop before a held drag amplifies the slip (:data:`~.forces.HELD_DRAG_LIMIT`). The case's own check
-        (``SuspensionCase.slip_relaxation_time``) uses the mean void fraction; a crowded cell (a clipped
-        centre void fraction on cells smaller than a particle) shortens the relaxation far below it, and
-        the alternative to stopping here is a runaway overlap some thousands of DEM steps later."""
+        """Stop a run whose held drag amplifies a slip instead of relaxing it: each coupling step multiplies a
+        particle's slip by |1 - β Δt/m|, above 1 when β Δt/m > :data:`~.forces.HELD_DRAG_LIMIT`; the run stops
+        when the product has grown past :data:`~.forces.SLIP_GROWTH_LIMIT`. The case's own check
+        (``SuspensionCase.slip_relaxation_time``) uses the mean void fraction; a crowded cell (a clipped centre
+        void fraction on cells smaller than a particle) shortens the relaxation far below it, and the
+        alternative to stopping here is a runaway overlap some thousands of DEM steps later."""
         c = self.case
         ratio = fp.held_drag_ratio(beta, self.state.mass, c.cfd_dt)
-        i = int(np.argmax(ratio))
-        if ratio[i] > fp.HELD_DRAG_LIMIT:
+        self.slip_growth = fp.held_drag_growth(self.slip_growth, ratio)
+        i = int(np.argmax(self.slip_growth))
+        if self.slip_growth[i] > fp.SLIP_GROWTH_LIMIT:
             relax = self.state.mass[i] / beta[i]
             raise HeldDragError(
-                f"held drag is unstable at t = {self.time:.4g} s: β Δt/m = {ratio[i]:.2f} > {fp.HELD_DRAG_LIMIT:g} "
-                f"for particle {i} (void fraction {eps_at_particles[i]:.3f}, drag = {c.drag!r}): its drag "
-                f"relaxation time m/β = {relax:.3g} s is shorter than half the coupling interval cfd_dt = "
-                f"{c.cfd_dt:g} s, so the drag held over it overshoots the slip it relaxes. Use "
-                f"force_update = 'every_step', or cfd_dt < {fp.HELD_DRAG_LIMIT * relax:.2g} s")
+                f"held drag is unstable at t = {self.time:.4g} s: it has amplified the slip of particle {i} "
+                f"{self.slip_growth[i]:.3g}-fold (β Δt/m = {ratio[i]:.2f} > {fp.HELD_DRAG_LIMIT:g} now, void fraction "
+                f"{eps_at_particles[i]:.3f}, drag = {c.drag!r}): its drag relaxation time m/β = {relax:.3g} s is "
+                f"shorter than half the coupling interval cfd_dt = {c.cfd_dt:g} s, so the drag held over it "
+                f"overshoots the slip it relaxes. Use force_update = 'every_step', or cfd_dt < "
+                f"{fp.HELD_DRAG_LIMIT * relax:.2g} s")
 
     def step(self):
         """One coupling step; returns its :class:`CouplingRecord`."""
@@ -309,6 +315,7 @@ class CoupledRheometer:
         if self.n:
             self.sim.save(dem_path)
         np.savez(path, x=self.x, time=self.time, eps_prev=np.array([]) if self.eps_prev is None else self.eps_prev,
+                 slip_growth=self.slip_growth,
                  case=json.dumps(self.case.as_dict()), records=json.dumps([asdict(r) for r in self.records]),
                  has_dem=self.n > 0)
         self._lu = None
@@ -322,12 +329,15 @@ class CoupledRheometer:
         with np.load(path, allow_pickle=False) as z:
             case = SuspensionCase(**json.loads(str(z["case"])))
             x, t, eps_prev = z["x"].copy(), float(z["time"]), z["eps_prev"].copy()
+            slip_growth = z["slip_growth"].copy() if "slip_growth" in z.files else None
             records = [CouplingRecord(**r) for r in json.loads(str(z["records"]))]
             has_dem = bool(z["has_dem"])
         state = dem.State.load(path.with_suffix(".dem.npz")) if has_dem else None
         self = cls(case, state=state)
         self.x, self.time, self.records = x, t, records
         self.eps_prev = eps_prev if eps_prev.size else None
+        if slip_growth is not None:
+            self.slip_growth = slip_growth
         self._lu = None
         return self
 

@@ -319,29 +319,27 @@ def _page(res) -> dict:
     page["fit_rows"] = (f"{len(res['fits'])} rows, at φ = " + ", ".join(f"{100 * p:g} %" for p in fit_phis)
                         if res["fits"] else "no row")
     page["left_out"] = _left_out(res)
-    page["plate_solid"] = {}
-    for e in res["increase"]:
-        if e["shear_rate"] != max(res["rates"]):
-            continue
-        key = f"{e['row']}_{e['phi']:.2f}"
-        solid = res.get("plate_solid_fraction", {}).get(key)
-        if solid is not None:
-            ratio = f"{100 * reading_ratio(e):+.2f} %"
-            page["plate_solid"].setdefault(f"{e['phi']:.2f}", []).append(
-                f"| `{e['row']}` | {100 * solid:.2f} % | {ratio if e['steady'] else f'({ratio}, not steady)'} |")
+    # the solid each row's void fraction puts on the top plate at the start, beside its ε τ reading at the end
     solid_of = res.get("plate_solid_fraction", {})
     page["plate_solid_value"] = {k: f"{100 * v:.2f} %" for k, v in solid_of.items()}
+    top_rate = max(res["rates"])
+    at_top = [e for e in res["increase"] if e["shear_rate"] == top_rate and f"{e['row']}_{e['phi']:.2f}" in solid_of]
+    page["plate_solid"] = {}
+    for phi in sorted({e["phi"] for e in at_top}):
+        lines = ["| row | solid on the top plate at the start (r³-weighted) | ε τ reading against τ reading, at the end |",
+                 "|---|---|---|"]
+        for e in (e for e in at_top if e["phi"] == phi):
+            row_phi = f"{e['row']}_{phi:.2f}"
+            lines.append(f"| `{e['row']}` | {page['plate_solid_value'][row_phi]} | "
+                         f"{page['reading_ratio'][f'{row_phi}_{top_rate:g}']} |")
+        page["plate_solid"][f"{phi:.2f}"] = "\n".join(lines)
     # the kernel rows whose particles stay spread (buoyant): how well the start's solid predicts the end's shortfall
-    spread = [e for e in res["increase"] if e["steady"] and e["shear_rate"] == max(res["rates"])
-              and res["changes"][e["row"]].get("void_fraction", "kernel") == "kernel"
-              and res["changes"][e["row"]].get("buoyancy", True) and f"{e['row']}_{e['phi']:.2f}" in solid_of]
+    spread = [e for e in at_top if e["steady"] and res["changes"][e["row"]].get("void_fraction", "kernel") == "kernel"
+              and res["changes"][e["row"]].get("buoyancy", True)]
     page["plate_solid_agreement"] = {}
     for phi in sorted({e["phi"] for e in spread}):
         dev = max(abs(reading_ratio(e) + solid_of[f"{e['row']}_{phi:.2f}"]) for e in spread if e["phi"] == phi)
         page["plate_solid_agreement"][f"{phi:.2f}"] = f"{100 * dev:.2f}"
-    page["plate_solid"] = {k: "\n".join(["| row | solid on the top plate at the start (r³-weighted) | "
-                                         "ε τ reading against τ reading, at the end |", "|---|---|---|"] + v)
-                           for k, v in page["plate_solid"].items()}
     steady = [e for e in res["increase"] if e["steady"]]
     page["steady_count"] = f"{len(steady)} of {len(res['increase'])}"
     return page

@@ -67,12 +67,10 @@ def test_the_slip_a_held_drag_amplifies_is_the_product_of_its_factors():
 
 
 def test_a_held_drag_that_amplifies_the_slip_stops_the_run_within_steps_and_says_why():
-    """The centre void fraction on M3 (cells smaller than a particle) crowds cells to the clip ε = 0.3: the
-    drag relaxation time m/β falls below half the coupling interval (β Δt/m ≈ 3.1 from t = 0 at the paper's
-    scale, measured; without the check the slip grew from 2e-5 to 0.13 m/s in 20 coupling steps and the run
-    failed with a runaway overlap at DEM step 2499, the atlas's M3_centre case). The run stops within a few
-    coupling steps and names the cause; with the drag re-evaluated every DEM step it runs; and the kernel void
-    fraction on M1 (β Δt/m < 0.5) never amplifies a slip."""
+    """The centre void fraction on M3 (cells smaller than a particle) crowds cells to the clip ε = 0.3, where
+    the drag relaxation time m/β is below half the coupling interval (the atlas's M3_centre case): the run
+    stops within a few coupling steps and names the cause; with the drag re-evaluated every DEM step it runs;
+    and the kernel void fraction on M1 (β Δt/m < 0.5) never amplifies a slip."""
     from primer.coupling import forces as fp
     from primer.coupling.rheometer import HeldDragError
     case = SuspensionCase(**(SHORT | dict(phi=0.1, sector=8, mesh="M3", void_fraction="centre", t_end=0.004)))

@@ -173,12 +173,7 @@ def plate_solid_fraction(rheo, plate="top") -> float:
     The fluid of set II carries ε τ (module docstring): where the void fraction puts solid on a plate, the
     fluid's own reaction falls short of Eq 7's ∫ r² τ by about this fraction. Spheres touching a plane cover
     none of its area, so a value above zero is the coupling method's smoothing, not the particles."""
-    if plate not in ("top", "bottom"):
-        raise ValueError(f"plate = {plate!r} is not allowed: use 'top' or 'bottom'")
-    if not rheo.n:
-        return 0.0
-    k, _ = rheo._kernel()
-    eps, _ = k.void_fraction(rheo.volume * rheo.multiplicity, rheo.case.void_fraction_min)
+    eps = rheo._void_fraction()[2] if rheo.n else np.ones(rheo.d.mesh.p.shape[1])
     return plate_weighted_mean(rheo.d.mesh, 1.0 - eps, plate)
 
 

@@ -156,6 +156,13 @@ class CoupledRheometer:
                          width=c.kernel_width or 2 * c.particle_radius)
         return k, th
 
+    def _void_fraction(self):
+        """The coupling kernel at the particles' present positions, their angles θ, the P1 void fraction of
+        the case's method (each particle counted ``multiplicity`` times) and the number of clipped vertices."""
+        k, th = self._kernel()
+        eps, clipped = k.void_fraction(self.volume * self.multiplicity, self.case.void_fraction_min)
+        return k, th, eps, clipped
+
     def _fluid_at_particles(self, k, x):
         return k.interpolate(self.fluid.vertex_velocity(x))          # (N, 3) local (u_r, u_θ, u_z)
 
@@ -213,16 +220,16 @@ class CoupledRheometer:
         m = self.multiplicity
         t0 = time.perf_counter()
         if self.n:
-            k, th = self._kernel()
-            eps, clipped = k.void_fraction(self.volume * m, c.void_fraction_min)
+            k, th, eps, clipped = self._void_fraction()
             self.fluid.eps = eps
             self.fluid.deps_dt = np.zeros_like(eps) if self.eps_prev is None else (eps - self.eps_prev) / c.cfd_dt
             self.eps_prev = eps
             v_local = to_local(self.state.vel, th)
+            eps_at_particles = k.interpolate(eps)
             beta = fp.drag_coefficients(self.drag_law, self._fluid_at_particles(k, self.x), v_local,
-                                        k.interpolate(eps), 2 * c.particle_radius, c.viscosity, c.fluid_density)
+                                        eps_at_particles, 2 * c.particle_radius, c.viscosity, c.fluid_density)
             if c.force_update == "held":
-                self._check_held_drag(beta, k.interpolate(eps))
+                self._check_held_drag(beta, eps_at_particles)
             self.fluid.drag = fp.drag_operator(k.weights, beta, v_local, self.fluid.vertex_dofs, self.d.basis.N, m)
         else:
             eps, clipped, k = np.ones(self.d.mesh.p.shape[1]), 0, None

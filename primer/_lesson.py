@@ -57,7 +57,8 @@ def run_shaped(module, out: Path, quick: bool = True, seed: int = 0) -> dict:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     params = module.PARAMETERS["quick" if quick else "full"]
-    # a lesson that keeps intermediate files (lesson 11's sweep cases) takes the output folder as ``out``
+    # a lesson that keeps files beside its results (lesson 11's sweep cases; 8 and 9's checkpoints of a DEM run
+    # that stops) takes the output folder as ``out``
     takes_out = "out" in inspect.signature(module.compute).parameters
     results = module.compute(params, seed=seed, **({"out": out} if takes_out else {}))
     write_results(out, results)

@@ -16,6 +16,7 @@ import math
 import sys
 from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
+from pathlib import Path
 
 import numpy as np
 
@@ -56,25 +57,28 @@ LAYER = 1.5   # a particle is "seen" from a plate when its centre is within LAYE
 
 # --- the runs (top-level functions: they run in worker processes) ----------------------------------
 
-def _run_case(fields: dict, verify: bool = False) -> dict:
+def _run_case(fields: dict, verify: bool = False, failures=None) -> dict:
+    """One case to a steady torque; a DEM run that stops leaves its checkpoint in ``failures`` (a folder;
+    None: the working folder)."""
     from .coupling.rheometer import run_to_steady_state
-    res, _, _ = run_to_steady_state(SuspensionCase(**fields), verify=verify)
+    res, _, _ = run_to_steady_state(SuspensionCase(**fields), verify=verify, failure_dir=failures)
     return res
 
 
-def _run_window(fields: dict) -> dict:
+def _run_window(fields: dict, failures=None) -> dict:
     """One case run to its ``t_end`` whatever the verdict, the rule tested once on the second half: the
     sector study compares every k over the same window."""
     from .coupling.rheometer import run_to_steady_state
-    res, _, _ = run_to_steady_state(SuspensionCase(**fields), stop_when_steady=False)
+    res, _, _ = run_to_steady_state(SuspensionCase(**fields), stop_when_steady=False, failure_dir=failures,
+                                    failure_name=f"dem-failure_sector{fields['sector']}")
     return res
 
 
-def _run_views(fields: dict, times: list) -> dict:
+def _run_views(fields: dict, times: list, failures=None) -> dict:
     """One Fig 8 run to the last of ``times``: positions at each time, the torque history."""
     from .coupling.rheometer import CoupledRheometer, Snapshots
     case = SuspensionCase(**fields)
-    sim = CoupledRheometer(case)
+    sim = CoupledRheometer(case, failure_dir=failures or ".", failure_name=f"dem-failure_views_seed{case.seed}")
     snaps = Snapshots(times)
     sim.run(t_end=max(times), trackers=(snaps,))
     h = sim.torque_history()
@@ -128,9 +132,11 @@ def _fit(rows):
             "intercept_error": float(math.sqrt(cov[1, 1])), "n": len(rows)}
 
 
-def compute(params: dict, seed: int = 0) -> dict:
+def compute(params: dict, seed: int = 0, out=None) -> dict:
     """Fig 7 (every φ × rate to a steady torque), Fig 8 (views and profiles to the last time, per seed)
-    and, with ``checks``, the stiffness, DEM-step and verdict checks on the densest, fastest case."""
+    and, with ``checks``, the stiffness, DEM-step and verdict checks on the densest, fastest case. A DEM
+    run that stops leaves its checkpoint in ``out`` (the lesson's folder; None: the working folder)."""
+    failures = None if out is None else str(Path(out).resolve())
     k, t_end = params["sector"], params["t_end"]
     base = dict(sector=k, t_end=t_end, seed=seed)
     cases = [base | dict(phi=phi, shear_rate=g) for phi in params["phis"] for g in params["rates"]]
@@ -143,14 +149,14 @@ def compute(params: dict, seed: int = 0) -> dict:
     with _pool(params["workers"]) as pool:
         # every k over the same window, the second half of t_end (each stopping at its own first verdict
         # compared a full disk at 0.07 s with sectors at 0.7 s, and the torque still relaxes then)
-        sector_jobs = ({kk: pool.submit(_run_window, study["case"] | dict(sector=kk, seed=seed))
+        sector_jobs = ({kk: pool.submit(_run_window, study["case"] | dict(sector=kk, seed=seed), failures)
                         for kk in study["sectors"]}
                        if study else {})
         # every verdict tested: a case declared steady runs on to twice its time (refused: it searches on)
-        jobs = [pool.submit(_run_case, c, True) for c in cases]
-        view_jobs = [pool.submit(_run_views, v, f8["times"]) for v in views]
+        jobs = [pool.submit(_run_case, c, True, failures) for c in cases]
+        view_jobs = [pool.submit(_run_views, v, f8["times"], failures) for v in views]
         for name in params["checks"]:
-            checks[name] = pool.submit(_run_case, base | top | CHECKS[name](ref), True)     # verified as the cases are
+            checks[name] = pool.submit(_run_case, base | top | CHECKS[name](ref), True, failures)     # verified as the cases are
         rows = [j.result() for j in jobs]
         view_runs = [j.result() for j in view_jobs]
         checks = {name: j.result() for name, j in checks.items()}

@@ -16,6 +16,7 @@ import math
 import sys
 from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
+from pathlib import Path
 
 import numpy as np
 
@@ -47,12 +48,15 @@ BUDGET_TERMS = ("motor_fluid", "motor_contact", "motor_total", "viscous_dissipat
 SUMMARY = "summary"
 
 
-def _run_case(fields: dict, budget_strain: float = 0.0) -> dict:
+def _run_case(fields: dict, budget_strain: float = 0.0, failures=None) -> dict:
     """One case to a steady torque; a steady case with particles is then continued for ``budget_strain``
-    rim strain units with the power budget, whose batch-mean terms [W] go to ``res["power"]``."""
+    rim strain units with the power budget, whose batch-mean terms [W] go to ``res["power"]``. A DEM run
+    that stops leaves its checkpoint in ``failures`` (a folder; None: the working folder)."""
     from .coupling.rheometer import run_to_steady_state
     case = SuspensionCase(**fields)
-    res, _, sim = run_to_steady_state(case, verify=True)     # a verdict that moves at twice its time searches on
+    name = (f"dem-failure_phi{case.phi:.2f}_" + (f"{case.lubrication_model}{case.lubrication_cutoff:g}"
+                                                 if case.lubrication else "dry"))
+    res, _, sim = run_to_steady_state(case, verify=True, failure_dir=failures, failure_name=name)     # a verdict that moves at twice its time searches on
     if res["steady"] and sim.n and budget_strain > 0 and case.lubrication_model == "squeeze":
         power = PowerBudget(t_start=sim.time)
         t0 = sim.time
@@ -86,8 +90,10 @@ def _full_time_words(cases: list, full_t_end: float) -> str:
     return f"shorter than the {need:.2g} s a tested verdict needs: they cannot be steady in this run"
 
 
-def compute(params: dict, seed: int = 0) -> dict:
-    """η_r(φ) with and without lubrication against Einstein, Batchelor and Krieger–Dougherty."""
+def compute(params: dict, seed: int = 0, out=None) -> dict:
+    """η_r(φ) with and without lubrication against Einstein, Batchelor and Krieger–Dougherty. A DEM run
+    that stops leaves its checkpoint in ``out`` (the lesson's folder; None: the working folder)."""
+    failures = None if out is None else str(Path(out).resolve())
     base = dict(shear_rate=params["rate"], sector=params["sector"], t_end=params["t_end"], seed=seed)
     # the full films are the dearest cases by far: the quick run gives them a shorter time (``full_t_end``)
     full_t_end = params.get("full_t_end") or params["t_end"]
@@ -97,7 +103,8 @@ def compute(params: dict, seed: int = 0) -> dict:
         for phi in params["phis"] for model, c in _variants(params)]
     with ProcessPoolExecutor(max_workers=params["workers"], mp_context=get_context("spawn")) as pool:
         # the longest cases (dense, full lubrication) are listed last: handed out first, they end no later
-        results = list(pool.map(_run_case, cases[::-1], [params["budget_strain"]] * len(cases)))[::-1]
+        results = list(pool.map(_run_case, cases[::-1], [params["budget_strain"]] * len(cases),
+                                [failures] * len(cases)))[::-1]
     ref, rows = results[0], []
     T0, e0 = ref["total_torque"], ref["total_torque_error"]
     c0 = SuspensionCase(**cases[0])

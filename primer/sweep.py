@@ -262,16 +262,20 @@ def write_atomic(path: Path, payload: dict) -> Path:
 
 
 def run_one(case_fields: dict, diffusion_times: float = 1.0, strain_units: float = 20.0, history: bool = False,
-            verify: bool = True) -> dict:
+            verify: bool = True, out=None) -> dict:
     """Run one case (in a worker); returns the JSON payload of its result file. With ``verify`` a steady
-    verdict is tested as the lessons do (:func:`~primer.coupling.rheometer.run_to_steady_state`)."""
+    verdict is tested as the lessons do (:func:`~primer.coupling.rheometer.run_to_steady_state`). A DEM run
+    that stops leaves its checkpoint beside the case's failure record in the sweep's folder ``out``
+    (``failed-{hash}-dem-step{N}.npz``; the working folder if this worker cannot see ``out``)."""
     from ._lesson import _jsonable
     from .coupling import rheometer
 
     case = rheometer.SuspensionCase(**case_fields)
     t0 = time.perf_counter()
+    folder = out if out is not None and Path(out).is_dir() else "."
     res, _, sim = rheometer.run_to_steady_state(case, None, (), diffusion_times=diffusion_times,
-                                                strain_units=strain_units, verify=verify)
+                                                strain_units=strain_units, verify=verify, failure_dir=folder,
+                                                failure_name=failure_path(folder, case).stem + "-dem")
     payload = {"hash": case_hash(case), "case": case.as_dict(), "result": _jsonable(res),
                "host": socket.gethostname(), "pid": os.getpid(), "seconds": time.perf_counter() - t0,
                "finished": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
@@ -368,7 +372,7 @@ def run_sweep(sweep: Sweep, *, client=None, log=print) -> list[dict]:
             futures = {}
             for case in todo:
                 futures[submit(run_one, case.as_dict(), sweep.diffusion_times, sweep.strain_units, sweep.history,
-                               sweep.verify)] = case
+                               sweep.verify, str(out.resolve()))] = case
             for i, fut in enumerate(as_completed(list(futures)), 1):
                 case = futures[fut]
                 row = rows[case_hash(case)]

@@ -268,3 +268,22 @@ def test_dem_threads_change_the_speed_not_the_answer():
     for name in ("pos", "vel", "omg"):
         assert np.array_equal(getattr(runs[1].state, name), getattr(runs[2].state, name)), name
     assert [r.total_torque for r in runs[1].records] == [r.total_torque for r in runs[2].records]
+
+
+def test_a_dem_run_that_stops_leaves_its_checkpoint_in_the_output_folder(tmp_path, monkeypatch):
+    """A DEM failure inside a coupled run writes its checkpoint into the run's ``out`` folder, named by the
+    case — not into the working folder (where a diagnostic run once left one inside the repository)."""
+    from primer.coupling.rheometer import run_to_steady_state
+    from primer.dem import SimulationError
+    cwd = tmp_path / "cwd"
+    cwd.mkdir()
+    monkeypatch.chdir(cwd)
+    case = SuspensionCase(**(SHORT | dict(sector=8, t_end=0.0008)))
+    sim = CoupledRheometer(case)
+    sim.state.pos[0, 2] = case.gap - 0.5 * case.particle_radius     # half a radius into the top plate
+    with pytest.raises(SimulationError) as exc:
+        run_to_steady_state(case, out=tmp_path, sim=sim)
+    assert "overlap" in exc.value.cause
+    assert exc.value.checkpoint.parent == tmp_path and exc.value.checkpoint.exists()
+    assert exc.value.checkpoint.name.startswith("dem-failure_phi0.10_rate100-step")
+    assert not list(cwd.iterdir())

@@ -148,6 +148,23 @@ def test_runaway_overlap_stops(tmp_path):
     assert "overlap" in exc.value.cause and exc.value.particle_id in (7, 8) and exc.value.step == 1
 
 
+def test_a_wall_contact_is_counted_and_a_runaway_wall_overlap_stops(tmp_path):
+    """The walls' contact count and overlap check (summed in the gather's parallel loop: numba's parfor
+    once lost both sums, so a sphere half a radius into a plate ran on, counted as no contact)."""
+    from primer.dem import periodic_slab
+    box = periodic_slab(2e-3, 2e-3, 5e-4)
+    touching = State.from_positions([[1e-3, 1e-3, 0.999 * R]], R, 1000.0)      # 0.1 % of r into the bottom plate
+    info = Simulation(SOFT, touching, box, dt=1e-7, failure_dir=tmp_path).step(1)
+    assert info[4] == 1 and info[0] == 0
+    st = State.from_positions([[1e-3, 1e-3, 5e-4 - 0.5 * R], [1.5e-3, 1.5e-3, 0.999 * R]], R, 1000.0)
+    st.ids[:] = [3, 4]
+    sim = Simulation(SOFT, st, box, dt=1e-7, failure_dir=tmp_path, failure_name="slab")
+    with pytest.raises(SimulationError) as exc:
+        sim.step(10)
+    assert "overlap" in exc.value.cause and exc.value.particle_id == 3 and exc.value.step == 1
+    assert exc.value.checkpoint == tmp_path / "slab-step1.npz" and exc.value.checkpoint.exists()
+
+
 def test_external_force_hook_and_trackers():
     st = State.from_positions([[0, 0, 1e-3]], R, 1000.0)
     sim = Simulation(SOFT, st, free_space((-1e-2,) * 3, (1e-2,) * 3), dt=1e-6)

@@ -84,9 +84,11 @@ class CoupledRheometer:
     (:func:`primer.dem.rheometer_sector`); each stands for k particles in the fluid's ring average
     (void fraction, drag operator) and in the contact torque on the plate."""
 
-    def __init__(self, case: SuspensionCase, packing=None, state=None):
+    def __init__(self, case: SuspensionCase, packing=None, state=None, failure_dir=".", failure_name="dem-failure"):
         """packing: a :class:`primer.dem.Packing` (default: a seeded one at ``case.phi``); state: a DEM
-        :class:`primer.dem.State` to continue from instead (used by :meth:`restart`)."""
+        :class:`primer.dem.State` to continue from instead (used by :meth:`restart`); a DEM run that stops
+        (:class:`primer.dem.SimulationError`) leaves its checkpoint ``failure_dir/failure_name-step{N}.npz``
+        (:meth:`failures_to` moves it)."""
         from .. import dem
 
         self.case = c = case
@@ -122,7 +124,8 @@ class CoupledRheometer:
         skin = 0.3 * c.particle_radius + (c.lubrication_cutoff * c.particle_radius if c.lubrication else 0.0)
         self.sim = None if not self.n else dem.Simulation(self.material, state, domain, c.dem_time_step, skin=skin,
                                                           gravity=(0.0, 0.0, -c.gravity),
-                                                          wall_friction=c.wall_friction,
+                                                          wall_friction=c.wall_friction, failure_dir=failure_dir,
+                                                          failure_name=failure_name,
                                                           **({"min_parallel_n": 0} if c.dem_threads > 1 else {}))
         self._step_forces = None     # the StepForces of the last coupling step (its wall_load: lubrication)
         if fresh and self.n:
@@ -147,6 +150,12 @@ class CoupledRheometer:
         # the fluid-particle exchange of the last coupling step, at its start (local components at the
         # angles ``theta``; forces [N], velocities [m/s], positions [m]); read by .budgets
         self.exchange = None
+
+    def failures_to(self, folder, name: str) -> None:
+        """Where the checkpoint of a DEM run that stops is written from now on:
+        ``folder/name-step{N}.npz``."""
+        if self.sim is not None:
+            self.sim.failure_dir, self.sim.failure_name = Path(folder), str(name)
 
     # -- pieces of a coupling step ---------------------------------------------------------------
     def _kernel(self):
@@ -400,7 +409,7 @@ def steady_min_time(case: SuspensionCase, diffusion_times=STEADY_DIFFUSION_TIMES
 
 def run_to_steady_state(case: SuspensionCase, out=None, snapshot_times=(), *, diffusion_times=STEADY_DIFFUSION_TIMES,
                         strain_units=STEADY_STRAIN_UNITS, rtol: float = 5e-3, verify: bool = False, sim=None,
-                        stop_when_steady: bool = True):
+                        stop_when_steady: bool = True, failure_dir=None, failure_name=None):
     """Run one case until its total torque is steady by :class:`~primer.trackers.SteadyState`, or to
     ``case.t_end``; returns ``(summary, snapshots, sim)``.
 
@@ -425,11 +434,14 @@ def run_to_steady_state(case: SuspensionCase, out=None, snapshot_times=(), *, di
     ``sim``: continue this :class:`CoupledRheometer` instead of starting a new one. ``stop_when_steady``
     False: run to ``case.t_end`` whatever the verdict and test the rule once, on the whole run's second
     half, with a drift up to :data:`VERDICT_STANDARD_ERRORS` (cases compared over one and the same window;
-    not with ``verify``)."""
+    not with ``verify``). A DEM run that stops leaves its checkpoint in ``failure_dir`` (default: ``out``, else
+    the working folder) as ``failure_name-step{N}.npz`` (default ``dem-failure_phi{φ}_rate{γ̇}``)."""
     if verify and not stop_when_steady:
         raise ValueError("verify = True is not allowed with stop_when_steady = False: a verdict is tested by "
                          "continuing a run that stopped at it")
     sim = CoupledRheometer(case) if sim is None else sim
+    failure_dir = (out if out is not None else ".") if failure_dir is None else failure_dir
+    sim.failures_to(failure_dir, failure_name or case_file(case, ".", "dem-failure", "").name)
     t_min = steady_min_time(case, diffusion_times, strain_units)
     steady = SteadyState(lambda t, s: s.records[-1].total_torque, min_time=t_min, rtol=rtol)
     snaps = Snapshots(snapshot_times)

@@ -257,6 +257,10 @@ def gather_and_integrate(particles, external, pairs, walls, wall_model, dt, hdt,
             rr = wp[4] - rm
             if rr <= 0.0 or pos[i, 0] ** 2 + pos[i, 1] ** 2 > rr * rr or wall_flag[i, WALL_RIM]:
                 near |= 4
+        # this particle's wall contacts and bad overlaps, counted here and added to the loop's sums once
+        # below: numba's parfor loses a reduction updated inside the inner loop (it returned 0 for both)
+        touching = 0
+        bad = 0
         if near:
             for w in range(N_WALLS):
                 if not (near >> w) & 1:
@@ -271,9 +275,11 @@ def gather_and_integrate(particles, external, pairs, walls, wall_model, dt, hdt,
                 ty += wty
                 tz += wtz
                 if code > 0:
-                    nwall += 1
+                    touching += 1
                 if code > 1:
-                    nbad += 1
+                    bad += 1
+        nwall += touching
+        nbad += bad
         if has_ext:
             fx += ext_force[i, 0]
             fy += ext_force[i, 1]

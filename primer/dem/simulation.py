@@ -74,7 +74,9 @@ class Simulation:
         directional torque) or "epsd2" (the elastic-plastic spring); True means "cdt", False "none";
         default: "cdt" if material.rolling_friction > 0, else "none".
     overlap_limit : stop if an overlap exceeds this fraction of r_i + r_j (default 0.1).
-    failure_dir : where the checkpoint of a failed run is written.
+    failure_dir : the folder the checkpoint of a failed run is written to (default: the working folder).
+    failure_name : the checkpoint's name before ``-step{N}.npz`` (default "dem-failure"); a driver that
+        runs several systems into one folder gives each its own.
     min_parallel_n : systems with fewer particles step on one thread (a parallel region costs more
         than it saves for them, and much more on a loaded machine); others use numba's thread count.
     pair_chunks : the number of chunks of rows the pair pass is split into, 1 ... 64 (at most that many
@@ -120,7 +122,7 @@ class Simulation:
                  failure_dir=".", velocity_estimate: str = "predicted", min_parallel_n: int = 4096,
                  damping_quadrature: str = "window", tangential_quadrature: str = "midpoint",
                  pair_chunks: int | None = None, tangential: str | None = None,
-                 wall_friction: float | None = None):
+                 wall_friction: float | None = None, failure_name: str = "dem-failure"):
         self.material = material
         self.state = state
         self.domain = domain
@@ -174,6 +176,7 @@ class Simulation:
         self._fit_history_width(state)
         self.overlap_limit = float(overlap_limit)
         self.failure_dir = Path(failure_dir)
+        self.failure_name = str(failure_name)
         self.periodic = np.array([int(domain.periodic_x), int(domain.periodic_y), 0], np.int64)
         self.nsec = int(domain.sector)
         self.rot = domain.sector_rotations()
@@ -365,7 +368,7 @@ class Simulation:
         particle = int(info[2])
         if status == STATUS_OVERLAP:
             particle = self._worst_overlap_particle()
-        ck = self.failure_dir / f"dem-failure-step{s.step}.npz"
+        ck = self.failure_dir / f"{self.failure_name}-step{s.step}.npz"
         s.save(ck)
         pid = int(s.ids[particle]) if 0 <= particle < s.n else -1
         raise SimulationError(s.step, pid, STATUS_NAMES[status], ck)

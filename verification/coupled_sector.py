@@ -63,6 +63,7 @@ def run_one(job) -> dict:
     path = _cache_path(folder, k, seed, phi, strain_units)
     if path.exists():
         return json.loads(path.read_text())
+    path.parent.mkdir(parents=True, exist_ok=True)       # also where a DEM run that stops leaves its checkpoint
     from primer.coupling.case import SuspensionCase
     from primer.coupling.rheometer import run_to_steady_state
     from primer.dem.simulation import SimulationError
@@ -70,7 +71,8 @@ def run_one(job) -> dict:
 
     try:
         res, _, _ = run_to_steady_state(SuspensionCase(**(SECTOR_STUDY["case"] | dict(sector=k, seed=seed, phi=phi))),
-                                        strain_units=strain_units)
+                                        strain_units=strain_units, failure_dir=path.parent.resolve(),
+                                        failure_name=path.stem + "-dem-failure")
     except SimulationError as err:      # a run that fails is a result of the study: kept, reported, never used
         res = {"failed": str(err), "steady": False, "n_particles": 0, "total_torque": float("nan"),
                "total_torque_error": float("nan"), "strain_units": float("nan"), "wall_seconds": float("nan")}

@@ -287,3 +287,21 @@ def test_a_dem_run_that_stops_leaves_its_checkpoint_in_the_output_folder(tmp_pat
     assert exc.value.checkpoint.parent == tmp_path and exc.value.checkpoint.exists()
     assert exc.value.checkpoint.name.startswith("dem-failure_phi0.10_rate100-step")
     assert not list(cwd.iterdir())
+
+
+def test_the_radial_moment_is_recorded_and_summarised(held):
+    """<r²>/R² of the centres after each step: 1/2 within 2 % for particles spread over the disk (the seeded
+    packing, whose centres keep a radius from the rim), and the summary's start, window mean and trend per
+    strain unit read those records."""
+    from primer.coupling.rheometer import SteadyState, _summary
+    radial = np.array([r.radial_moment for r in held.records])
+    assert np.all(np.abs(radial - 0.5) < 0.01)
+    steady = SteadyState(lambda t, s: s.records[-1].total_torque, min_time=0.0)
+    res = _summary(held.case, held, steady, 0.0, 0.0)
+    assert res["radial_moment_start"] == radial[0]
+    window = np.array([r.time for r in held.records]) > 0.5 * held.time
+    assert res["radial_moment"] == pytest.approx(radial[window].mean(), rel=1e-12)
+    # the trend is the window's least-squares slope against the rim strain γ̇_R t
+    t = np.array([r.time for r in held.records])[window]
+    slope = np.polyfit(held.case.shear_rate * t, radial[window], 1)[0]
+    assert res["radial_moment_trend_per_strain"] == pytest.approx(slope, rel=1e-9)

@@ -108,6 +108,9 @@ class _StandIn:
         self.shift_at = shift_at      # if given: the torque steps to 1 + shift at this time [s], whoever calls
         self._record, self._rng = CouplingRecord, np.random.default_rng(3)
 
+    def failures_to(self, folder, name):
+        """No DEM here: nothing can stop."""
+
     def run(self, t_end=None, trackers=(), checkpoint=None, until=None):
         from primer.trackers import TrackerCollection
         level = 1.0 if t_end is None else 1.0 + self.shift

@@ -75,6 +75,9 @@ class CouplingRecord:
     # the torque the motor supplies against the lubrication between the particles and the top plate [N m]
     # (lubrication_model = "full"; in total_torque and motor_torque)
     lubrication_torque: float = 0.0
+    # <r²>/R² of the particle centres after the step [-] (1/2 for particles spread evenly over the disk; it
+    # falls when they migrate toward the axis); NaN without particles and in records written before it was kept
+    radial_moment: float = math.nan
 
 
 class CoupledRheometer:
@@ -287,9 +290,11 @@ class CoupledRheometer:
         lub_T = (-m * float(self._step_forces.wall_load[1, 3])
                  if self.n and c.lubrication and c.lubrication_model == "full" else 0.0)
         max_ov = self.sim.max_overlap_ratio() if self.n else 0.0
+        pos = self.state.pos
+        radial = float(np.mean(pos[:, 0] ** 2 + pos[:, 1] ** 2)) / c.plate_radius**2 if self.n else math.nan
         rec = CouplingRecord(self.time, fluid_T, contact_T, fluid_T + contact_T + lub_T, float(eps.min()), clipped,
                              imbalance, max_ov, t2 - t1, t4 - t3, (t1 - t0) + (t3 - t2),
-                             motor_fluid_T, motor_fluid_T + contact_T + lub_T, lub_T)
+                             motor_fluid_T, motor_fluid_T + contact_T + lub_T, lub_T, radial)
         self.records.append(rec)
         return rec
 
@@ -418,8 +423,9 @@ def run_to_steady_state(case: SuspensionCase, out=None, snapshot_times=(), *, di
     the run, its mean agrees with the quarter before it within one standard error and its standard
     error is ≤ ``rtol`` × the mean. ``summary`` holds the window's mean torques [N m] with their batch-means standard errors,
     ``steady`` (False: the values are *not* steady results), the time run [s] in strain units and
-    diffusion times, the largest overlap / diameter, momentum imbalance, smallest void fraction and
-    the wall-clock split [s]; ``snapshots`` maps each of ``snapshot_times`` [s] to the particle positions.
+    diffusion times, the largest overlap / diameter, momentum imbalance, smallest void fraction, the
+    particles' <r²>/R² (after the first step, over the window, and its trend there per rim strain unit:
+    a torque can look steady while the particles migrate) and the wall-clock split [s]; ``snapshots`` maps each of ``snapshot_times`` [s] to the particle positions.
 
     ``verify``: after a steady verdict, continue to twice the time and report in ``summary["verdict"]``
     how far the mean of the new second half moved, in combined standard errors (the claim "steady"
@@ -528,6 +534,13 @@ def _summary(case, sim, steady, t_min, wall_seconds) -> dict:
         # batch-means error that shrank with it
         res["total_torque_error"] = max(res["total_torque_error"], steady.drift_abs)
     recs = sim.records
+    # the particles' radial distribution, <r²>/R²: after the first coupling step, over the window, and its trend
+    # over the window per rim strain unit (a torque can look steady while the particles still migrate)
+    radial = np.array([r.radial_moment for r in recs])
+    res["radial_moment_start"] = float(radial[0])
+    res["radial_moment"] = float(radial[window].mean()) if window.sum() >= 2 else float(radial[-1])
+    res["radial_moment_trend_per_strain"] = (float(np.polyfit(h["time"][window] * case.shear_rate, radial[window], 1)[0])
+                                             if window.sum() >= 2 and np.isfinite(radial[window]).all() else math.nan)
     res["max_overlap"] = float(max(r.max_overlap for r in recs))
     res["max_momentum_imbalance"] = float(max(r.momentum_imbalance for r in recs))
     res["min_void_fraction"] = float(min(r.min_void_fraction for r in recs))

@@ -67,4 +67,5 @@ nav:                     # the lessons, their notebooks and teacher's notes are 
   - Verification:
       - "Solvers and layers": verification.md
       - "The sector": verification-sector.md
+      - "The long run": verification-long-run.md
   - Benchmarks: benchmarks.md

@@ -1,0 +1,373 @@
+"""The coupled rheometer's long-time state at φ = 0.30: lesson 8's steady verdicts tested by far longer runs.
+
+``python -m verification.coupled_long_run [--out DIR] [--workers 2] [--site] [--cached-only]``
+
+Lesson 8 declares a case steady once its torque passes the rule (least run length, then a plateau test on
+the second half) and the verdict survives a run to twice its time. That test can only see relaxations
+shorter than the run. This study runs lesson 8's default case at φ = 0.30 (the scaled stiffness, frictional
+plates, held drag) far longer, on a rotationally periodic sector of 2π/:data:`SECTOR` (checked against lesson
+8's own 2π/8 over the first :data:`CHECK_STRAIN` strain units), and measures three things:
+
+* **the torque's history** in blocks of :data:`BLOCK_STRAIN` rim strain units, split into the fluid's part
+  (Eq 7) and the particle–plate contacts', against the pure fluid's torque at the same rate;
+* **the rule on the long run**: lesson 8's plateau test on its second half (a verdict made once, the drift
+  allowed as a verdict's test allows it), and how far lesson 8's committed full-run value of the same case
+  lies from it, in combined standard errors;
+* **the particles' structure**: the counts within 1.5 radii of a plate (the layering) and ⟨r²⟩/R² (1/2 for
+  particles spread evenly over the disk; it falls when they migrate toward the axis), with its trend per
+  strain unit after the first :data:`TREND_FROM_STRAIN`. Two more runs say what drives each: the same case at
+  half the rate (a migration driven by inertia, forces ∝ Ω², is half as fast per strain unit; a viscous
+  shear-induced one the same) and with frictionless plates (``wall_friction = 0``: no contact torque from
+  plate friction).
+
+Results go to ``DIR/long_run.json`` (one ``runs/NAME.npz`` per run: an interrupted study continues where it
+stopped; ``runs/NAME-final.npz`` is the run's last state, for :meth:`CoupledRheometer.restart`) and the figure
+``long_run.png``; ``--site`` also writes the site's page
+``lessons/verification-long-run.md`` and its figure from them.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import shutil
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+SITE_PAGE = ROOT / "lessons" / "verification-long-run.md"
+SITE_IMAGE = ROOT / "lessons" / "img" / "verification" / "long_run.png"
+LESSON8_FULL = ROOT / "lessons" / "full-runs" / "lesson8" / "results.json"
+SECTOR = 16
+"""The study's wedge 2π/k (lesson 8 runs 2π/8): half the particles, the same torque per unit angle."""
+CHECK_STRAIN = 250.0
+"""Rim strain units over which lesson 8's own sector is run beside the study's, as the check of :data:`SECTOR`."""
+BLOCK_STRAIN = 25.0
+"""Rim strain units per block of the torque history."""
+TREND_FROM_STRAIN = 50.0
+"""⟨r²⟩/R²'s trend is fitted from this strain on (the layers form in the first few tens)."""
+SNAPSHOT_INTERVAL = 0.05
+"""Simulated seconds between structure snapshots (layer counts)."""
+PHI = 0.30
+RUNS = {
+    # name: (case fields beyond phi and the sector, rim strain units to run)
+    "default": (dict(shear_rate=100.0), 1000.0),
+    "half_rate": (dict(shear_rate=50.0), 300.0),
+    "smooth_plates": (dict(shear_rate=100.0, wall_friction=0.0), 400.0),
+    "lesson_sector": (dict(shear_rate=100.0, sector=8), CHECK_STRAIN),
+    "fluid": (dict(shear_rate=100.0, phi=0.0), 50.0),
+    "fluid_half_rate": (dict(shear_rate=50.0, phi=0.0), 50.0),
+}
+"""The runs of the study: the default, at half the rate, with frictionless plates, on lesson 8's own sector,
+and the pure fluid at both rates (the reference torques)."""
+
+
+def case_fields(name: str) -> dict:
+    extra, strain = RUNS[name]
+    fields = dict(phi=PHI, sector=SECTOR) | extra
+    return fields | dict(t_end=strain / fields["shear_rate"])
+
+
+def _cache_path(folder, name) -> Path:
+    return Path(folder) / "runs" / f"{name}.npz"
+
+
+def run_one(job) -> dict:
+    """One run of the study, ``job`` = (folder, name): the torque and ⟨r²⟩ of every coupling step, the layer
+    counts every :data:`SNAPSHOT_INTERVAL`, and the run's summary by lesson 8's rule applied once to its
+    second half. Cached in the folder (``runs/NAME.npz``, summary inside)."""
+    folder, name = job
+    path = _cache_path(folder, name)
+    if path.exists():
+        return load(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    from primer.coupling.case import SuspensionCase
+    from primer.coupling.rheometer import (VERDICT_STANDARD_ERRORS, CoupledRheometer, _summary, steady_min_time)
+    from primer.lesson8 import LAYER
+    from primer.trackers import ProgressBar, SteadyState, Tracker
+
+    case = SuspensionCase(**case_fields(name))
+    sim = CoupledRheometer(case, failure_dir=path.parent.resolve(), failure_name=f"{name}-dem-failure")
+
+    class Layers(Tracker):
+        def __init__(self):
+            self.t, self.below, self.above, self.next = [], [], [], SNAPSHOT_INTERVAL
+
+        def handle(self, t, s):
+            if t >= self.next - 1e-12 and s.n:
+                z = s.state.pos[:, 2]
+                a = case.particle_radius
+                self.t.append(t)
+                self.below.append(int((z < LAYER * a).sum()) * case.sector)
+                self.above.append(int((z > case.gap - LAYER * a).sum()) * case.sector)
+                self.next += SNAPSHOT_INTERVAL
+
+    layers = Layers()
+    t0 = time.perf_counter()
+    sim.run(trackers=(layers, ProgressBar(case.t_end, f"{name} (φ = {case.phi:g}, {case.shear_rate:g} 1/s)")))
+    t_min = steady_min_time(case)
+    steady = SteadyState(lambda t, s: s.records[-1].total_torque, min_time=t_min)
+    for r in sim.records:
+        steady.times.append(r.time), steady.samples.append(r.total_torque)
+    steady.steady = bool(sim.time >= t_min and steady.test(VERDICT_STANDARD_ERRORS))
+    steady.at_time = sim.time if steady.steady else None
+    summary = _summary(case, sim, steady, t_min, time.perf_counter() - t0)
+    h = sim.torque_history()
+    radial = np.array([r.radial_moment for r in sim.records])
+    if sim.n:
+        # the state at the end: a relaxed packing to start other runs from (CoupledRheometer.restart)
+        sim.save(path.with_name(f"{name}-final.npz"))
+    tmp = path.with_name(path.stem + ".tmp.npz")
+    np.savez(tmp, time=h["time"], total=h["total_torque"], contact=h["contact_torque"], fluid=h["fluid_torque"],
+             radial=radial, layer_time=np.array(layers.t), below=np.array(layers.below), above=np.array(layers.above),
+             summary=json.dumps(_plain(summary)), case=json.dumps(case_fields(name)))
+    tmp.replace(path)
+    return load(path)
+
+
+def _plain(d: dict) -> dict:
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, (np.floating, np.integer, np.bool_)):
+            v = v.item()
+        if isinstance(v, float) and not math.isfinite(v):
+            v = None
+        if isinstance(v, (dict, list)):
+            v = json.loads(json.dumps(v, default=float))
+        out[k] = v
+    return out
+
+
+def load(path) -> dict:
+    with np.load(path, allow_pickle=False) as z:
+        run = {k: z[k].copy() for k in z.files if k not in ("summary", "case")}
+        run["summary"], run["case"] = json.loads(str(z["summary"])), json.loads(str(z["case"]))
+    return run
+
+
+def blocks(run: dict, reference_torque: float) -> dict:
+    """The torque history in blocks of :data:`BLOCK_STRAIN` rim strain units: block centre [strain units],
+    the increase T/T0 - 1 of the total and the contacts' part C/T0 [-]."""
+    rate = run["case"]["shear_rate"]
+    strain = run["time"] * rate
+    edges = np.arange(0.0, strain[-1] + 1e-9, BLOCK_STRAIN)
+    idx = np.digitize(strain, edges) - 1
+    full = [b for b in range(len(edges) - 1) if (idx == b).sum() > 1]
+    return {"strain": [float(0.5 * (edges[b] + edges[b + 1])) for b in full],
+            "increase": [float(run["total"][idx == b].mean() / reference_torque - 1) for b in full],
+            "contact": [float(run["contact"][idx == b].mean() / reference_torque) for b in full]}
+
+
+def radial_trend(run: dict) -> float:
+    """⟨r²⟩/R²'s least-squares slope per rim strain unit from :data:`TREND_FROM_STRAIN` on."""
+    strain = run["time"] * run["case"]["shear_rate"]
+    sel = strain >= TREND_FROM_STRAIN
+    return float(np.polyfit(strain[sel], run["radial"][sel], 1)[0]) if sel.sum() > 2 else float("nan")
+
+
+def _lesson8_case(phi: float, rate: float):
+    if not LESSON8_FULL.exists():
+        return None
+    full = json.loads(LESSON8_FULL.read_text())
+    return next((c for c in full["cases"] if c["phi"] == phi and c["shear_rate"] == rate), None)
+
+
+def analyse(runs: dict) -> dict:
+    refs = {runs[n]["case"]["shear_rate"]: runs[n]["summary"]["total_torque"] for n in ("fluid", "fluid_half_rate")}
+    rows = {}
+    for name in ("default", "half_rate", "smooth_plates", "lesson_sector"):
+        run = runs[name]
+        s, rate = run["summary"], run["case"]["shear_rate"]
+        T0 = refs[rate]
+        row = {"shear_rate": rate, "sector": run["case"]["sector"], "wall_friction": run["case"].get("wall_friction"),
+               "n_particles": s["n_particles"], "strain_units": s["strain_units"], "t_end": s["t_end"],
+               "steady": bool(s["steady"]), "drift_standard_errors": s["drift_standard_errors"],
+               "increase": s["total_torque"] / T0 - 1, "increase_error": s["total_torque_error"] / T0,
+               "contact": s["contact_torque"] / T0, "contact_error": s["contact_torque_error"] / T0,
+               "blocks": blocks(run, T0), "radial_start": float(run["radial"][0]), "radial_end": float(run["radial"][-1]),
+               "radial_trend_per_strain": radial_trend(run),
+               "layers_end": float(0.5 * (run["below"][-1] + run["above"][-1])) if run["below"].size else None,
+               "wall_seconds": s["wall_seconds"]}
+        peak = int(np.argmax(row["blocks"]["increase"]))
+        row["peak_increase"], row["peak_strain"] = row["blocks"]["increase"][peak], row["blocks"]["strain"][peak]
+        lesson = _lesson8_case(PHI, rate) if name == "default" or name == "half_rate" else None
+        if lesson is not None:
+            inc = lesson["total_torque"] / T0 - 1
+            err = lesson["total_torque_error"] / T0
+            row["lesson8"] = {"steady": bool(lesson["steady"]), "strain_units": lesson["strain_units"], "increase": inc,
+                              "increase_error": err,
+                              "from_long_run_standard_errors": abs(inc - row["increase"]) / math.hypot(err, row["increase_error"])}
+        rows[name] = row
+    d, k = rows["default"], rows["lesson_sector"]
+    # one block's scatter about the slow trend: successive blocks of the default differ by √2 of it
+    step = np.diff(d["blocks"]["increase"])
+    # the sector check: the two wedges over the same strain, block by block
+    n = min(len(k["blocks"]["increase"]), len(d["blocks"]["increase"]))
+    diff = np.array(k["blocks"]["increase"][:n]) - np.array(d["blocks"]["increase"][:n])
+    return {"rows": rows, "reference_torque": refs, "sector": SECTOR, "block_strain": BLOCK_STRAIN,
+            "trend_from_strain": TREND_FROM_STRAIN,
+            "sector_check": {"blocks": n, "mean_difference": float(diff.mean()) if n else None,
+                             "rms_difference": float(np.sqrt((diff**2).mean())) if n else None,
+                             "block_scatter": float(step.std(ddof=1) / math.sqrt(2)) if step.size > 1 else None},
+            "trend_ratio_half_rate": rows["half_rate"]["radial_trend_per_strain"] / d["radial_trend_per_strain"],
+            "trend_ratio_smooth": rows["smooth_plates"]["radial_trend_per_strain"] / d["radial_trend_per_strain"]}
+
+
+LABELS = {"default": "default, 100/s", "half_rate": "default, 50/s", "smooth_plates": "frictionless plates, 100/s",
+          "lesson_sector": "lesson 8's 2π/8, 100/s"}
+COLOURS = {"default": "C1", "half_rate": "C2", "smooth_plates": "C3", "lesson_sector": "C0"}
+
+
+def plot(result: dict, runs: dict, path: Path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (ax, bx, cx) = plt.subplots(1, 3, figsize=(15, 4.3))
+    for name, row in result["rows"].items():
+        b, col = row["blocks"], COLOURS[name]
+        ax.plot(b["strain"], 100 * np.array(b["increase"]), "o-", ms=4, color=col, label=LABELS[name])
+        ax.plot(b["strain"], 100 * np.array(b["contact"]), "--", color=col, lw=1)
+        run, rate = runs[name], row["shear_rate"]
+        if run["layer_time"].size:
+            bx.plot(run["layer_time"] * rate, 0.5 * (run["below"] + run["above"]), color=col, label=LABELS[name])
+        cx.plot(run["time"] * rate, run["radial"], color=col, label=LABELS[name])
+        lesson = row.get("lesson8")
+        if lesson:
+            ax.errorbar(lesson["strain_units"], 100 * lesson["increase"], yerr=200 * lesson["increase_error"], fmt="s",
+                        mfc="white", color=col, ms=8, capsize=3,
+                        label=f"lesson 8's full run ({'steady' if lesson['steady'] else 'not steady'})")
+    ax.axhline(0, color="0.5", lw=0.8)
+    ax.set(xlabel=r"rim strain $\dot\gamma_R t$", ylabel="torque increase over the pure fluid [%]",
+           title=f"φ = {PHI:.2f}, blocks of {BLOCK_STRAIN:g} strain (dashed: contacts)")
+    bx.set(xlabel=r"rim strain $\dot\gamma_R t$", ylabel="centres within 1.5 a of a plate, per disk",
+           title="layering at the plates (mean of the two)")
+    cx.axhline(0.5, color="0.5", lw=0.8)
+    cx.set(xlabel=r"rim strain $\dot\gamma_R t$", ylabel=r"$\langle r^2\rangle / R^2$  (1/2: spread evenly)",
+           title="migration toward the axis")
+    for a in (ax, bx, cx):
+        a.grid(alpha=0.3)
+        a.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def _drift(row) -> str:
+    d = row["drift_standard_errors"]
+    return "" if d is None else f" (drift {d:+.1f} SE)"
+
+
+def write_page(result: dict, image: str) -> str:
+    rows = result["rows"]
+    d, h, s = rows["default"], rows["half_rate"], rows["smooth_plates"]
+
+    def pc(x, e=None):
+        return f"{100 * x:+.2f} %" if e is None else f"{100 * x:+.2f} ± {200 * e:.2f} %"
+
+    lines = ["# Verification: the long-time state at φ = 0.30", "",
+             "Generated by `python -m verification.coupled_long_run --site` from its runs; do not edit by hand.", "",
+             "Lesson 8 declares a case steady when its torque passes the rule and the verdict survives a run to twice "
+             "its time. That test sees only relaxations shorter than the run. Here lesson 8's default case at "
+             f"φ = {PHI:.2f} runs for up to {d['strain_units']:.0f} rim strain units ({d['t_end']:.1f} s at "
+             f"{d['shear_rate']:g} s⁻¹) on a sector of 2π/{result['sector']}; values are ± 2 standard errors "
+             "(batch means) of the run's second half.", "",
+             f"![long run](img/verification/{image})", "",
+             "| run | particles (wedge) | strain units | increase, second half | contacts' part | steady by the rule | "
+             f"peak block (strain) | ⟨r²⟩/R² start → end | its trend per strain unit (from {result['trend_from_strain']:g}) |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for name, r in rows.items():
+        lines.append(f"| {LABELS[name]} | {r['n_particles']} | {r['strain_units']:.0f} | "
+                     f"{pc(r['increase'], r['increase_error'])} | {pc(r['contact'], r['contact_error'])} | "
+                     f"{'yes' if r['steady'] else '**no**'}{_drift(r)} | "
+                     f"{pc(r['peak_increase'])} ({r['peak_strain']:.0f}) | {r['radial_start']:.4f} → {r['radial_end']:.4f} | "
+                     f"{r['radial_trend_per_strain']:.2e} |")
+    lines += ["", "**Lesson 8's verdicts against the long runs.**", "",
+              "| case | lesson 8's full run: strain units | its verdict | its increase | long run's increase | apart [combined SE] |",
+              "|---|---|---|---|---|---|"]
+    for name in ("default", "half_rate"):
+        r, l8 = rows[name], rows[name].get("lesson8")
+        if l8:
+            lines.append(f"| φ = {PHI:.2f}, {r['shear_rate']:g} s⁻¹ | {l8['strain_units']:.0f} | "
+                         f"{'steady' if l8['steady'] else 'not steady'} | {pc(l8['increase'], l8['increase_error'])} | "
+                         f"{pc(r['increase'], r['increase_error'])} | {l8['from_long_run_standard_errors']:.1f} |")
+    held = [n for n in ("default", "half_rate") if rows[n].get("lesson8") and rows[n]["lesson8"]["steady"]
+            and rows[n]["lesson8"]["from_long_run_standard_errors"] > 2]
+    lines += [""]
+    if held:
+        lines += ["**A steady verdict of lesson 8 does not hold**: " + ", ".join(
+            f"at {rows[n]['shear_rate']:g} s⁻¹ the full run's value, declared steady after "
+            f"{rows[n]['lesson8']['strain_units']:.0f} strain units, lies {rows[n]['lesson8']['from_long_run_standard_errors']:.0f} "
+            "combined standard errors from the long run's" for n in held)
+            + ". Its test (a run to twice the time) could not see a relaxation that takes hundreds of strain units.", ""]
+    sc = result["sector_check"]
+    fell = d["increase"] + 2 * d["increase_error"] < d["peak_increase"]
+    low = int(np.argmin(d["blocks"]["increase"]))
+    lines += [f"**What relaxes.** The increase peaks at {pc(d['peak_increase'])} after {d['peak_strain']:.0f} strain "
+              f"units and {'falls to' if fell else 'stays at'} {pc(d['increase'], d['increase_error'])} over the second "
+              "half of the run; the "
+              f"contacts' part (friction of the particles on the top plate) is {pc(d['contact'], d['contact_error'])} of "
+              f"it. The lowest block is {pc(d['blocks']['increase'][low])} at {d['blocks']['strain'][low]:.0f} strain units, "
+              f"the last {pc(d['blocks']['increase'][-1])} at {d['blocks']['strain'][-1]:.0f}. "
+              "With frictionless plates there is no contact torque and the increase is "
+              f"{pc(s['increase'], s['increase_error'])}. At half the rate the same fall has brought the increase to "
+              f"{pc(h['increase'], h['increase_error'])} by {h['strain_units']:.0f} strain units.", "",
+              f"**What migrates.** ⟨r²⟩/R² changes by {d['radial_trend_per_strain']:+.1e} per strain unit in the default "
+              f"({'toward' if d['radial_trend_per_strain'] < 0 else 'away from'} the axis). With frictionless plates it "
+              "changes at "
+              f"{result['trend_ratio_smooth']:.2f} × that rate, at half the shear rate at {result['trend_ratio_half_rate']:.2f} × "
+              "(per strain unit). A migration driven by inertia — of the fluid's swirl (the radial pressure gradient "
+              "ρ u_θ²/r holds a particle that moves with the fluid on its circle and pushes one that lags it inward) or "
+              "of the particles' own collisions — is driven by forces ∝ Ω², so it drifts ∝ Ω per strain unit: 0.5 × at "
+              "half the rate. A viscous shear-induced migration (no inertia) is the same per strain unit at both rates.",
+              "",
+              f"**The sector.** Over the first {sc['blocks']} blocks lesson 8's 2π/8 and the study's 2π/{result['sector']} "
+              f"differ by {100 * sc['mean_difference']:+.2f} percentage points on average ({100 * sc['rms_difference']:.2f} "
+              f"rms, block by block); one block of the default scatters by {100 * sc['block_scatter']:.2f} points about its "
+              "trend (from the differences of successive blocks). Two wedges are two packings: the "
+              "[sector verification](verification-sector.md) compares them over seeds."]
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m verification.coupled_long_run", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--out", default="primer-output/verification-long-run", help="folder for runs, JSON and figure")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--site", action="store_true", help="also write lessons/verification-long-run.md and its figure")
+    ap.add_argument("--cached-only", action="store_true", help="run nothing: report the runs already in the folder")
+    args = ap.parse_args(argv)
+    if args.workers < 1:
+        ap.error(f"--workers {args.workers} must be >= 1")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    # the longest first, so they end together
+    names = sorted(RUNS, key=lambda n: -case_fields(n)["t_end"] * (case_fields(n)["phi"] > 0) * 8 / case_fields(n)["sector"])
+    jobs = [(str(out), n) for n in names if not args.cached_only or _cache_path(out, n).exists()]
+    runs = {}
+    with ProcessPoolExecutor(args.workers, mp_context=get_context("spawn")) as pool:
+        for (_, name), run in zip(jobs, pool.map(run_one, jobs)):
+            runs[name] = run
+            s = run["summary"]
+            print(f"{name}: {s['strain_units']:.0f} strain units, T = {s['total_torque']:.5e} ± "
+                  f"{s['total_torque_error']:.1e} N m, steady {s['steady']}, {s['wall_seconds']:.0f} s", flush=True)
+    missing = sorted(set(RUNS) - set(runs))
+    if missing:
+        print(f"not run yet: {', '.join(missing)}")
+        return 1
+    result = analyse(runs)
+    (out / "long_run.json").write_text(json.dumps(result, indent=1))
+    plot(result, runs, out / "long_run.png")
+    if args.site:
+        SITE_IMAGE.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(out / "long_run.png", SITE_IMAGE)
+        SITE_PAGE.write_text(write_page(result, SITE_IMAGE.name))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

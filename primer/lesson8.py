@@ -33,6 +33,14 @@ SECTOR_STUDY = dict(case=dict(phi=0.30, shear_rate=400.0, plate_radius=3e-3, vis
 """The sector against the full disk: a small plate (R = 3 mm, ~1,000 particles on the disk) and a
 viscous fluid (diffusion time 50 ms; CFD step within the slip relaxation time) make the full disk
 affordable; the rule and code are the lesson's."""
+CONTACT_RELAXATION_STRAIN = 500.0
+"""Rim strain units the particle–plate contact torque of the densest default case takes to relax (φ = 0.30 at
+100 1/s: from its peak at a few tens of strain units to its lowest, ``python -m verification.coupled_long_run``).
+A verdict made earlier by a case whose contact torque carries more than :data:`CONTACT_SHARE` of its total is
+refused: the run-to-twice-its-time test cannot see a relaxation this long (that study refutes such a verdict)."""
+CONTACT_SHARE = 0.01
+"""The share of the total torque above which a case's contact torque must have relaxed (see
+:data:`CONTACT_RELAXATION_STRAIN`); at φ = 0.10 the contacts carry about a tenth of a percent."""
 CHECKS = {"E x 10": lambda ref: dict(youngs_modulus=10 * ref.youngs_modulus),
           "E x 100": lambda ref: dict(youngs_modulus=100 * ref.youngs_modulus),
           "DEM step / 2": lambda ref: dict(steps_per_contact=2 * ref.steps_per_contact)}
@@ -132,6 +140,18 @@ def _fit(rows):
             "intercept_error": float(math.sqrt(cov[1, 1])), "n": len(rows)}
 
 
+def refuse_within_relaxation(row: dict) -> dict:
+    """A steady ``row`` (a run's summary) whose contact torque carries more than :data:`CONTACT_SHARE` of its
+    total and that ran fewer than :data:`CONTACT_RELAXATION_STRAIN` rim strain units is made not steady, with
+    the reason in ``row["within_relaxation"]``; returns the row."""
+    share = row["contact_torque"] / row["total_torque"] if row.get("total_torque") else 0.0
+    if row["steady"] and share > CONTACT_SHARE and row["strain_units"] < CONTACT_RELAXATION_STRAIN:
+        row["steady"] = False
+        row["within_relaxation"] = (f"its contacts carry {100 * share:.1f} % of the torque, which relaxes over "
+                                    f"{CONTACT_RELAXATION_STRAIN:g} strain units; it ran {row['strain_units']:.0f}")
+    return row
+
+
 def compute(params: dict, seed: int = 0, out=None) -> dict:
     """Fig 7 (every φ × rate to a steady torque), Fig 8 (views and profiles to the last time, per seed)
     and, with ``checks``, the stiffness, DEM-step and verdict checks on the densest, fastest case. A DEM
@@ -162,6 +182,8 @@ def compute(params: dict, seed: int = 0, out=None) -> dict:
         checks = {name: j.result() for name, j in checks.items()}
         sector_rows = {kk: j.result() for kk, j in sector_jobs.items()}
 
+    for r in rows + list(checks.values()):
+        refuse_within_relaxation(r)
     steady = {(r["phi"], r["shear_rate"]): r for r in rows if r["steady"]}
     increase = []
     for r in rows:
@@ -248,8 +270,10 @@ def compute(params: dict, seed: int = 0, out=None) -> dict:
             "intercept_2se_nNm": {p: (2 * f["intercept_error"] * 1e9 if f else ns) for p, f in fits.items()},
             "n_disk": {f"{r['phi']:.2f}": r["n_particles"] * k for r in rows},
             "steady_cases": sum(r["steady"] for r in rows), "cases": len(rows),
+            "within_relaxation": sum("within_relaxation" in r for r in rows),
+            "contact_share": CONTACT_SHARE, "contact_relaxation_strain": CONTACT_RELAXATION_STRAIN,
             "declared_cases": sum(r["declared_steady"] for r in rows),
-            "moved_cases": sum(r["declared_steady"] and not r["steady"] for r in rows),
+            "moved_cases": sum(r["declared_steady"] and not r["steady"] and "within_relaxation" not in r for r in rows),
             "refused_verdicts": sum(len(r.get("refused_verdicts", ())) for r in rows),
             "verdict_worst_se": max((r["verdict"]["moved_by_standard_errors"] for r in rows if "verdict" in r),
                                     default="no case declared steady"),

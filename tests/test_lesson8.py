@@ -36,3 +36,17 @@ def test_fig8_profiles_count_the_whole_disk(short):
     assert np.mean(p["n_z"]) == pytest.approx(1.0, abs=0.02)     # a few centres sit just outside [a, H - a]
     below = int((pos[:, 2] < lesson8.LAYER * case.particle_radius).sum())
     assert p["below"] == below * case.sector
+
+
+def test_a_verdict_made_within_the_contact_torque_relaxation_is_refused():
+    """A steady case whose plate contacts carry more than CONTACT_SHARE of the torque is steady only after
+    CONTACT_RELAXATION_STRAIN strain units (the long-run study refutes an earlier verdict); a case whose
+    contacts carry less, or that ran long enough, keeps its verdict; an unsteady case stays unsteady."""
+    from primer.lesson8 import CONTACT_RELAXATION_STRAIN, CONTACT_SHARE, refuse_within_relaxation
+    dense = dict(steady=True, total_torque=1.0, contact_torque=5 * CONTACT_SHARE, strain_units=40.0)
+    assert not refuse_within_relaxation(dict(dense))["steady"]
+    assert "strain units" in refuse_within_relaxation(dict(dense))["within_relaxation"]
+    assert refuse_within_relaxation(dict(dense, strain_units=CONTACT_RELAXATION_STRAIN))["steady"]
+    assert refuse_within_relaxation(dict(dense, contact_torque=0.5 * CONTACT_SHARE))["steady"]
+    kept = refuse_within_relaxation(dict(dense, steady=False))
+    assert not kept["steady"] and "within_relaxation" not in kept

@@ -176,7 +176,8 @@ def compute(params: dict, seed: int = 0, out=None) -> dict:
         jobs = [pool.submit(_run_case, c, True, failures) for c in cases]
         view_jobs = [pool.submit(_run_views, v, f8["times"], failures) for v in views]
         for name in params["checks"]:
-            checks[name] = pool.submit(_run_case, base | top | CHECKS[name](ref), True, failures)     # verified as the cases are
+            # verified as the cases are
+            checks[name] = pool.submit(_run_case, base | top | CHECKS[name](ref), True, failures)
         rows = [j.result() for j in jobs]
         view_runs = [j.result() for j in view_jobs]
         checks = {name: j.result() for name, j in checks.items()}

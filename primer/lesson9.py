@@ -56,7 +56,8 @@ def _run_case(fields: dict, budget_strain: float = 0.0, failures=None) -> dict:
     case = SuspensionCase(**fields)
     name = (f"dem-failure_phi{case.phi:.2f}_" + (f"{case.lubrication_model}{case.lubrication_cutoff:g}"
                                                  if case.lubrication else "dry"))
-    res, _, sim = run_to_steady_state(case, verify=True, failure_dir=failures, failure_name=name)     # a verdict that moves at twice its time searches on
+    # a verdict that moves at twice its time searches on
+    res, _, sim = run_to_steady_state(case, verify=True, failure_dir=failures, failure_name=name)
     if res["steady"] and sim.n and budget_strain > 0 and case.lubrication_model == "squeeze":
         power = PowerBudget(t_start=sim.time)
         t0 = sim.time

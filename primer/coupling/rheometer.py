@@ -425,7 +425,8 @@ def run_to_steady_state(case: SuspensionCase, out=None, snapshot_times=(), *, di
     ``steady`` (False: the values are *not* steady results), the time run [s] in strain units and
     diffusion times, the largest overlap / diameter, momentum imbalance, smallest void fraction, the
     particles' <r²>/R² (after the first step, over the window, and its trend there per rim strain unit:
-    a torque can look steady while the particles migrate) and the wall-clock split [s]; ``snapshots`` maps each of ``snapshot_times`` [s] to the particle positions.
+    a torque can look steady while the particles migrate) and the wall-clock split [s]; ``snapshots``
+    maps each of ``snapshot_times`` [s] to the particle positions.
 
     ``verify``: after a steady verdict, continue to twice the time and report in ``summary["verdict"]``
     how far the mean of the new second half moved, in combined standard errors (the claim "steady"

@@ -23,6 +23,7 @@ import numpy as np
 from . import analytic
 from ._lesson import figure, lesson_main, print_table, save
 from .coupling.case import SuspensionCase
+from .coupling.rheometer import CONTACT_RELAXATION_STRAIN, CONTACT_SHARE, refuse_within_relaxation
 from .reference import PAPER_FIG8_TIMES, PAPER_INCREASE_AT_100
 
 TITLE = "The suspension rheometer"
@@ -33,14 +34,6 @@ SECTOR_STUDY = dict(case=dict(phi=0.30, shear_rate=400.0, plate_radius=3e-3, vis
 """The sector against the full disk: a small plate (R = 3 mm, ~1,000 particles on the disk) and a
 viscous fluid (diffusion time 50 ms; CFD step within the slip relaxation time) make the full disk
 affordable; the rule and code are the lesson's."""
-CONTACT_RELAXATION_STRAIN = 500.0
-"""Rim strain units the particle–plate contact torque of the densest default case takes to relax (φ = 0.30 at
-100 1/s: from its peak at a few tens of strain units to its lowest, ``python -m verification.coupled_long_run``).
-A verdict made earlier by a case whose contact torque carries more than :data:`CONTACT_SHARE` of its total is
-refused: the run-to-twice-its-time test cannot see a relaxation this long (that study refutes such a verdict)."""
-CONTACT_SHARE = 0.01
-"""The share of the total torque above which a case's contact torque must have relaxed (see
-:data:`CONTACT_RELAXATION_STRAIN`); at φ = 0.10 the contacts carry about a tenth of a percent."""
 CHECKS = {"E x 10": lambda ref: dict(youngs_modulus=10 * ref.youngs_modulus),
           "E x 100": lambda ref: dict(youngs_modulus=100 * ref.youngs_modulus),
           "DEM step / 2": lambda ref: dict(steps_per_contact=2 * ref.steps_per_contact)}
@@ -138,18 +131,6 @@ def _fit(rows):
     coef, cov = np.polyfit(g, T, 1, w=1 / e, cov="unscaled")
     return {"slope": float(coef[0]), "intercept": float(coef[1]), "slope_error": float(math.sqrt(cov[0, 0])),
             "intercept_error": float(math.sqrt(cov[1, 1])), "n": len(rows)}
-
-
-def refuse_within_relaxation(row: dict) -> dict:
-    """A steady ``row`` (a run's summary) whose contact torque carries more than :data:`CONTACT_SHARE` of its
-    total and that ran fewer than :data:`CONTACT_RELAXATION_STRAIN` rim strain units is made not steady, with
-    the reason in ``row["within_relaxation"]``; returns the row."""
-    share = row["contact_torque"] / row["total_torque"] if row.get("total_torque") else 0.0
-    if row["steady"] and share > CONTACT_SHARE and row["strain_units"] < CONTACT_RELAXATION_STRAIN:
-        row["steady"] = False
-        row["within_relaxation"] = (f"its contacts carry {100 * share:.1f} % of the torque, which relaxes over "
-                                    f"{CONTACT_RELAXATION_STRAIN:g} strain units; it ran {row['strain_units']:.0f}")
-    return row
 
 
 def compute(params: dict, seed: int = 0, out=None) -> dict:

@@ -42,7 +42,7 @@ def test_a_verdict_made_within_the_contact_torque_relaxation_is_refused():
     """A steady case whose plate contacts carry more than CONTACT_SHARE of the torque is steady only after
     CONTACT_RELAXATION_STRAIN strain units (the long-run study refutes an earlier verdict); a case whose
     contacts carry less, or that ran long enough, keeps its verdict; an unsteady case stays unsteady."""
-    from primer.lesson8 import CONTACT_RELAXATION_STRAIN, CONTACT_SHARE, refuse_within_relaxation
+    from primer.coupling.rheometer import CONTACT_RELAXATION_STRAIN, CONTACT_SHARE, refuse_within_relaxation
     dense = dict(steady=True, total_torque=1.0, contact_torque=5 * CONTACT_SHARE, strain_units=40.0)
     assert not refuse_within_relaxation(dict(dense))["steady"]
     assert "strain units" in refuse_within_relaxation(dict(dense))["within_relaxation"]

@@ -152,6 +152,26 @@ def test_a_verdict_that_does_not_hold_is_not_steady(shift, held):
     assert v["continued_to"] == pytest.approx(2 * v["declared_at"], abs=2 * case.cfd_dt)
 
 
+def test_trackers_given_to_the_run_see_every_step_the_continuation_too():
+    """run_to_steady_state's ``trackers`` observe every coupling step, those of a verdict's continuation
+    included (the long-run study records its layer counts this way)."""
+    from primer.coupling.rheometer import SuspensionCase, run_to_steady_state
+    from primer.trackers import Tracker
+
+    class Count(Tracker):
+        def __init__(self):
+            self.times = []
+
+        def handle(self, t, state):
+            self.times.append(t)
+
+    case = SuspensionCase(phi=0.10, t_end=0.5, cfd_dt=1e-3)
+    count = Count()
+    res, _, sim = run_to_steady_state(case, verify=True, sim=_StandIn(case, 0.0), trackers=(count,))
+    assert "verdict" in res and res["verdict"]["continued_to"] > res["verdict"]["declared_at"]
+    assert count.times == [r.time for r in sim.records]
+
+
 def test_a_refused_verdict_searches_on_to_the_next_plateau():
     """A torque that steps by 2 % at 0.4 s: the verdict declared before the step is refused when
     continued, the case runs on, and the rule finds the new plateau — declared on the second half of

@@ -32,7 +32,6 @@ import json
 import math
 import shutil
 import sys
-import time
 from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
 from pathlib import Path
@@ -87,36 +86,29 @@ def run_one(job) -> dict:
         return load(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     from primer.coupling.case import SuspensionCase
-    from primer.coupling.rheometer import (VERDICT_STANDARD_ERRORS, CoupledRheometer, _summary, steady_min_time)
-    from primer.lesson8 import LAYER
-    from primer.trackers import ProgressBar, SteadyState, Tracker
+    from primer.coupling.rheometer import run_to_steady_state
+    from primer.lesson8 import profiles
+    from primer.trackers import Tracker
 
     case = SuspensionCase(**case_fields(name))
-    sim = CoupledRheometer(case, failure_dir=path.parent.resolve(), failure_name=f"{name}-dem-failure")
 
     class Layers(Tracker):
+        """The counts seen from below / above (lesson 8's :func:`~primer.lesson8.profiles`) every
+        :data:`SNAPSHOT_INTERVAL`."""
+
         def __init__(self):
             self.t, self.below, self.above, self.next = [], [], [], SNAPSHOT_INTERVAL
 
         def handle(self, t, s):
             if t >= self.next - 1e-12 and s.n:
-                z = s.state.pos[:, 2]
-                a = case.particle_radius
-                self.t.append(t)
-                self.below.append(int((z < LAYER * a).sum()) * case.sector)
-                self.above.append(int((z > case.gap - LAYER * a).sum()) * case.sector)
+                seen = profiles(s.state.pos, case)
+                self.t.append(t), self.below.append(seen["below"]), self.above.append(seen["above"])
                 self.next += SNAPSHOT_INTERVAL
 
     layers = Layers()
-    t0 = time.perf_counter()
-    sim.run(trackers=(layers, ProgressBar(case.t_end, f"{name} (φ = {case.phi:g}, {case.shear_rate:g} 1/s)")))
-    t_min = steady_min_time(case)
-    steady = SteadyState(lambda t, s: s.records[-1].total_torque, min_time=t_min)
-    for r in sim.records:
-        steady.times.append(r.time), steady.samples.append(r.total_torque)
-    steady.steady = bool(sim.time >= t_min and steady.test(VERDICT_STANDARD_ERRORS))
-    steady.at_time = sim.time if steady.steady else None
-    summary = _summary(case, sim, steady, t_min, time.perf_counter() - t0)
+    # the whole run, the rule tested once on its second half
+    summary, _, sim = run_to_steady_state(case, stop_when_steady=False, trackers=(layers,),
+                                          failure_dir=path.parent.resolve(), failure_name=f"{name}-dem-failure")
     h = sim.torque_history()
     radial = np.array([r.radial_moment for r in sim.records])
     if sim.n:
@@ -345,8 +337,11 @@ def main(argv=None) -> int:
         ap.error(f"--workers {args.workers} must be >= 1")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    # the longest first, so they end together
-    names = sorted(RUNS, key=lambda n: -case_fields(n)["t_end"] * (case_fields(n)["phi"] > 0) * 8 / case_fields(n)["sector"])
+    def cost(name):      # simulated time × particles in the wedge (∝ φ / k); the pure fluid costs next to nothing
+        f = case_fields(name)
+        return f["t_end"] * f["phi"] / f["sector"]
+
+    names = sorted(RUNS, key=cost, reverse=True)      # the longest first, so that the two workers end together
     jobs = [(str(out), n) for n in names if not args.cached_only or _cache_path(out, n).exists()]
     runs = {}
     with ProcessPoolExecutor(args.workers, mp_context=get_context("spawn")) as pool:

@@ -406,6 +406,32 @@ STEADY_STRAIN_UNITS = 20.0
 layering) is renewed on the scale of a few to tens of strain units."""
 
 
+CONTACT_RELAXATION_STRAIN = 500.0
+"""Rim strain units within which the particle–plate contact torque of the densest default case is still
+relaxing (φ = 0.30 at 100 1/s: from its peak at a few tens of strain units down to its lowest, near this strain;
+``python -m verification.coupled_long_run``). A verdict made earlier, by a case whose contact torque carries
+more than :data:`CONTACT_SHARE` of its total, is refused by :func:`refuse_within_relaxation`: the test of a run
+to twice its time cannot see a relaxation this long (that study refutes such a verdict). Running this long is
+necessary, not sufficient: the verdict must still pass the rule."""
+CONTACT_SHARE = 0.01
+"""The share of the total torque above which a case's contact torque must have had
+:data:`CONTACT_RELAXATION_STRAIN` to relax; at φ = 0.10 the contacts carry about a tenth of a percent."""
+
+
+def refuse_within_relaxation(summary: dict) -> dict:
+    """A steady ``summary`` (of :func:`run_to_steady_state`) whose contact torque carries more than
+    :data:`CONTACT_SHARE` of its total and that ran fewer than :data:`CONTACT_RELAXATION_STRAIN` rim strain
+    units is made not steady, with the reason in ``summary["within_relaxation"]``; returns it. Applied by
+    lesson 8 to its runs (lessons 9 and 11 do not apply it yet)."""
+    share = summary["contact_torque"] / summary["total_torque"] if summary.get("total_torque") else 0.0
+    if summary["steady"] and share > CONTACT_SHARE and summary["strain_units"] < CONTACT_RELAXATION_STRAIN:
+        summary["steady"] = False
+        summary["within_relaxation"] = (f"its contacts carry {100 * share:.1f} % of the torque, still relaxing "
+                                        f"within {CONTACT_RELAXATION_STRAIN:g} strain units; it ran "
+                                        f"{summary['strain_units']:.0f}")
+    return summary
+
+
 def steady_min_time(case: SuspensionCase, diffusion_times=STEADY_DIFFUSION_TIMES,
                     strain_units=STEADY_STRAIN_UNITS) -> float:
     """The least simulated time [s] before a steady state is tested: max(n_D H²ρ/η, n_γ / γ̇_R)."""
@@ -414,7 +440,7 @@ def steady_min_time(case: SuspensionCase, diffusion_times=STEADY_DIFFUSION_TIMES
 
 def run_to_steady_state(case: SuspensionCase, out=None, snapshot_times=(), *, diffusion_times=STEADY_DIFFUSION_TIMES,
                         strain_units=STEADY_STRAIN_UNITS, rtol: float = 5e-3, verify: bool = False, sim=None,
-                        stop_when_steady: bool = True, failure_dir=None, failure_name=None):
+                        stop_when_steady: bool = True, failure_dir=None, failure_name=None, trackers=()):
     """Run one case until its total torque is steady by :class:`~primer.trackers.SteadyState`, or to
     ``case.t_end``; returns ``(summary, snapshots, sim)``.
 
@@ -442,7 +468,8 @@ def run_to_steady_state(case: SuspensionCase, out=None, snapshot_times=(), *, di
     False: run to ``case.t_end`` whatever the verdict and test the rule once, on the whole run's second
     half, with a drift up to :data:`VERDICT_STANDARD_ERRORS` (cases compared over one and the same window;
     not with ``verify``). A DEM run that stops leaves its checkpoint in ``failure_dir`` (default: ``out``, else
-    the working folder) as ``failure_name-step{N}.npz`` (default ``dem-failure_phi{φ}_rate{γ̇}``)."""
+    the working folder) as ``failure_name-step{N}.npz`` (default ``dem-failure_phi{φ}_rate{γ̇}``). ``trackers``
+    (:class:`~primer.trackers.Tracker`) observe every coupling step of the run, a verdict's continuation too."""
     if verify and not stop_when_steady:
         raise ValueError("verify = True is not allowed with stop_when_steady = False: a verdict is tested by "
                          "continuing a run that stopped at it")
@@ -459,7 +486,7 @@ def run_to_steady_state(case: SuspensionCase, out=None, snapshot_times=(), *, di
     t0 = time.perf_counter()
     refused, declared = [], False
     while True:
-        sim.run(trackers=(steady, bar, snaps), checkpoint=checkpoint,
+        sim.run(trackers=(steady, bar, snaps, *trackers), checkpoint=checkpoint,
                 until=(lambda s: steady.steady and not snaps.wanted) if stop_when_steady else None)
         if not stop_when_steady:
             # the rule once, on the second half of the whole run (not its first verdict on the way), the
@@ -474,7 +501,7 @@ def run_to_steady_state(case: SuspensionCase, out=None, snapshot_times=(), *, di
         check = SteadyState(lambda t, s: s.records[-1].total_torque, min_time=0.0, rtol=rtol)
         for r in sim.records:
             check.times.append(r.time), check.samples.append(r.total_torque)
-        sim.run(t_end=2 * t_verdict, trackers=(check, steady))     # steady keeps every sample for a search on
+        sim.run(t_end=2 * t_verdict, trackers=(check, steady, *trackers))     # steady keeps every sample for a search on
         after = check.result()
         combined = math.hypot(after.standard_error, before["total_torque_error"])
         moved = abs(after.mean - before["total_torque"])

@@ -113,6 +113,7 @@ def cases_folder(params: dict, out=None) -> Path:
 def compute(params: dict, seed: int = 0, out=None) -> dict:
     """Every row × φ × rate to a steady torque (the sweep's result files), then the increase over the row's
     pure fluid by each measure, the intercepts of T(γ̇) and of the particles' part T - T0, and the page's words."""
+    from .coupling.rheometer import refuse_within_relaxation
     from .sweep import failure_path, parse_grid, result_path, run_sweep
     import json
 
@@ -133,7 +134,8 @@ def compute(params: dict, seed: int = 0, out=None) -> dict:
     for row, phi, rate in itertools.product(sweep.rows, phis, rates):
         case = sweep.row_case(row, phi=phi, shear_rate=rate, **fixed)
         path, failure = result_path(sweep.out, case), failure_path(sweep.out, case)
-        found[row, phi, rate] = json.loads(path.read_text())["result"] if path.exists() else None
+        # a verdict made while the plate contacts' torque still relaxes does not hold (lesson 8, the long run)
+        found[row, phi, rate] = refuse_within_relaxation(json.loads(path.read_text())["result"]) if path.exists() else None
         if found[row, phi, rate] is None and failure.exists():
             failed.append({"row": row, "phi": phi, "shear_rate": rate, "file": failure.name,
                            "error": json.loads(failure.read_text())["error"]})
@@ -147,7 +149,8 @@ def compute(params: dict, seed: int = 0, out=None) -> dict:
         if r is None:
             continue
         cases.append({"row": row, "phi": phi, "shear_rate": rate} | {k: r.get(k) for k in (
-            "steady", "t_end", "strain_units", "total_torque", "total_torque_error", "fluid_torque", "motor_torque",
+            "steady", "within_relaxation", "t_end", "strain_units", "total_torque", "total_torque_error", "fluid_torque",
+            "motor_torque",
             "motor_fluid_torque", "contact_torque", "min_void_fraction", "max_clipped_vertices", "max_overlap",
             "wall_seconds", "n_particles")})
         b = found.get((row, 0.0, rate))

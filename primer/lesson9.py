@@ -52,12 +52,14 @@ def _run_case(fields: dict, budget_strain: float = 0.0, failures=None) -> dict:
     """One case to a steady torque; a steady case with particles is then continued for ``budget_strain``
     rim strain units with the power budget, whose batch-mean terms [W] go to ``res["power"]``. A DEM run
     that stops leaves its checkpoint in ``failures`` (a folder; None: the working folder)."""
-    from .coupling.rheometer import run_to_steady_state
+    from .coupling.rheometer import refuse_within_relaxation, run_to_steady_state
     case = SuspensionCase(**fields)
     name = (f"dem-failure_phi{case.phi:.2f}_" + (f"{case.lubrication_model}{case.lubrication_cutoff:g}"
                                                  if case.lubrication else "dry"))
     # a verdict that moves at twice its time searches on
     res, _, sim = run_to_steady_state(case, verify=True, failure_dir=failures, failure_name=name)
+    # a verdict made while the plate contacts' torque still relaxes does not hold (lesson 8, the long run)
+    refuse_within_relaxation(res)
     if res["steady"] and sim.n and budget_strain > 0 and case.lubrication_model == "squeeze":
         power = PowerBudget(t_start=sim.time)
         t0 = sim.time
@@ -126,7 +128,7 @@ def compute(params: dict, seed: int = 0, out=None) -> dict:
                      "contact_part": res["contact_torque"] / T0, "max_overlap": res["max_overlap"],
                      "wall_lubrication_part": res.get("lubrication_torque", 0.0) / T0,
                      "t_end": res["t_end"], "strain_units": res["strain_units"], "wall_seconds": res["wall_seconds"],
-                     "power": res.get("power")})
+                     "power": res.get("power"), "within_relaxation": res.get("within_relaxation")})
     theory = {f"{phi:.2f}": {"einstein": float(analytic.relative_viscosity_einstein(phi)),
                              "batchelor": float(analytic.relative_viscosity_batchelor(phi)),
                              "krieger_dougherty": float(analytic.relative_viscosity_krieger_dougherty(phi))}
@@ -143,7 +145,8 @@ def compute(params: dict, seed: int = 0, out=None) -> dict:
             "plate_lubrication": {r["label"]: (r["wall_lubrication_part"] if r["steady"] else ns) for r in rows},
             "power": _power_page(rows, power), "motor_power_phi0": P0, "verdict": verdicts,
             "theory": theory, "paper": {f"{p:.2f}": 1 + v for p, v in PAPER_INCREASE_AT_100.items()},
-            "full_t_end": full_t_end, "full_t_end_words": _full_time_words(cases, full_t_end)}
+            "full_t_end": full_t_end, "full_t_end_words": _full_time_words(cases, full_t_end),
+            "within_relaxation_words": _relaxation_words(rows)}
     summary = [dict(figure="beyond", quantity=f"η_r at φ = {r['phi']:.2f}" + ("" if r["cutoff"] is None else
                                                                                f" + {_short(r)} (h_max = {r['cutoff']:g}a)"),
                     paper=f"K–D {theory[format(r['phi'], '.2f')]['krieger_dougherty']:.2f}",
@@ -225,6 +228,14 @@ def _power_page(rows, power) -> dict:
 
 VARIANT_STYLE = {(None, None): ("o", "C0"), ("squeeze", DEFAULT_CUTOFF): ("s", "C1"), ("squeeze", 0.5): ("D", "C2"),
                  ("full", DEFAULT_CUTOFF): ("v", "C3"), ("full", 0.5): ("^", "C4")}
+
+
+def _relaxation_words(rows) -> str:
+    """Which cases' verdicts were refused within the contacts' relaxation, in words (no numbers)."""
+    refused = [f"φ = {r['phi']:.2f} with {_variant(r['cutoff'], r['model'])}" for r in rows if r["within_relaxation"]]
+    if not refused:
+        return "no verdict of this run is refused so"
+    return "this run's verdicts refused so are those of " + "; ".join(refused)
 
 
 def _short(r) -> str:

@@ -63,3 +63,27 @@ def test_the_page_says_whether_the_full_films_time_can_hold_a_tested_verdict():
     assert "cannot be steady" in lesson9._full_time_words([case | dict(t_end=0.3)], 0.3)
     assert "0.5 s" in lesson9._full_time_words([case | dict(t_end=0.3)], 0.3)
     assert lesson9._full_time_words([case | dict(t_end=4.0)], 4.0) == "long enough for a tested verdict"
+
+
+def test_a_verdict_within_the_contacts_relaxation_is_refused_and_gets_no_budget(monkeypatch):
+    """Lesson 9 applies lesson 8's refusal: a case whose plate contacts carry more than CONTACT_SHARE of its
+    torque is not steady before CONTACT_RELAXATION_STRAIN strain units, and is not continued for a budget."""
+    from primer.coupling import rheometer
+
+    class _Sim:
+        n, time = 10, 0.4
+
+        def run(self, **kw):
+            raise AssertionError("a refused case must not be continued for the power budget")
+
+    summary = dict(steady=True, total_torque=1.0, contact_torque=0.04, strain_units=40.0)
+    monkeypatch.setattr(rheometer, "run_to_steady_state", lambda case, **kw: (dict(summary), None, _Sim()))
+    res = lesson9._run_case(dict(phi=0.3, shear_rate=100.0, sector=8, t_end=0.8, lubrication=True),
+                            budget_strain=5.0)
+    assert not res["steady"] and "power" not in res
+    assert "strain units" in res["within_relaxation"]
+    rows = [_row(0.30, 0.05, 1.05, None, steady=False) | {"model": "squeeze", "within_relaxation": "why"},
+            _row(0.10, None, 1.0, None) | {"model": None, "within_relaxation": None}]
+    words = lesson9._relaxation_words(rows)
+    assert "0.30" in words and "0.10" not in words
+    assert lesson9._relaxation_words(rows[1:]) == "no verdict of this run is refused so"

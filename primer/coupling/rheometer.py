@@ -421,8 +421,9 @@ CONTACT_SHARE = 0.01
 def refuse_within_relaxation(summary: dict) -> dict:
     """A steady ``summary`` (of :func:`run_to_steady_state`) whose contact torque carries more than
     :data:`CONTACT_SHARE` of its total and that ran fewer than :data:`CONTACT_RELAXATION_STRAIN` rim strain
-    units is made not steady, with the reason in ``summary["within_relaxation"]``; returns it. Applied by
-    lesson 8 to its runs (lessons 9 and 11 do not apply it yet)."""
+    units is made not steady, with the reason in ``summary["within_relaxation"]``; returns it. Lessons 8, 9 and
+    11 apply it to their runs' summaries (it does not run a case on: a refused case stops where the rule
+    stopped it, and is reported not steady)."""
     share = summary["contact_torque"] / summary["total_torque"] if summary.get("total_torque") else 0.0
     if summary["steady"] and share > CONTACT_SHARE and summary["strain_units"] < CONTACT_RELAXATION_STRAIN:
         summary["steady"] = False

@@ -133,6 +133,75 @@ def _fit(rows):
             "intercept_error": float(math.sqrt(cov[1, 1])), "n": len(rows)}
 
 
+def fig7(params: dict, rows: list) -> tuple:
+    """Fig 7 from the case rows: the increase over the pure fluid at each rate (by Eq 7 + contacts and by
+    the motor's torque, standard errors combined; a case that is not steady, or whose pure fluid is not,
+    has ``steady`` False) and the first-order fit T = s γ̇ + c through each φ's steady cases."""
+    steady = {(r["phi"], r["shear_rate"]): r for r in rows if r["steady"]}
+    increase = []
+    for r in rows:
+        b = steady.get((0.0, r["shear_rate"]))
+        if r["phi"] == 0.0:
+            continue
+        ok = r["steady"] and b is not None
+        value = r["total_torque"] / b["total_torque"] - 1 if b else float("nan")
+        err = (math.hypot(r["total_torque_error"] / r["total_torque"], b["total_torque_error"] / b["total_torque"])
+               * (1 + value)) if b else float("nan")
+        motor = r["motor_torque"] / b["motor_torque"] - 1 if b else float("nan")
+        motor_err = (math.hypot(r["motor_torque_error"] / r["motor_torque"], b["motor_torque_error"] / b["motor_torque"])
+                     * (1 + motor)) if b else float("nan")
+        increase.append({"phi": r["phi"], "shear_rate": r["shear_rate"], "increase": value, "error": err,
+                         "motor_increase": motor, "motor_error": motor_err, "steady": ok})
+    fits = {f"{phi:.2f}": _fit([r for r in rows if r["phi"] == phi and r["steady"]]) for phi in params["phis"]}
+    return increase, fits
+
+
+def _summary(params: dict, rows: list, increase: list) -> list:
+    """The summary table's rows: the increase at the top rate per φ (or "not steady")."""
+    k = params["sector"]
+    g_top = max(params["rates"])
+    summary = []
+    for inc in increase:
+        if inc["shear_rate"] != g_top:
+            continue
+        paper = PAPER_INCREASE_AT_100.get(round(inc["phi"], 2))
+        row = next(r for r in rows if r["phi"] == inc["phi"] and r["shear_rate"] == g_top)
+        summary.append(dict(figure="Fig 7", quantity=f"torque increase at {g_top:g}/s, φ = {inc['phi']:.2f}",
+                            paper=f"+{100 * paper:.0f} %" if paper is not None else "—",
+                            primer=(f"{100 * inc['increase']:+.2f} ± {200 * inc['error']:.2f} %" if inc["steady"]
+                                    else "not steady"),
+                            mesh=f"{row['mesh']}, sector 2π/{k}",
+                            time=f"{row['t_end']:.2f} s = {row['strain_units']:.0f} strain units",
+                            status="note" if inc["steady"] else "NOT STEADY"))
+    return summary
+
+
+def _cases_page(params: dict, rows: list, increase: list, fits: dict) -> dict:
+    """The page's named values of the cases and of Fig 7 (a value that is not steady is the text "not steady")."""
+    k = params["sector"]
+    g_top = max(params["rates"])
+    ns = "not steady"
+    at_top = {f"{x['phi']:.2f}": x for x in increase if x["shear_rate"] == g_top}
+    return {"sector": k, "top_rate": g_top, "paper_increase": {f"{p:.2f}": v for p, v in PAPER_INCREASE_AT_100.items()},
+            "increase": {p: (x["increase"] if x["steady"] else ns) for p, x in at_top.items()},
+            "increase_2se": {p: (2 * x["error"] if x["steady"] else ns) for p, x in at_top.items()},
+            "motor_increase": {p: (x["motor_increase"] if x["steady"] else ns) for p, x in at_top.items()},
+            "motor_increase_2se": {p: (2 * x["motor_error"] if x["steady"] else ns) for p, x in at_top.items()},
+            "intercept_nNm": {p: (f["intercept"] * 1e9 if f else ns) for p, f in fits.items()},
+            "intercept_2se_nNm": {p: (2 * f["intercept_error"] * 1e9 if f else ns) for p, f in fits.items()},
+            "n_disk": {f"{r['phi']:.2f}": r["n_particles"] * k for r in rows},
+            "steady_cases": sum(r["steady"] for r in rows), "cases": len(rows),
+            "within_relaxation": sum("within_relaxation" in r for r in rows),
+            "contact_share": CONTACT_SHARE, "contact_relaxation_strain": CONTACT_RELAXATION_STRAIN,
+            "declared_cases": sum(r["declared_steady"] for r in rows),
+            "moved_cases": sum(r["declared_steady"] and not r["steady"] and "within_relaxation" not in r for r in rows),
+            "refused_verdicts": sum(len(r.get("refused_verdicts", ())) for r in rows),
+            "verdict_worst_se": max((r["verdict"]["moved_by_standard_errors"] for r in rows if "verdict" in r),
+                                    default="no case declared steady"),
+            "shortest_s": min(r["t_end"] for r in rows), "longest_s": max(r["t_end"] for r in rows),
+            "least_strain": min(r["strain_units"] for r in rows), "max_overlap": max(r["max_overlap"] for r in rows)}
+
+
 def compute(params: dict, seed: int = 0, out=None) -> dict:
     """Fig 7 (every φ × rate to a steady torque), Fig 8 (views and profiles to the last time, per seed)
     and, with ``checks``, the stiffness, DEM-step and verdict checks on the densest, fastest case. A DEM
@@ -166,22 +235,7 @@ def compute(params: dict, seed: int = 0, out=None) -> dict:
 
     for r in rows + list(checks.values()):
         refuse_within_relaxation(r)
-    steady = {(r["phi"], r["shear_rate"]): r for r in rows if r["steady"]}
-    increase = []
-    for r in rows:
-        b = steady.get((0.0, r["shear_rate"]))
-        if r["phi"] == 0.0:
-            continue
-        ok = r["steady"] and b is not None
-        value = r["total_torque"] / b["total_torque"] - 1 if b else float("nan")
-        err = (math.hypot(r["total_torque_error"] / r["total_torque"], b["total_torque_error"] / b["total_torque"])
-               * (1 + value)) if b else float("nan")
-        motor = r["motor_torque"] / b["motor_torque"] - 1 if b else float("nan")
-        motor_err = (math.hypot(r["motor_torque_error"] / r["motor_torque"], b["motor_torque_error"] / b["motor_torque"])
-                     * (1 + motor)) if b else float("nan")
-        increase.append({"phi": r["phi"], "shear_rate": r["shear_rate"], "increase": value, "error": err,
-                         "motor_increase": motor, "motor_error": motor_err, "steady": ok})
-    fits = {f"{phi:.2f}": _fit([r for r in rows if r["phi"] == phi and r["steady"]]) for phi in params["phis"]}
+    increase, fits = fig7(params, rows)
     check_rows = []
     ref_row = next((r for r in rows if r["phi"] == top["phi"] and r["shear_rate"] == top["shear_rate"]), None)
     for name, r in checks.items():
@@ -192,7 +246,7 @@ def compute(params: dict, seed: int = 0, out=None) -> dict:
                            "reference_max_overlap": ref_row["max_overlap"]})
     if params["checks"] and ref_row is not None and "verdict" in ref_row:
         v = ref_row["verdict"]
-        check_rows.append({"check": "continued to twice its time", "total_torque": v["mean_continued"],
+        check_rows.append({"check": VERDICT_CHECK, "total_torque": v["mean_continued"],
                            "reference": v["mean_then"], "moved_by_standard_errors": v["moved_by_standard_errors"],
                            "steady": True, "max_overlap": ref_row["max_overlap"],
                            "reference_max_overlap": ref_row["max_overlap"]})
@@ -226,41 +280,9 @@ def compute(params: dict, seed: int = 0, out=None) -> dict:
     for i, v in enumerate(view_runs):
         fd[f"views_time_{i}"], fd[f"views_torque_{i}"] = v["time"], v["total_torque"]
 
-    g_top = max(params["rates"])
-    summary = []
-    for inc in increase:
-        if inc["shear_rate"] != g_top:
-            continue
-        paper = PAPER_INCREASE_AT_100.get(round(inc["phi"], 2))
-        row = next(r for r in rows if r["phi"] == inc["phi"] and r["shear_rate"] == g_top)
-        summary.append(dict(figure="Fig 7", quantity=f"torque increase at {g_top:g}/s, φ = {inc['phi']:.2f}",
-                            paper=f"+{100 * paper:.0f} %" if paper is not None else "—",
-                            primer=(f"{100 * inc['increase']:+.2f} ± {200 * inc['error']:.2f} %" if inc["steady"]
-                                    else "not steady"),
-                            mesh=f"{row['mesh']}, sector 2π/{k}",
-                            time=f"{row['t_end']:.2f} s = {row['strain_units']:.0f} strain units",
-                            status="note" if inc["steady"] else "NOT STEADY"))
+    summary = _summary(params, rows, increase)
     # named values for the page (a value that is not steady is the text "not steady")
-    ns = "not steady"
-    at_top = {f"{x['phi']:.2f}": x for x in increase if x["shear_rate"] == g_top}
-    page = {"sector": k, "top_rate": g_top, "paper_increase": {f"{p:.2f}": v for p, v in PAPER_INCREASE_AT_100.items()},
-            "increase": {p: (x["increase"] if x["steady"] else ns) for p, x in at_top.items()},
-            "increase_2se": {p: (2 * x["error"] if x["steady"] else ns) for p, x in at_top.items()},
-            "motor_increase": {p: (x["motor_increase"] if x["steady"] else ns) for p, x in at_top.items()},
-            "motor_increase_2se": {p: (2 * x["motor_error"] if x["steady"] else ns) for p, x in at_top.items()},
-            "intercept_nNm": {p: (f["intercept"] * 1e9 if f else ns) for p, f in fits.items()},
-            "intercept_2se_nNm": {p: (2 * f["intercept_error"] * 1e9 if f else ns) for p, f in fits.items()},
-            "n_disk": {f"{r['phi']:.2f}": r["n_particles"] * k for r in rows},
-            "steady_cases": sum(r["steady"] for r in rows), "cases": len(rows),
-            "within_relaxation": sum("within_relaxation" in r for r in rows),
-            "contact_share": CONTACT_SHARE, "contact_relaxation_strain": CONTACT_RELAXATION_STRAIN,
-            "declared_cases": sum(r["declared_steady"] for r in rows),
-            "moved_cases": sum(r["declared_steady"] and not r["steady"] and "within_relaxation" not in r for r in rows),
-            "refused_verdicts": sum(len(r.get("refused_verdicts", ())) for r in rows),
-            "verdict_worst_se": max((r["verdict"]["moved_by_standard_errors"] for r in rows if "verdict" in r),
-                                    default="no case declared steady"),
-            "shortest_s": min(r["t_end"] for r in rows), "longest_s": max(r["t_end"] for r in rows),
-            "least_strain": min(r["strain_units"] for r in rows), "max_overlap": max(r["max_overlap"] for r in rows),
+    page = _cases_page(params, rows, increase, fits) | {
             "fig8_first": times[0], "fig8_last": times[-1],
             "above_first": layers["above"][0]["mean"], "above_last": layers["above"][-1]["mean"],
             "below_first": layers["below"][0]["mean"], "below_last": layers["below"][-1]["mean"]}
@@ -275,8 +297,32 @@ def compute(params: dict, seed: int = 0, out=None) -> dict:
             "paper_increase_at_100": PAPER_INCREASE_AT_100, "summary": summary, "figure_data": fd}
 
 
-def plot(results: dict, out) -> None:
-    rows, params, fd = results["cases"], results["parameters"], results["figure_data"]
+VERDICT_CHECK = "continued to twice its time"
+"""The check row of the reference case's own verdict test."""
+
+
+def reanalyse(results: dict) -> dict:
+    """A finished run's ``results`` (its results.json) analysed again by this code's rules, no case run:
+    the refusal within the contacts' relaxation applied to its case rows, then Fig 7, the summary and the
+    page's case values made anew, and a check against a reference case that is no longer steady made not
+    steady. The Fig 8 values and the sector study are kept as they were. Returns ``results``, changed."""
+    params, rows = results["parameters"], results["cases"]
+    for r in rows:
+        refuse_within_relaxation(r)
+    increase, fits = fig7(params, rows)
+    top = (max(params["phis"]), max(params["rates"]))
+    ref_row = next((r for r in rows if (r["phi"], r["shear_rate"]) == top), None)
+    for c in results["checks"]:
+        if c["check"] != VERDICT_CHECK:
+            c["steady"] = bool(c["steady"] and ref_row is not None and ref_row["steady"])
+    results.update(increase=increase, fits=fits, summary=_summary(params, rows, increase))
+    results["page"].update(_cases_page(params, rows, increase, fits))
+    return results
+
+
+def plot_fig7(results: dict, out) -> None:
+    """Fig 7: the torque against the rate per φ with the fits (grey: not steady), and the increase."""
+    rows, params = results["cases"], results["parameters"]
     fig, (ax, rel) = figure(2, 1, figsize=(6.4, 7.4), sharex=True, gridspec_kw={"height_ratios": [2, 1.2]})
     for i, phi in enumerate(params["phis"]):
         sel = [r for r in rows if r["phi"] == phi]
@@ -307,6 +353,11 @@ def plot(results: dict, out) -> None:
     rel.set(xlabel="$\\dot\\gamma_R$ [1/s]", ylabel="increase over φ = 0 [%]")
     rel.legend(fontsize=8)
     save(fig, out, "fig7_torque.png")
+
+
+def plot(results: dict, out) -> None:
+    plot_fig7(results, out)
+    params, fd = results["parameters"], results["figure_data"]
 
     # Fig 8: the wedge seen from below and above at each time (seed 0), and what pictures cannot show
     case = SuspensionCase(**results["fig8_case"])

@@ -50,3 +50,24 @@ def test_a_verdict_made_within_the_contact_torque_relaxation_is_refused():
     assert refuse_within_relaxation(dict(dense, contact_torque=0.5 * CONTACT_SHARE))["steady"]
     kept = refuse_within_relaxation(dict(dense, steady=False))
     assert not kept["steady"] and "within_relaxation" not in kept
+
+
+def test_a_finished_run_reanalysed_refuses_its_verdicts_within_the_relaxation(short):
+    """reanalyse() applies the refusal to a run's stored case rows and makes Fig 7, the summary and the
+    page's case values anew: a refused case gives no increase, a case whose contacts carry little keeps its."""
+    import copy
+    res = copy.deepcopy(short)
+    for r in res["cases"]:
+        share = {0.0: 0.0, 50.0: 0.001, 100.0: 0.05}[0.0 if r["phi"] == 0.0 else r["shear_rate"]]
+        r.update(steady=True, declared_steady=True, strain_units=40.0, contact_torque=share * r["total_torque"])
+    lesson8.reanalyse(res)
+    by = {(r["phi"], r["shear_rate"]): r for r in res["cases"]}
+    assert not by[0.10, 100.0]["steady"] and "within_relaxation" in by[0.10, 100.0]
+    assert by[0.10, 50.0]["steady"] and by[0.0, 100.0]["steady"]
+    inc = {x["shear_rate"]: x for x in res["increase"]}
+    assert not inc[100.0]["steady"] and inc[50.0]["steady"]
+    assert inc[50.0]["increase"] == pytest.approx(by[0.10, 50.0]["total_torque"] / by[0.0, 50.0]["total_torque"] - 1)
+    assert res["page"]["increase"]["0.10"] == "not steady"
+    assert res["page"]["within_relaxation"] == 1 and res["page"]["steady_cases"] == 3
+    assert res["fits"]["0.00"]["n"] == 2 and res["fits"]["0.10"] is None     # one steady point is no fit
+    assert [row["primer"] for row in res["summary"]] == ["not steady"]

@@ -191,7 +191,9 @@ def analyse(runs: dict) -> dict:
         if lesson is not None:
             inc = lesson["total_torque"] / T0 - 1
             err = lesson["total_torque_error"] / T0
-            row["lesson8"] = {"steady": bool(lesson["steady"]), "strain_units": lesson["strain_units"], "increase": inc,
+            # what the full run's verdict test said: a verdict that held and was refused afterwards within the
+            # contacts' relaxation (lesson8.reanalyse, because of this study) was declared steady
+            row["lesson8"] = {"steady": bool(lesson["steady"] or lesson.get("within_relaxation")), "strain_units": lesson["strain_units"], "increase": inc,
                               "increase_error": err,
                               "from_long_run_standard_errors": abs(inc - row["increase"]) / math.hypot(err, row["increase_error"])}
         rows[name] = row

@@ -20,7 +20,8 @@ def _run(rate, increase, contact, trend, T0=1.0, strain=400.0, sector=16, wall_f
     w = t > 0.5 * t[-1]
     summary = dict(n_particles=100, strain_units=float(g[-1]), t_end=float(t[-1]), steady=steady, drift_standard_errors=0.3,
                    total_torque=float(total[w].mean()), total_torque_error=1e-3 * T0,
-                   contact_torque=float(T0 * contact(g)[w].mean()), contact_torque_error=1e-3 * T0, wall_seconds=1.0)
+                   contact_torque=float(T0 * contact(g)[w].mean()), contact_torque_error=1e-3 * T0, wall_seconds=1.0,
+                   max_overlap=5e-3)
     lt = t[::50]
     return dict(time=t, total=total, contact=T0 * contact(g), fluid=total - T0 * contact(g), radial=0.5 + trend * g,
                 layer_time=lt, below=np.minimum(100, lt * rate), above=np.minimum(100, lt * rate),
@@ -78,3 +79,37 @@ def test_a_verdict_the_long_run_confirms_is_not_refuted(tmp_path, monkeypatch):
     result = lr.analyse(_study())
     assert result["rows"]["half_rate"]["lesson8"]["from_long_run_standard_errors"] < 2
     assert "does not hold" not in lr.write_page(result, "long_run.png")
+
+
+def test_restarts_are_compared_with_the_long_runs_and_with_the_default_stiffness(tmp_path, monkeypatch):
+    """A continued half-rate run replaces the 300-strain one; a restart that reads what the long run's
+    second half reads is within two standard errors of it (at both rates: the page says a relaxed start
+    skips the transient), one stiffness that moves the torque by 20 SE is reported so, and the figure has
+    its fourth panel."""
+    monkeypatch.setattr(lr, "LESSON8_FULL", tmp_path / "none.json")
+    relax = lambda g: 0.03 + 0.05 * np.exp(-g / 30)             # noqa: E731
+    flat = lambda v: (lambda g: v + 0 * g)                     # noqa: E731
+    runs = _study()
+    runs["half_rate_long"] = _run(50.0, relax, lambda g: relax(g) - 0.005, -1e-5, T0=0.5, strain=800)
+    runs["relaxed"] = _run(100.0, flat(0.03), flat(0.025), -2e-5, strain=125)
+    runs["relaxed_half_rate"] = _run(50.0, flat(0.03), flat(0.025), -1e-5, T0=0.5, strain=125)
+    runs["relaxed_stiff10"] = _run(100.0, flat(0.031), flat(0.026), -2e-5, strain=125)
+    runs["relaxed_stiff100"] = _run(100.0, flat(0.06), flat(0.055), -2e-5, strain=125)
+    runs["relaxed_stiff10"]["case"]["youngs_modulus"] = 1e6
+    runs["relaxed_stiff100"]["case"]["youngs_modulus"] = 1e7
+    result = lr.analyse(runs)
+    assert result["rows"]["half_rate"]["strain_units"] == pytest.approx(800.0)
+    rs = result["restarts"]
+    assert rs["relaxed"]["against"] == "default" and rs["relaxed"]["apart_standard_errors"] < 0.1
+    assert rs["relaxed_half_rate"]["apart_standard_errors"] < 0.1
+    assert rs["relaxed_stiff10"]["apart_standard_errors"] == pytest.approx(0.001 / np.hypot(1e-3, 1e-3), rel=1e-6)
+    assert rs["relaxed_stiff100"]["apart_standard_errors"] == pytest.approx(0.03 / np.hypot(1e-3, 1e-3), rel=1e-6)
+    page = lr.write_page(result, "long_run.png")
+    assert "At both rates, then, a packing relaxed at 100 s⁻¹" in page
+    assert "E × 10 leaves the increase within two combined standard errors" in page
+    assert "E × 100 leaves the increase 21.2 combined standard errors apart" in page
+    lr.plot(result, runs, tmp_path / "long_run.png")
+    assert (tmp_path / "long_run.png").stat().st_size > 20_000
+    # a restart the long run does not confirm is said so
+    runs["relaxed_half_rate"] = _run(50.0, flat(0.01), flat(0.005), -1e-5, T0=0.5, strain=125)
+    assert "is not, by this measure" in lr.write_page(lr.analyse(runs), "long_run.png")

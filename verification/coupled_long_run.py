@@ -64,12 +64,48 @@ RUNS = {
 }
 """The runs of the study: the default, at half the rate, with frictionless plates, on lesson 8's own sector,
 and the pure fluid at both rates (the reference torques)."""
+RESTARTS = {
+    # name: (the run whose last state it starts from, case fields changed (None: that run continued),
+    #        rim strain units: the continued run's total, a restart's own)
+    "half_rate_long": ("half_rate", None, 800.0),
+    "relaxed": ("default", {}, 125.0),
+    "relaxed_half_rate": ("default", dict(shear_rate=50.0), 125.0),
+    "relaxed_stiff10": ("default", dict(youngs_modulus=1e6), 125.0),
+    "relaxed_stiff100": ("default", dict(youngs_modulus=1e7), 125.0),
+}
+"""Runs from the last state of a run of :data:`RUNS`: ``half_rate`` continued (bit-identical restart) to 800
+strain units, and restarts from the default's packing after 1000 strain units (its particles and contact
+histories; the fluid starts anew, and the first half of each restart is left out of its summary) at the same
+rate, at half the rate, and with E × 10 and E × 100 — is a relaxed packing a start that skips the transient,
+at two rates, and does the stiffness move the torque of the long-time state?"""
 
 
 def case_fields(name: str) -> dict:
+    if name in RESTARTS:
+        base, changes, strain = RESTARTS[name]
+        fields = case_fields(base) | (changes or {})
+        return fields | dict(t_end=strain / fields["shear_rate"])
     extra, strain = RUNS[name]
     fields = dict(phi=PHI, sector=SECTOR) | extra
     return fields | dict(t_end=strain / fields["shear_rate"])
+
+
+def _start(folder, name, case):
+    """The rheometer a run of the study starts from: a new one, or for :data:`RESTARTS` the last state of
+    its base run (``runs/BASE-final.npz``) continued or its particles restarted in ``case``."""
+    from primer import dem
+    from primer.coupling.rheometer import CoupledRheometer
+    if name not in RESTARTS:
+        return CoupledRheometer(case)
+    base, changes, _ = RESTARTS[name]
+    final = _cache_path(folder, base).with_name(f"{base}-final.npz")
+    if not final.exists():
+        raise FileNotFoundError(f"{name} starts from the last state of {base!r}, {final}: run {base!r} first")
+    if changes is None:
+        sim = CoupledRheometer.restart(final)
+        sim.case = case                       # the same case, a later t_end
+        return sim
+    return CoupledRheometer(case, state=dem.State.load(final.with_suffix(".dem.npz")))
 
 
 def _cache_path(folder, name) -> Path:
@@ -96,8 +132,8 @@ def run_one(job) -> dict:
         """The counts seen from below / above (lesson 8's :func:`~primer.lesson8.profiles`) every
         :data:`SNAPSHOT_INTERVAL`."""
 
-        def __init__(self):
-            self.t, self.below, self.above, self.next = [], [], [], SNAPSHOT_INTERVAL
+        def __init__(self, t0=0.0):
+            self.t, self.below, self.above, self.next = [], [], [], t0 + SNAPSHOT_INTERVAL
 
         def handle(self, t, s):
             if t >= self.next - 1e-12 and s.n:
@@ -105,18 +141,25 @@ def run_one(job) -> dict:
                 self.t.append(t), self.below.append(seen["below"]), self.above.append(seen["above"])
                 self.next += SNAPSHOT_INTERVAL
 
-    layers = Layers()
+    sim = _start(folder, name, case)
+    layers = Layers(sim.time)
     # the whole run, the rule tested once on its second half
-    summary, _, sim = run_to_steady_state(case, stop_when_steady=False, trackers=(layers,),
+    summary, _, sim = run_to_steady_state(case, stop_when_steady=False, trackers=(layers,), sim=sim,
                                           failure_dir=path.parent.resolve(), failure_name=f"{name}-dem-failure")
     h = sim.torque_history()
     radial = np.array([r.radial_moment for r in sim.records])
+    layer_t, below, above = np.array(layers.t), np.array(layers.below), np.array(layers.above)
+    if name in RESTARTS and RESTARTS[name][1] is None:
+        # a continued run: its history holds the base run's records; the layer counts of the base run first
+        b = load(_cache_path(folder, RESTARTS[name][0]))
+        layer_t, below, above = (np.r_[b["layer_time"], layer_t], np.r_[b["below"], below],
+                                 np.r_[b["above"], above])
     if sim.n:
         # the state at the end: a relaxed packing to start other runs from (CoupledRheometer.restart)
         sim.save(path.with_name(f"{name}-final.npz"))
     tmp = path.with_name(path.stem + ".tmp.npz")
     np.savez(tmp, time=h["time"], total=h["total_torque"], contact=h["contact_torque"], fluid=h["fluid_torque"],
-             radial=radial, layer_time=np.array(layers.t), below=np.array(layers.below), above=np.array(layers.above),
+             radial=radial, layer_time=layer_t, below=below, above=above,
              summary=json.dumps(_plain(summary)), case=json.dumps(case_fields(name)))
     tmp.replace(path)
     return load(path)
@@ -173,7 +216,8 @@ def analyse(runs: dict) -> dict:
     refs = {runs[n]["case"]["shear_rate"]: runs[n]["summary"]["total_torque"] for n in ("fluid", "fluid_half_rate")}
     rows = {}
     for name in ("default", "half_rate", "smooth_plates", "lesson_sector"):
-        run = runs[name]
+        # half_rate continued (its whole history) when it has been
+        run = runs.get("half_rate_long", runs[name]) if name == "half_rate" else runs[name]
         s, rate = run["summary"], run["case"]["shear_rate"]
         T0 = refs[rate]
         row = {"shear_rate": rate, "sector": run["case"]["sector"], "wall_friction": run["case"].get("wall_friction"),
@@ -203,7 +247,8 @@ def analyse(runs: dict) -> dict:
     # the sector check: the two wedges over the same strain, block by block
     n = min(len(k["blocks"]["increase"]), len(d["blocks"]["increase"]))
     diff = np.array(k["blocks"]["increase"][:n]) - np.array(d["blocks"]["increase"][:n])
-    return {"rows": rows, "reference_torque": refs, "sector": SECTOR, "block_strain": BLOCK_STRAIN,
+    return {"rows": rows, "restarts": _restarts(runs, rows, refs), "reference_torque": refs, "sector": SECTOR,
+            "block_strain": BLOCK_STRAIN,
             "trend_from_strain": TREND_FROM_STRAIN,
             "sector_check": {"blocks": n, "mean_difference": float(diff.mean()) if n else None,
                              "rms_difference": float(np.sqrt((diff**2).mean())) if n else None,
@@ -212,9 +257,52 @@ def analyse(runs: dict) -> dict:
             "trend_ratio_smooth": rows["smooth_plates"]["radial_trend_per_strain"] / d["radial_trend_per_strain"]}
 
 
+RESTART_AGAINST = {"relaxed": "default", "relaxed_half_rate": "half_rate", "relaxed_stiff10": "relaxed",
+                   "relaxed_stiff100": "relaxed"}
+"""What each restart is compared with: the long run from scratch at its rate (second half against second
+half), or the restart at the default stiffness (the same start, the same window)."""
+
+
+def _apart(a: dict, b: dict, key: str = "increase") -> float:
+    """|a - b| of ``key`` in combined standard errors."""
+    return abs(a[key] - b[key]) / math.hypot(a[key + "_error"], b[key + "_error"])
+
+
+def _restarts(runs: dict, rows: dict, refs: dict) -> dict:
+    """Each restart of :data:`RESTART_AGAINST` that has run: its second half's increase and contacts' part
+    over the pure fluid at its rate, its blocks (strain counted from the restart), the largest overlap, and
+    how far it lies from what it is compared with, in combined standard errors."""
+    from primer.coupling.case import SuspensionCase
+    default_modulus = SuspensionCase().youngs_modulus
+    out = {}
+    for name, against in RESTART_AGAINST.items():
+        if name not in runs:
+            continue
+        run = runs[name]
+        s, rate = run["summary"], run["case"]["shear_rate"]
+        T0 = refs[rate]
+        r = {"shear_rate": rate, "youngs_modulus": run["case"].get("youngs_modulus", default_modulus),
+             "strain_units": s["strain_units"], "steady": bool(s["steady"]),
+             "drift_standard_errors": s["drift_standard_errors"],
+             "increase": s["total_torque"] / T0 - 1, "increase_error": s["total_torque_error"] / T0,
+             "contact": s["contact_torque"] / T0, "contact_error": s["contact_torque_error"] / T0,
+             "max_overlap": s["max_overlap"], "blocks": blocks(run, T0), "wall_seconds": s["wall_seconds"],
+             "against": against}
+        ref = out.get(against) or rows.get(against)
+        if ref is not None:
+            r["apart_standard_errors"] = _apart(r, ref)
+            r["contact_apart_standard_errors"] = _apart(r, ref, "contact")
+        out[name] = r
+    return out
+
+
 LABELS = {"default": "default, 100/s", "half_rate": "default, 50/s", "smooth_plates": "frictionless plates, 100/s",
           "lesson_sector": "lesson 8's 2π/8, 100/s"}
 COLOURS = {"default": "C1", "half_rate": "C2", "smooth_plates": "C3", "lesson_sector": "C0"}
+RESTART_LABELS = {"relaxed": "restart, 100/s", "relaxed_half_rate": "restart, 50/s",
+                  "relaxed_stiff10": "restart, 100/s, E × 10", "relaxed_stiff100": "restart, 100/s, E × 100"}
+RESTART_COLOURS = {"relaxed": "C1", "relaxed_half_rate": "C2", "relaxed_stiff10": "C4", "relaxed_stiff100": "C5"}
+RESTART_MARKS = {"relaxed": "o-", "relaxed_half_rate": "o-", "relaxed_stiff10": "s--", "relaxed_stiff100": "^--"}
 
 
 def plot(result: dict, runs: dict, path: Path) -> None:
@@ -222,7 +310,9 @@ def plot(result: dict, runs: dict, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, (ax, bx, cx) = plt.subplots(1, 3, figsize=(15, 4.3))
+    restarts = result.get("restarts") or {}
+    fig, axes = plt.subplots(2, 2, figsize=(12.5, 8.6)) if restarts else plt.subplots(1, 3, figsize=(15, 4.3))
+    ax, bx, cx, dx = (*axes.flat,) if restarts else (*axes, None)
     for name, row in result["rows"].items():
         b, col = row["blocks"], COLOURS[name]
         ax.plot(b["strain"], 100 * np.array(b["increase"]), "o-", ms=4, color=col, label=LABELS[name])
@@ -244,7 +334,21 @@ def plot(result: dict, runs: dict, path: Path) -> None:
     cx.axhline(0.5, color="0.5", lw=0.8)
     cx.set(xlabel=r"rim strain $\dot\gamma_R t$", ylabel=r"$\langle r^2\rangle / R^2$  (1/2: spread evenly)",
            title="migration toward the axis")
-    for a in (ax, bx, cx):
+    if dx is not None:
+        for name, r in restarts.items():
+            b = r["blocks"]
+            dx.plot(b["strain"], 100 * np.array(b["increase"]), RESTART_MARKS[name], ms=5, color=RESTART_COLOURS[name],
+                    label=RESTART_LABELS[name])
+        for name in ("default", "half_rate"):
+            row = result["rows"][name]
+            lo, hi = (100 * (row["increase"] + k * 2 * row["increase_error"]) for k in (-1, 1))
+            dx.axhspan(lo, hi, color=COLOURS[name], alpha=0.2,
+                       label=f"{LABELS[name]} from scratch: second half ± 2 SE")
+        half = 0.5 * max(r["strain_units"] for r in restarts.values())
+        dx.axvspan(0.0, half, color="0.92", zorder=0, label="first half: left out of the summaries")
+        dx.set(xlabel="rim strain since the restart", ylabel="torque increase over the pure fluid [%]",
+               title=f"restarts from the default's packing at {result['rows']['default']['strain_units']:.0f} strain")
+    for a in (ax, bx, cx) + ((dx,) if dx is not None else ()):
         a.grid(alpha=0.3)
         a.legend(fontsize=7)
     fig.tight_layout()
@@ -325,7 +429,53 @@ def write_page(result: dict, image: str) -> str:
               f"rms, block by block); one block of the default scatters by {100 * sc['block_scatter']:.2f} points about its "
               "trend (from the differences of successive blocks). Two wedges are two packings: the "
               "[sector verification](verification-sector.md) compares them over seeds."]
+    lines += _restart_lines(result, pc)
     return "\n".join(lines) + "\n"
+
+
+def _within(apart: float) -> str:
+    return ("within two combined standard errors" if apart <= 2 else
+            f"{apart:.1f} combined standard errors apart")
+
+
+def _restart_lines(result: dict, pc) -> list:
+    """The page's section on the restarts (none if none has run)."""
+    rows, rs = result["rows"], result.get("restarts") or {}
+    if not rs:
+        return []
+    lines = ["", f"**From a relaxed packing.** Each restart starts from the default's particles and contact histories "
+             f"after {rows['default']['strain_units']:.0f} strain units (the fluid starts anew) and is summarised over "
+             "the second half of its own run, the restart's transient left out. The long runs from scratch it is "
+             "compared with are not steady by the rule themselves: these are comparisons with their second halves.", "",
+             "| restart | E [Pa] | strain units | increase, second half | contacts' part | largest overlap / d | "
+             "compared with | apart [combined SE]: total, contacts |", "|---|---|---|---|---|---|---|---|"]
+    for name, r in rs.items():
+        what = (f"{LABELS[r['against']]} from scratch" if r["against"] in LABELS else RESTART_LABELS[r["against"]])
+        apart = (f"{r['apart_standard_errors']:.1f}, {r['contact_apart_standard_errors']:.1f}"
+                 if "apart_standard_errors" in r else "—")
+        lines.append(f"| {RESTART_LABELS[name]} | {r['youngs_modulus']:.0e} | {r['strain_units']:.0f} | "
+                     f"{pc(r['increase'], r['increase_error'])} | {pc(r['contact'], r['contact_error'])} | "
+                     f"{100 * r['max_overlap']:.2f} % | {what} | {apart} |")
+    lines.append("")
+    start = [n for n in ("relaxed", "relaxed_half_rate") if "apart_standard_errors" in rs.get(n, {})]
+    if start:
+        said = [f"at {rs[n]['shear_rate']:g} s⁻¹ the restart and the run from scratch are "
+                f"{_within(rs[n]['apart_standard_errors'])}" for n in start]
+        both = len(start) == 2 and all(rs[n]["apart_standard_errors"] <= 2 for n in start)
+        lines.append("**A relaxed start:** " + "; ".join(said) + (
+            ". At both rates, then, a packing relaxed at 100 s⁻¹ gives what the long run reaches after hundreds of "
+            "strain units, in a restart's tens." if both else
+            ". A packing relaxed at 100 s⁻¹ is not, by this measure, a start that skips the transient at every rate."))
+        lines.append("")
+    stiff = [n for n in ("relaxed_stiff10", "relaxed_stiff100") if "apart_standard_errors" in rs.get(n, {})]
+    if stiff:
+        said = [f"E × {rs[n]['youngs_modulus'] / rs['relaxed']['youngs_modulus']:.0f} leaves the increase "
+                f"{_within(rs[n]['apart_standard_errors'])} of the default stiffness's (contacts' part: "
+                f"{_within(rs[n]['contact_apart_standard_errors'])}), its largest overlap "
+                f"{100 * rs[n]['max_overlap']:.2f} % of the diameter" for n in stiff]
+        lines.append("**The stiffness at the long-time state** (the same start, the same window; the default's largest "
+                     f"overlap {100 * rs['relaxed']['max_overlap']:.2f} % of the diameter): " + "; ".join(said) + ".")
+    return lines
 
 
 def main(argv=None) -> int:
@@ -339,20 +489,25 @@ def main(argv=None) -> int:
         ap.error(f"--workers {args.workers} must be >= 1")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    def cost(name):      # simulated time × particles in the wedge (∝ φ / k); the pure fluid costs next to nothing
+    def cost(name):      # simulated time to run × particles in the wedge (∝ φ / k) × DEM steps per coupling step
+        from primer.coupling.case import SuspensionCase
         f = case_fields(name)
-        return f["t_end"] * f["phi"] / f["sector"]
+        start = case_fields(RESTARTS[name][0])["t_end"] if name in RESTARTS and RESTARTS[name][1] is None else 0.0
+        return (f["t_end"] - start) * f["phi"] / f["sector"] * SuspensionCase(**f).coupling_interval
 
-    names = sorted(RUNS, key=cost, reverse=True)      # the longest first, so that the two workers end together
-    jobs = [(str(out), n) for n in names if not args.cached_only or _cache_path(out, n).exists()]
     runs = {}
+    # the runs from scratch first, then the restarts from their last states; the longest first in each, so
+    # that the workers end together
     with ProcessPoolExecutor(args.workers, mp_context=get_context("spawn")) as pool:
-        for (_, name), run in zip(jobs, pool.map(run_one, jobs)):
-            runs[name] = run
-            s = run["summary"]
-            print(f"{name}: {s['strain_units']:.0f} strain units, T = {s['total_torque']:.5e} ± "
-                  f"{s['total_torque_error']:.1e} N m, steady {s['steady']}, {s['wall_seconds']:.0f} s", flush=True)
-    missing = sorted(set(RUNS) - set(runs))
+        for group in (RUNS, RESTARTS):
+            names = sorted(group, key=cost, reverse=True)
+            jobs = [(str(out), n) for n in names if not args.cached_only or _cache_path(out, n).exists()]
+            for (_, name), run in zip(jobs, pool.map(run_one, jobs)):
+                runs[name] = run
+                s = run["summary"]
+                print(f"{name}: {s['strain_units']:.0f} strain units, T = {s['total_torque']:.5e} ± "
+                      f"{s['total_torque_error']:.1e} N m, steady {s['steady']}, {s['wall_seconds']:.0f} s", flush=True)
+    missing = sorted((set(RUNS) | set(RESTARTS)) - set(runs))
     if missing:
         print(f"not run yet: {', '.join(missing)}")
         return 1

@@ -107,7 +107,7 @@ def test_restarts_are_compared_with_the_long_runs_and_with_the_default_stiffness
     page = lr.write_page(result, "long_run.png")
     assert "At both rates, then, a packing relaxed at 100 s⁻¹" in page
     assert "E × 10 leaves the increase within two combined standard errors" in page
-    assert "E × 100 leaves the increase 21.2 combined standard errors apart" in page
+    assert "E × 100 leaves the increase 21.21 combined standard errors apart" in page
     lr.plot(result, runs, tmp_path / "long_run.png")
     assert (tmp_path / "long_run.png").stat().st_size > 20_000
     # a restart the long run does not confirm is said so

@@ -212,12 +212,16 @@ def _lesson8_case(phi: float, rate: float):
     return next((c for c in full["cases"] if c["phi"] == phi and c["shear_rate"] == rate), None)
 
 
+def _run_of(runs: dict, name: str) -> dict:
+    """The run of ``name``: ``half_rate`` continued (its whole history) when it has been."""
+    return runs.get("half_rate_long", runs[name]) if name == "half_rate" else runs[name]
+
+
 def analyse(runs: dict) -> dict:
     refs = {runs[n]["case"]["shear_rate"]: runs[n]["summary"]["total_torque"] for n in ("fluid", "fluid_half_rate")}
     rows = {}
     for name in ("default", "half_rate", "smooth_plates", "lesson_sector"):
-        # half_rate continued (its whole history) when it has been
-        run = runs.get("half_rate_long", runs[name]) if name == "half_rate" else runs[name]
+        run = _run_of(runs, name)
         s, rate = run["summary"], run["case"]["shear_rate"]
         T0 = refs[rate]
         row = {"shear_rate": rate, "sector": run["case"]["sector"], "wall_friction": run["case"].get("wall_friction"),
@@ -317,7 +321,7 @@ def plot(result: dict, runs: dict, path: Path) -> None:
         b, col = row["blocks"], COLOURS[name]
         ax.plot(b["strain"], 100 * np.array(b["increase"]), "o-", ms=4, color=col, label=LABELS[name])
         ax.plot(b["strain"], 100 * np.array(b["contact"]), "--", color=col, lw=1)
-        run, rate = runs[name], row["shear_rate"]
+        run, rate = _run_of(runs, name), row["shear_rate"]
         if run["layer_time"].size:
             bx.plot(run["layer_time"] * rate, 0.5 * (run["below"] + run["above"]), color=col, label=LABELS[name])
         cx.plot(run["time"] * rate, run["radial"], color=col, label=LABELS[name])
@@ -325,7 +329,7 @@ def plot(result: dict, runs: dict, path: Path) -> None:
         if lesson:
             ax.errorbar(lesson["strain_units"], 100 * lesson["increase"], yerr=200 * lesson["increase_error"], fmt="s",
                         mfc="white", color=col, ms=8, capsize=3,
-                        label=f"lesson 8's full run ({'steady' if lesson['steady'] else 'not steady'})")
+                        label=f"lesson 8's full run ({'declared steady' if lesson['steady'] else 'not steady'})")
     ax.axhline(0, color="0.5", lw=0.8)
     ax.set(xlabel=r"rim strain $\dot\gamma_R t$", ylabel="torque increase over the pure fluid [%]",
            title=f"φ = {PHI:.2f}, blocks of {BLOCK_STRAIN:g} strain (dashed: contacts)")
@@ -392,7 +396,7 @@ def write_page(result: dict, image: str) -> str:
         r, l8 = rows[name], rows[name].get("lesson8")
         if l8:
             lines.append(f"| φ = {PHI:.2f}, {r['shear_rate']:g} s⁻¹ | {l8['strain_units']:.0f} | "
-                         f"{'steady' if l8['steady'] else 'not steady'} | {pc(l8['increase'], l8['increase_error'])} | "
+                         f"{'declared steady' if l8['steady'] else 'not steady'} | {pc(l8['increase'], l8['increase_error'])} | "
                          f"{pc(r['increase'], r['increase_error'])} | {l8['from_long_run_standard_errors']:.1f} |")
     held = [n for n in ("default", "half_rate") if rows[n].get("lesson8") and rows[n]["lesson8"]["steady"]
             and rows[n]["lesson8"]["from_long_run_standard_errors"] > 2]
@@ -435,7 +439,7 @@ def write_page(result: dict, image: str) -> str:
 
 def _within(apart: float) -> str:
     return ("within two combined standard errors" if apart <= 2 else
-            f"{apart:.1f} combined standard errors apart")
+            f"{apart:.2f} combined standard errors apart")
 
 
 def _restart_lines(result: dict, pc) -> list:
@@ -459,8 +463,14 @@ def _restart_lines(result: dict, pc) -> list:
     lines.append("")
     start = [n for n in ("relaxed", "relaxed_half_rate") if "apart_standard_errors" in rs.get(n, {})]
     if start:
-        said = [f"at {rs[n]['shear_rate']:g} s⁻¹ the restart and the run from scratch are "
-                f"{_within(rs[n]['apart_standard_errors'])}" for n in start]
+        said = []
+        for n in start:
+            scratch = rows[rs[n]["against"]]
+            drift = scratch["drift_standard_errors"]
+            moving = "still drifts" if drift is not None and abs(drift) > 2 else "drifts within two standard errors"
+            said.append(f"at {rs[n]['shear_rate']:g} s⁻¹ the restart and the run from scratch are "
+                        f"{_within(rs[n]['apart_standard_errors'])} (the run from scratch {moving}; its last block "
+                        f"reads {pc(scratch['blocks']['increase'][-1])}, the restart's {pc(rs[n]['blocks']['increase'][-1])})")
         both = len(start) == 2 and all(rs[n]["apart_standard_errors"] <= 2 for n in start)
         lines.append("**A relaxed start:** " + "; ".join(said) + (
             ". At both rates, then, a packing relaxed at 100 s⁻¹ gives what the long run reaches after hundreds of "

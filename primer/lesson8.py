@@ -176,6 +176,15 @@ def _summary(params: dict, rows: list, increase: list) -> list:
     return summary
 
 
+def _intercept_words(fit) -> str:
+    """A fit's intercept in nN m with two standard errors, as the page says it ("not steady": no fit)."""
+    if not fit:
+        return "not steady (no fit)"
+    if not math.isfinite(fit["intercept_error"]):
+        return f"{fit['intercept'] * 1e9:.2f} (through {fit['n']} points: no error)"
+    return f"{fit['intercept'] * 1e9:.2f} ± {2 * fit['intercept_error'] * 1e9:.2f}"
+
+
 def _cases_page(params: dict, rows: list, increase: list, fits: dict) -> dict:
     """The page's named values of the cases and of Fig 7 (a value that is not steady is the text "not steady")."""
     k = params["sector"]
@@ -189,6 +198,7 @@ def _cases_page(params: dict, rows: list, increase: list, fits: dict) -> dict:
             "motor_increase_2se": {p: (2 * x["motor_error"] if x["steady"] else ns) for p, x in at_top.items()},
             "intercept_nNm": {p: (f["intercept"] * 1e9 if f else ns) for p, f in fits.items()},
             "intercept_2se_nNm": {p: (2 * f["intercept_error"] * 1e9 if f else ns) for p, f in fits.items()},
+            "intercept_words": {p: _intercept_words(f) for p, f in fits.items()},
             "n_disk": {f"{r['phi']:.2f}": r["n_particles"] * k for r in rows},
             "steady_cases": sum(r["steady"] for r in rows), "cases": len(rows),
             "within_relaxation": sum("within_relaxation" in r for r in rows),

@@ -71,3 +71,5 @@ def test_a_finished_run_reanalysed_refuses_its_verdicts_within_the_relaxation(sh
     assert res["page"]["within_relaxation"] == 1 and res["page"]["steady_cases"] == 3
     assert res["fits"]["0.00"]["n"] == 2 and res["fits"]["0.10"] is None     # one steady point is no fit
     assert [row["primer"] for row in res["summary"]] == ["not steady"]
+    assert res["page"]["intercept_words"]["0.10"] == "not steady (no fit)"
+    assert res["page"]["intercept_words"]["0.00"].startswith(f"{res['fits']['0.00']['intercept'] * 1e9:.2f}")

@@ -22,6 +22,7 @@ import numpy as np
 
 from . import analytic
 from .coupling.budgets import PowerBudget
+from .coupling.rheometer import CONTACT_RELAXATION_STRAIN, CONTACT_SHARE, refuse_within_relaxation
 from .coupling.case import SuspensionCase
 from .geometry import ParallelPlate
 from ._lesson import figure, lesson_main, print_table, save
@@ -52,7 +53,7 @@ def _run_case(fields: dict, budget_strain: float = 0.0, failures=None) -> dict:
     """One case to a steady torque; a steady case with particles is then continued for ``budget_strain``
     rim strain units with the power budget, whose batch-mean terms [W] go to ``res["power"]``. A DEM run
     that stops leaves its checkpoint in ``failures`` (a folder; None: the working folder)."""
-    from .coupling.rheometer import refuse_within_relaxation, run_to_steady_state
+    from .coupling.rheometer import run_to_steady_state
     case = SuspensionCase(**fields)
     name = (f"dem-failure_phi{case.phi:.2f}_" + (f"{case.lubrication_model}{case.lubrication_cutoff:g}"
                                                  if case.lubrication else "dry"))
@@ -146,7 +147,8 @@ def compute(params: dict, seed: int = 0, out=None) -> dict:
             "power": _power_page(rows, power), "motor_power_phi0": P0, "verdict": verdicts,
             "theory": theory, "paper": {f"{p:.2f}": 1 + v for p, v in PAPER_INCREASE_AT_100.items()},
             "full_t_end": full_t_end, "full_t_end_words": _full_time_words(cases, full_t_end),
-            "within_relaxation_words": _relaxation_words(rows)}
+            "within_relaxation_words": _relaxation_words(rows), "contact_share": CONTACT_SHARE,
+            "contact_relaxation_strain": CONTACT_RELAXATION_STRAIN}
     summary = [dict(figure="beyond", quantity=f"η_r at φ = {r['phi']:.2f}" + ("" if r["cutoff"] is None else
                                                                                f" + {_short(r)} (h_max = {r['cutoff']:g}a)"),
                     paper=f"K–D {theory[format(r['phi'], '.2f')]['krieger_dougherty']:.2f}",

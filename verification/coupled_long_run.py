@@ -38,6 +38,8 @@ from pathlib import Path
 
 import numpy as np
 
+from primer.coupling.rheometer import VERDICT_STANDARD_ERRORS
+
 ROOT = Path(__file__).resolve().parents[1]
 SITE_PAGE = ROOT / "lessons" / "verification-long-run.md"
 SITE_IMAGE = ROOT / "lessons" / "img" / "verification" / "long_run.png"
@@ -212,6 +214,11 @@ def _lesson8_case(phi: float, rate: float):
     return next((c for c in full["cases"] if c["phi"] == phi and c["shear_rate"] == rate), None)
 
 
+def _apart(a: dict, b: dict, key: str = "increase") -> float:
+    """|a - b| of ``key`` in combined standard errors."""
+    return abs(a[key] - b[key]) / math.hypot(a[key + "_error"], b[key + "_error"])
+
+
 def _run_of(runs: dict, name: str) -> dict:
     """The run of ``name``: ``half_rate`` continued (its whole history) when it has been."""
     return runs.get("half_rate_long", runs[name]) if name == "half_rate" else runs[name]
@@ -243,7 +250,7 @@ def analyse(runs: dict) -> dict:
             # contacts' relaxation (lesson8.reanalyse, because of this study) was declared steady
             row["lesson8"] = {"steady": bool(lesson["steady"] or lesson.get("within_relaxation")), "strain_units": lesson["strain_units"], "increase": inc,
                               "increase_error": err,
-                              "from_long_run_standard_errors": abs(inc - row["increase"]) / math.hypot(err, row["increase_error"])}
+                              "from_long_run_standard_errors": _apart({"increase": inc, "increase_error": err}, row)}
         rows[name] = row
     d, k = rows["default"], rows["lesson_sector"]
     # one block's scatter about the slow trend: successive blocks of the default differ by √2 of it
@@ -265,11 +272,6 @@ RESTART_AGAINST = {"relaxed": "default", "relaxed_half_rate": "half_rate", "rela
                    "relaxed_stiff100": "relaxed"}
 """What each restart is compared with: the long run from scratch at its rate (second half against second
 half), or the restart at the default stiffness (the same start, the same window)."""
-
-
-def _apart(a: dict, b: dict, key: str = "increase") -> float:
-    """|a - b| of ``key`` in combined standard errors."""
-    return abs(a[key] - b[key]) / math.hypot(a[key + "_error"], b[key + "_error"])
 
 
 def _restarts(runs: dict, rows: dict, refs: dict) -> dict:
@@ -399,7 +401,7 @@ def write_page(result: dict, image: str) -> str:
                          f"{'declared steady' if l8['steady'] else 'not steady'} | {pc(l8['increase'], l8['increase_error'])} | "
                          f"{pc(r['increase'], r['increase_error'])} | {l8['from_long_run_standard_errors']:.1f} |")
     held = [n for n in ("default", "half_rate") if rows[n].get("lesson8") and rows[n]["lesson8"]["steady"]
-            and rows[n]["lesson8"]["from_long_run_standard_errors"] > 2]
+            and rows[n]["lesson8"]["from_long_run_standard_errors"] > VERDICT_STANDARD_ERRORS]
     lines += [""]
     if held:
         lines += ["**A steady verdict of lesson 8 does not hold**: " + ", ".join(
@@ -438,7 +440,7 @@ def write_page(result: dict, image: str) -> str:
 
 
 def _within(apart: float) -> str:
-    return ("within two combined standard errors" if apart <= 2 else
+    return ("within two combined standard errors" if apart <= VERDICT_STANDARD_ERRORS else
             f"{apart:.2f} combined standard errors apart")
 
 
@@ -467,11 +469,11 @@ def _restart_lines(result: dict, pc) -> list:
         for n in start:
             scratch = rows[rs[n]["against"]]
             drift = scratch["drift_standard_errors"]
-            moving = "still drifts" if drift is not None and abs(drift) > 2 else "drifts within two standard errors"
+            moving = "still drifts" if drift is not None and abs(drift) > VERDICT_STANDARD_ERRORS else "drifts within two standard errors"
             said.append(f"at {rs[n]['shear_rate']:g} s⁻¹ the restart and the run from scratch are "
                         f"{_within(rs[n]['apart_standard_errors'])} (the run from scratch {moving}; its last block "
                         f"reads {pc(scratch['blocks']['increase'][-1])}, the restart's {pc(rs[n]['blocks']['increase'][-1])})")
-        both = len(start) == 2 and all(rs[n]["apart_standard_errors"] <= 2 for n in start)
+        both = len(start) == 2 and all(rs[n]["apart_standard_errors"] <= VERDICT_STANDARD_ERRORS for n in start)
         lines.append("**A relaxed start:** " + "; ".join(said) + (
             ". At both rates, then, a packing relaxed at 100 s⁻¹ gives what the long run reaches after hundreds of "
             "strain units, in a restart's tens." if both else

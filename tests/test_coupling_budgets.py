@@ -155,6 +155,21 @@ def test_power_budget_on_the_steady_case(steady):
     assert total == pytest.approx(r["motor_total"]["mean"], rel=1e-9)
 
 
+def test_power_budget_with_the_force_history(steady):
+    """The steady case with ``tangential = "history_force"`` (the elastic-force history, its spring energy
+    |s|²/(2 k_t)): the budgets run, the fluid side closes as with the default (< 1e-4 of the motor power),
+    and the contact dissipation, a residual, is positive beyond 3 of its standard errors and within 2
+    combined standard errors of the displacement history's: the same spring, the same dissipation (the runs
+    start alike, so they are correlated and this is a consistency check, not two samples)."""
+    _, _, default = steady
+    _, _, power = _steady(tangential="history_force")
+    r, d = power.result(), default.result()
+    assert abs(r["fluid_closure"]["mean"]) < 1e-4 * r["motor_fluid"]["mean"]
+    c, cd = r["contact_dissipation_residual"], d["contact_dissipation_residual"]
+    assert c["mean"] > 3 * c["error"]
+    assert abs(c["mean"] - cd["mean"]) <= 2 * math.hypot(c["error"], cd["error"])
+
+
 def _spin_up(dt, t_end=4e-3):
     """Particle-free fluid started from u_θ = rΩ (z/H)² (smooth, matching the plates; it relaxes to
     Eq 6 by diffusion): time integrals [J] of the motor power and of the fluid closure."""

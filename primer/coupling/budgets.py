@@ -68,7 +68,8 @@ accumulated in the pair kernel; it is computed as a **residual**,
 W_fluid = Σ f_held·Δx/Δt (exact work of the held force over the coupling step), W_gravity likewise,
 P_lubrication = Σ F_lub·v < 0 (sampled at the end of the step, it is re-evaluated every DEM step),
 E_p the particles' kinetic energy, E_elastic the Hertz normal (8/15 Y* √R* δ^{5/2}) and tangential-spring
-(k_t |ξ|²/2) energy of the contacts. T_contact Ω is sampled at the end of the step. The drag's own
+(k_t |ξ|²/2, or |s|²/(2 k_t) for the force history of ``tangential = "history_force"``) energy of the
+contacts. T_contact Ω is sampled at the end of the step. The drag's own
 dissipation is the exchange P_drag - W_drag (fluid loss minus particle gain); β|ũ - v|² with the
 velocities of the step's start is the model's instantaneous value. Both trackers need
 ``force_update="held"`` (the particle side's work is that of the held force) and no rolling friction.
@@ -223,9 +224,6 @@ def _check_particle_model(rheo):
                                   "force); 'every_step' re-evaluates the drag inside the DEM substeps")
     if rheo.sim is not None and rheo.sim.model.rolling:
         raise NotImplementedError("rolling friction torques are not in the budgets")
-    if rheo.sim is not None and rheo.sim.model.tangential == TANGENTIAL_FORCE:
-        raise NotImplementedError("tangential = 'history_force' keeps the elastic force, not a displacement: the "
-                                  "budgets' elastic energy k_t |xi|^2 / 2 reads a displacement history")
     if rheo.case.lubrication and rheo.case.lubrication_model != "squeeze":
         raise NotImplementedError(f"lubrication_model = {rheo.case.lubrication_model!r} is not in the budgets: they "
                                   "carry the squeeze term between pairs only (no shear, rotation or wall terms)")
@@ -518,13 +516,24 @@ def fluid_power_terms(rheo) -> dict:
     return out
 
 
+def tangential_spring_energy(history_sq, stiffness, tangential) -> np.ndarray:
+    """Energy [J] of tangential springs of stiffness k_t [N/m] whose histories have squared lengths
+    ``history_sq``: k_t |ξ|²/2 for a displacement history ξ [m] (``history``, ``history_endpoint``), |s|²/(2 k_t)
+    for the elastic-force history s = -k_t ξ [N] of ``history_force`` (:data:`TANGENTIAL_FORCE`): the same
+    energy of the same spring, stored as its force."""
+    if tangential == TANGENTIAL_FORCE:
+        return 0.5 * history_sq / stiffness
+    return 0.5 * stiffness * history_sq
+
+
 def elastic_energy(sim) -> float:
     """Elastic energy [J] of the wedge's contacts (pairs and walls, overlap > 0, Hertz): 8/15 Y* √R* δ^{5/2}
-    normal + k_t |ξ|²/2 tangential, k_t = 8 G* √(R* δ), ξ the tangential history."""
+    normal + the tangential spring's (:func:`tangential_spring_energy`, k_t = 8 G* √(R* δ))."""
     if sim is None:
         return 0.0
     s = sim.state
     ystar, gstar = sim.model.ystar, sim.model.gstar
+    law = sim.model.tangential
     first, second, ov, d, on = sim.pair_overlaps()
     inside = ov > 0
     rs = (s.radius[first] * s.radius[second] / (s.radius[first] + s.radius[second]))[inside]
@@ -534,7 +543,8 @@ def elastic_energy(sim) -> float:
     if sim.nsec:
         m = s.nb_m[on][inside].astype(np.int64)
         weight[(first[inside] == second[inside]) & (2 * m == sim.nsec)] = 0.5
-    e = (weight * (8.0 / 15.0 * ystar * np.sqrt(rs) * dl**2.5 + 4.0 * gstar * np.sqrt(rs * dl) * h2)).sum()
+    e = (weight * (8.0 / 15.0 * ystar * np.sqrt(rs) * dl**2.5
+                   + tangential_spring_energy(h2, 8.0 * gstar * np.sqrt(rs * dl), law))).sum()
     gap, rim = sim.domain.gap, sim.domain.rim_radius
     rho = np.hypot(s.pos[:, 0], s.pos[:, 1])
     overlaps = (s.radius - s.pos[:, 2], s.radius - (gap - s.pos[:, 2]),
@@ -545,7 +555,7 @@ def elastic_energy(sim) -> float:
         k = (s.wall_flag[:, w] == 1) & (wov > 0)
         r, dl = s.radius[k], wov[k]
         h2 = (s.wall_hist[k, w] ** 2).sum(axis=1)
-        e += (8.0 / 15.0 * ystar * np.sqrt(r) * dl**2.5 + 4.0 * gstar * np.sqrt(r * dl) * h2).sum()
+        e += (8.0 / 15.0 * ystar * np.sqrt(r) * dl**2.5 + tangential_spring_energy(h2, 8.0 * gstar * np.sqrt(r * dl), law)).sum()
     return float(e)
 
 

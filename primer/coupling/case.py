@@ -61,6 +61,9 @@ class SuspensionCase:
     restitution: float = 0.9
     friction: float = 0.3
     wall_friction: float | None = None  # μ of particle–plate contacts [-]; None: ``friction`` (one material)
+    tangential: str = "history"       # the DEM's tangential sub-model (primer.dem.submodels.tangential): "history"
+    #                                   (displacement history), "history_force" (elastic-force history, second order
+    #                                   through stick and slip), "history_endpoint" (as LAMMPS/LIGGGHTS advance it)
     dem_dt: float = 0.0               # [s]; 0: chosen from the contact time (:attr:`dem_time_step`); paper: 1e-7
     steps_per_contact: float = 50.0   # DEM steps per Hertz contact time when dem_dt = 0
     cfd_dt: float = 4e-4              # [s]; the paper: 1e-5 (interval 100)
@@ -121,7 +124,10 @@ class SuspensionCase:
         _number("lubrication_cutoff", self.lubrication_cutoff, 0.0, 1.0, lo_open=True)
         _number("lubrication_min_gap", self.lubrication_min_gap, 0.0, self.lubrication_cutoff, lo_open=True,
                 hi_open=True)
-        for name, value, allowed in (("drag", self.drag, drag_laws.LAWS), ("void_fraction", self.void_fraction,
+        from ..dem.submodels.registry import REGISTRY
+        from ..dem.submodels import tangential as _registers_tangential  # noqa: F401
+        for name, value, allowed in (("tangential", self.tangential, tuple(REGISTRY["tangential"])),
+                                     ("drag", self.drag, drag_laws.LAWS), ("void_fraction", self.void_fraction,
                                      VOID_FRACTIONS), ("force_update", self.force_update, FORCE_UPDATES),
                                      ("lubrication_model", self.lubrication_model, LUBRICATION_MODELS),
                                      ("viscous_stress", self.viscous_stress, VISCOUS_STRESS),

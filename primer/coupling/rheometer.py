@@ -127,7 +127,8 @@ class CoupledRheometer:
         skin = 0.3 * c.particle_radius + (c.lubrication_cutoff * c.particle_radius if c.lubrication else 0.0)
         self.sim = None if not self.n else dem.Simulation(self.material, state, domain, c.dem_time_step, skin=skin,
                                                           gravity=(0.0, 0.0, -c.gravity),
-                                                          wall_friction=c.wall_friction, failure_dir=failure_dir,
+                                                          wall_friction=c.wall_friction, tangential=c.tangential,
+                                                          failure_dir=failure_dir,
                                                           failure_name=failure_name,
                                                           **({"min_parallel_n": 0} if c.dem_threads > 1 else {}))
         self._step_forces = None     # the StepForces of the last coupling step (its wall_load: lubrication)

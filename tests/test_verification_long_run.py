@@ -113,3 +113,25 @@ def test_restarts_are_compared_with_the_long_runs_and_with_the_default_stiffness
     # a restart the long run does not confirm is said so
     runs["relaxed_half_rate"] = _run(50.0, flat(0.01), flat(0.005), -1e-5, T0=0.5, strain=125)
     assert "is not, by this measure" in lr.write_page(lr.analyse(runs), "long_run.png")
+
+
+def test_continued_runs_replace_their_base_runs_and_restarts_name_the_packings_strain(tmp_path, monkeypatch):
+    """A run continued twice is read through its whole chain (the longest that has run); the restarts from
+    the default's 1000-strain packing say so even when the default's row is its 2000-strain continuation."""
+    monkeypatch.setattr(lr, "LESSON8_FULL", tmp_path / "none.json")
+    assert lr.continuations("half_rate") == ["half_rate_long", "half_rate_longer"]
+    assert lr.continuations("default") == ["default_long"] and lr.continuations("fluid") == []
+    relax = lambda g: 0.03 + 0.05 * np.exp(-g / 30)             # noqa: E731
+    flat = lambda v: (lambda g: v + 0 * g)                     # noqa: E731
+    runs = _study()
+    runs["half_rate_long"] = _run(50.0, relax, lambda g: relax(g) - 0.005, -1e-5, T0=0.5, strain=800)
+    assert lr.analyse(runs)["rows"]["half_rate"]["strain_units"] == pytest.approx(800.0)
+    runs["half_rate_longer"] = _run(50.0, relax, lambda g: relax(g) - 0.005, -1e-5, T0=0.5, strain=1600)
+    runs["default_long"] = _run(100.0, relax, lambda g: relax(g) - 0.005, -2e-5, strain=2000)
+    runs["relaxed"] = _run(100.0, flat(0.03), flat(0.025), -2e-5, strain=125)
+    result = lr.analyse(runs)
+    assert result["rows"]["half_rate"]["strain_units"] == pytest.approx(1600.0)
+    assert result["rows"]["default"]["strain_units"] == pytest.approx(2000.0)
+    assert result["restarts"]["relaxed"]["start_strain_units"] == pytest.approx(1000.0)
+    page = lr.write_page(result, "long_run.png")
+    assert "contact histories after 1000 strain units" in page and "up to 2000 rim strain units" in page

@@ -70,13 +70,15 @@ RESTARTS = {
     # name: (the run whose last state it starts from, case fields changed (None: that run continued),
     #        rim strain units: the continued run's total, a restart's own)
     "half_rate_long": ("half_rate", None, 800.0),
+    "half_rate_longer": ("half_rate_long", None, 1600.0),
+    "default_long": ("default", None, 2000.0),
     "relaxed": ("default", {}, 125.0),
     "relaxed_half_rate": ("default", dict(shear_rate=50.0), 125.0),
     "relaxed_stiff10": ("default", dict(youngs_modulus=1e6), 125.0),
     "relaxed_stiff100": ("default", dict(youngs_modulus=1e7), 125.0),
 }
-"""Runs from the last state of a run of :data:`RUNS`: ``half_rate`` continued (bit-identical restart) to 800
-strain units, and restarts from the default's packing after 1000 strain units (its particles and contact
+"""Runs from the last state of a run of :data:`RUNS`: ``half_rate`` continued (bit-identical restarts) to 800
+and then 1600 strain units and ``default`` to 2000 (does the torque settle at all?), and restarts from the default's packing after 1000 strain units (its particles and contact
 histories; the fluid starts anew, and the first half of each restart is left out of its summary) at the same
 rate, at half the rate, and with E × 10 and E × 100 — is a relaxed packing a start that skips the transient,
 at two rates, and does the stiffness move the torque of the long-time state?"""
@@ -219,9 +221,21 @@ def _apart(a: dict, b: dict, key: str = "increase") -> float:
     return abs(a[key] - b[key]) / math.hypot(a[key + "_error"], b[key + "_error"])
 
 
+def continuations(name: str) -> list:
+    """The runs of :data:`RESTARTS` that continue ``name`` (bit-identical restarts of its last state), each
+    continuing the one before: ``half_rate`` → ``half_rate_long`` → ``half_rate_longer``."""
+    chain = []
+    while True:
+        nxt = next((n for n, (base, changes, _) in RESTARTS.items() if base == name and changes is None), None)
+        if nxt is None:
+            return chain
+        chain.append(nxt)
+        name = nxt
+
+
 def _run_of(runs: dict, name: str) -> dict:
-    """The run of ``name``: ``half_rate`` continued (its whole history) when it has been."""
-    return runs.get("half_rate_long", runs[name]) if name == "half_rate" else runs[name]
+    """The run of ``name``: its longest continuation that has run (whose history holds the whole run)."""
+    return next((runs[n] for n in reversed(continuations(name)) if n in runs), runs[name])
 
 
 def analyse(runs: dict) -> dict:
@@ -294,6 +308,7 @@ def _restarts(runs: dict, rows: dict, refs: dict) -> dict:
              "contact": s["contact_torque"] / T0, "contact_error": s["contact_torque_error"] / T0,
              "max_overlap": s["max_overlap"], "blocks": blocks(run, T0), "wall_seconds": s["wall_seconds"],
              "against": against}
+        r["start_strain_units"] = runs[RESTARTS[name][0]]["summary"]["strain_units"]
         ref = out.get(against) or rows.get(against)
         if ref is not None:
             r["apart_standard_errors"] = _apart(r, ref)
@@ -449,8 +464,9 @@ def _restart_lines(result: dict, pc) -> list:
     rows, rs = result["rows"], result.get("restarts") or {}
     if not rs:
         return []
+    start_strain = next(iter(rs.values()))["start_strain_units"]
     lines = ["", f"**From a relaxed packing.** Each restart starts from the default's particles and contact histories "
-             f"after {rows['default']['strain_units']:.0f} strain units (the fluid starts anew) and is summarised over "
+             f"after {start_strain:.0f} strain units (the fluid starts anew) and is summarised over "
              "the second half of its own run, the restart's transient left out. The long runs from scratch it is "
              "compared with are not steady by the rule themselves: these are comparisons with their second halves.", "",
              "| restart | E [Pa] | strain units | increase, second half | contacts' part | largest overlap / d | "

@@ -97,6 +97,8 @@ def test_restarts_are_compared_with_the_long_runs_and_with_the_default_stiffness
     runs["relaxed_stiff100"] = _run(100.0, flat(0.06), flat(0.055), -2e-5, strain=125)
     runs["relaxed_stiff10"]["case"]["youngs_modulus"] = 1e6
     runs["relaxed_stiff100"]["case"]["youngs_modulus"] = 1e7
+    runs["relaxed_dt2"] = _run(100.0, flat(0.0305), flat(0.0255), -2e-5, strain=125)
+    runs["relaxed_dt2"]["case"]["steps_per_contact"] = 25.0
     result = lr.analyse(runs)
     assert result["rows"]["half_rate"]["strain_units"] == pytest.approx(800.0)
     rs = result["restarts"]
@@ -108,6 +110,8 @@ def test_restarts_are_compared_with_the_long_runs_and_with_the_default_stiffness
     assert "At both rates, then, a packing relaxed at 100 s⁻¹" in page
     assert "E × 10 leaves the increase within two combined standard errors" in page
     assert "E × 100 leaves the increase 21.21 combined standard errors apart" in page
+    assert "25 steps per contact time instead of 50 leaves the increase within two combined standard errors" in page
+    assert "| restart, 100/s, DEM step × 2 | 1e+05 | 25 | 125 |" in page
     lr.plot(result, runs, tmp_path / "long_run.png")
     assert (tmp_path / "long_run.png").stat().st_size > 20_000
     # a restart the long run does not confirm is said so

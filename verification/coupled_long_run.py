@@ -1,6 +1,6 @@
 """The coupled rheometer's long-time state at φ = 0.30: lesson 8's steady verdicts tested by far longer runs.
 
-``python -m verification.coupled_long_run [--out DIR] [--workers 2] [--site] [--cached-only]``
+``python -m verification.coupled_long_run [--out DIR] [--workers 2] [--site] [--cached-only | --only NAME ...]``
 
 Lesson 8 declares a case steady once its torque passes the rule (least run length, then a plateau test on
 the second half) and the verdict survives a run to twice its time. That test can only see relaxations
@@ -76,12 +76,15 @@ RESTARTS = {
     "relaxed_half_rate": ("default", dict(shear_rate=50.0), 125.0),
     "relaxed_stiff10": ("default", dict(youngs_modulus=1e6), 125.0),
     "relaxed_stiff100": ("default", dict(youngs_modulus=1e7), 125.0),
+    "relaxed_stiff1000": ("default", dict(youngs_modulus=1e8), 125.0),
+    "relaxed_dt2": ("default", dict(steps_per_contact=25.0), 125.0),
 }
 """Runs from the last state of a run of :data:`RUNS`: ``half_rate`` continued (bit-identical restarts) to 800
 and then 1600 strain units and ``default`` to 2000 (does the torque settle at all?), and restarts from the default's packing after 1000 strain units (its particles and contact
 histories; the fluid starts anew, and the first half of each restart is left out of its summary) at the same
-rate, at half the rate, and with E × 10 and E × 100 — is a relaxed packing a start that skips the transient,
-at two rates, and does the stiffness move the torque of the long-time state?"""
+rate, at half the rate, with E × 10, × 100 and × 1000, and with twice the DEM step (25 steps per contact time
+instead of 50) — is a relaxed packing a start that skips the transient, at two rates, and do the stiffness
+and the DEM step move the torque of the long-time state?"""
 
 
 def case_fields(name: str) -> dict:
@@ -283,7 +286,7 @@ def analyse(runs: dict) -> dict:
 
 
 RESTART_AGAINST = {"relaxed": "default", "relaxed_half_rate": "half_rate", "relaxed_stiff10": "relaxed",
-                   "relaxed_stiff100": "relaxed"}
+                   "relaxed_stiff100": "relaxed", "relaxed_stiff1000": "relaxed", "relaxed_dt2": "relaxed"}
 """What each restart is compared with: the long run from scratch at its rate (second half against second
 half), or the restart at the default stiffness (the same start, the same window)."""
 
@@ -293,7 +296,7 @@ def _restarts(runs: dict, rows: dict, refs: dict) -> dict:
     over the pure fluid at its rate, its blocks (strain counted from the restart), the largest overlap, and
     how far it lies from what it is compared with, in combined standard errors."""
     from primer.coupling.case import SuspensionCase
-    default_modulus = SuspensionCase().youngs_modulus
+    default_modulus, default_steps = SuspensionCase().youngs_modulus, SuspensionCase().steps_per_contact
     out = {}
     for name, against in RESTART_AGAINST.items():
         if name not in runs:
@@ -302,6 +305,7 @@ def _restarts(runs: dict, rows: dict, refs: dict) -> dict:
         s, rate = run["summary"], run["case"]["shear_rate"]
         T0 = refs[rate]
         r = {"shear_rate": rate, "youngs_modulus": run["case"].get("youngs_modulus", default_modulus),
+             "steps_per_contact": run["case"].get("steps_per_contact", default_steps),
              "strain_units": s["strain_units"], "steady": bool(s["steady"]),
              "drift_standard_errors": s["drift_standard_errors"],
              "increase": s["total_torque"] / T0 - 1, "increase_error": s["total_torque_error"] / T0,
@@ -321,9 +325,12 @@ LABELS = {"default": "default, 100/s", "half_rate": "default, 50/s", "smooth_pla
           "lesson_sector": "lesson 8's 2π/8, 100/s"}
 COLOURS = {"default": "C1", "half_rate": "C2", "smooth_plates": "C3", "lesson_sector": "C0"}
 RESTART_LABELS = {"relaxed": "restart, 100/s", "relaxed_half_rate": "restart, 50/s",
-                  "relaxed_stiff10": "restart, 100/s, E × 10", "relaxed_stiff100": "restart, 100/s, E × 100"}
-RESTART_COLOURS = {"relaxed": "C1", "relaxed_half_rate": "C2", "relaxed_stiff10": "C4", "relaxed_stiff100": "C5"}
-RESTART_MARKS = {"relaxed": "o-", "relaxed_half_rate": "o-", "relaxed_stiff10": "s--", "relaxed_stiff100": "^--"}
+                  "relaxed_stiff10": "restart, 100/s, E × 10", "relaxed_stiff100": "restart, 100/s, E × 100",
+                  "relaxed_stiff1000": "restart, 100/s, E × 1000", "relaxed_dt2": "restart, 100/s, DEM step × 2"}
+RESTART_COLOURS = {"relaxed": "C1", "relaxed_half_rate": "C2", "relaxed_stiff10": "C4", "relaxed_stiff100": "C5",
+                   "relaxed_stiff1000": "C6", "relaxed_dt2": "C7"}
+RESTART_MARKS = {"relaxed": "o-", "relaxed_half_rate": "o-", "relaxed_stiff10": "s--", "relaxed_stiff100": "^--",
+                 "relaxed_stiff1000": "v--", "relaxed_dt2": "x:"}
 
 
 def plot(result: dict, runs: dict, path: Path) -> None:
@@ -368,7 +375,8 @@ def plot(result: dict, runs: dict, path: Path) -> None:
         half = 0.5 * max(r["strain_units"] for r in restarts.values())
         dx.axvspan(0.0, half, color="0.92", zorder=0, label="first half: left out of the summaries")
         dx.set(xlabel="rim strain since the restart", ylabel="torque increase over the pure fluid [%]",
-               title=f"restarts from the default's packing at {result['rows']['default']['strain_units']:.0f} strain")
+               title=f"restarts from the default's packing at "
+                     f"{next(iter(restarts.values()))['start_strain_units']:.0f} strain")
     for a in (ax, bx, cx) + ((dx,) if dx is not None else ()):
         a.grid(alpha=0.3)
         a.legend(fontsize=7)
@@ -469,13 +477,15 @@ def _restart_lines(result: dict, pc) -> list:
              f"after {start_strain:.0f} strain units (the fluid starts anew) and is summarised over "
              "the second half of its own run, the restart's transient left out. The long runs from scratch it is "
              "compared with are not steady by the rule themselves: these are comparisons with their second halves.", "",
-             "| restart | E [Pa] | strain units | increase, second half | contacts' part | largest overlap / d | "
-             "compared with | apart [combined SE]: total, contacts |", "|---|---|---|---|---|---|---|---|"]
+             "| restart | E [Pa] | DEM steps per contact time | strain units | increase, second half | contacts' part | "
+             "largest overlap / d | compared with | apart [combined SE]: total, contacts |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for name, r in rs.items():
         what = (f"{LABELS[r['against']]} from scratch" if r["against"] in LABELS else RESTART_LABELS[r["against"]])
         apart = (f"{r['apart_standard_errors']:.1f}, {r['contact_apart_standard_errors']:.1f}"
                  if "apart_standard_errors" in r else "—")
-        lines.append(f"| {RESTART_LABELS[name]} | {r['youngs_modulus']:.0e} | {r['strain_units']:.0f} | "
+        lines.append(f"| {RESTART_LABELS[name]} | {r['youngs_modulus']:.0e} | {r['steps_per_contact']:g} | "
+                     f"{r['strain_units']:.0f} | "
                      f"{pc(r['increase'], r['increase_error'])} | {pc(r['contact'], r['contact_error'])} | "
                      f"{100 * r['max_overlap']:.2f} % | {what} | {apart} |")
     lines.append("")
@@ -495,7 +505,7 @@ def _restart_lines(result: dict, pc) -> list:
             "strain units, in a restart's tens." if both else
             ". A packing relaxed at 100 s⁻¹ is not, by this measure, a start that skips the transient at every rate."))
         lines.append("")
-    stiff = [n for n in ("relaxed_stiff10", "relaxed_stiff100") if "apart_standard_errors" in rs.get(n, {})]
+    stiff = [n for n in ("relaxed_stiff10", "relaxed_stiff100", "relaxed_stiff1000") if "apart_standard_errors" in rs.get(n, {})]
     if stiff:
         said = [f"E × {rs[n]['youngs_modulus'] / rs['relaxed']['youngs_modulus']:.0f} leaves the increase "
                 f"{_within(rs[n]['apart_standard_errors'])} of the default stiffness's (contacts' part: "
@@ -503,6 +513,13 @@ def _restart_lines(result: dict, pc) -> list:
                 f"{100 * rs[n]['max_overlap']:.2f} % of the diameter" for n in stiff]
         lines.append("**The stiffness at the long-time state** (the same start, the same window; the default's largest "
                      f"overlap {100 * rs['relaxed']['max_overlap']:.2f} % of the diameter): " + "; ".join(said) + ".")
+        lines.append("")
+    if "apart_standard_errors" in rs.get("relaxed_dt2", {}):
+        r = rs["relaxed_dt2"]
+        lines.append(f"**The DEM step at the long-time state** (the same start, the same window): "
+                     f"{r['steps_per_contact']:g} steps per contact time instead of "
+                     f"{rs['relaxed']['steps_per_contact']:g} leaves the increase {_within(r['apart_standard_errors'])} "
+                     f"of the default step's (contacts' part: {_within(r['contact_apart_standard_errors'])}).")
     return lines
 
 
@@ -512,7 +529,11 @@ def main(argv=None) -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--site", action="store_true", help="also write lessons/verification-long-run.md and its figure")
     ap.add_argument("--cached-only", action="store_true", help="run nothing: report the runs already in the folder")
+    ap.add_argument("--only", nargs="+", metavar="NAME", help="run only these runs (the others as --cached-only)")
     args = ap.parse_args(argv)
+    unknown = sorted(set(args.only or ()) - set(RUNS) - set(RESTARTS))
+    if unknown:
+        ap.error(f"--only {' '.join(unknown)}: not a run of the study; use names of {sorted(set(RUNS) | set(RESTARTS))}")
     if args.workers < 1:
         ap.error(f"--workers {args.workers} must be >= 1")
     out = Path(args.out)
@@ -529,7 +550,8 @@ def main(argv=None) -> int:
     with ProcessPoolExecutor(args.workers, mp_context=get_context("spawn")) as pool:
         for group in (RUNS, RESTARTS):
             names = sorted(group, key=cost, reverse=True)
-            jobs = [(str(out), n) for n in names if not args.cached_only or _cache_path(out, n).exists()]
+            jobs = [(str(out), n) for n in names
+                    if _cache_path(out, n).exists() or not (args.cached_only or (args.only and n not in args.only))]
             for (_, name), run in zip(jobs, pool.map(run_one, jobs)):
                 runs[name] = run
                 s = run["summary"]

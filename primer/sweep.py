@@ -220,17 +220,38 @@ def canonical_fields(case) -> dict:
             for k, v in case.as_dict().items()}
 
 
+HASH_BASELINE = {
+    "phi": 0.1, "shear_rate": 100.0, "plate_radius": 0.015, "gap": 0.0005, "particle_radius": 0.0001,
+    "particle_density": 1000.0, "viscosity": 0.001, "flow_index": 1.0, "fluid_density": 1000.0,
+    "youngs_modulus": 100000.0, "poisson_ratio": 0.33, "restitution": 0.9, "friction": 0.3, "wall_friction": None,
+    "tangential": "history", "dem_dt": 0.0, "steps_per_contact": 50.0, "cfd_dt": 0.0004, "t_end": 0.5,
+    "gravity": 9.81, "buoyancy": True, "drag": "di_felice", "void_fraction": "kernel", "kernel_width": 0.0,
+    "void_fraction_min": 0.3, "force_update": "held", "viscous_stress": "eps_div_tau", "mesh": "M1", "seed": 0,
+    "dem_threads": 1, "sector": 1, "lubrication": False, "lubrication_model": "squeeze",
+    "lubrication_min_gap": 0.01, "lubrication_cutoff": 0.05,
+}
+"""Each :class:`~primer.coupling.case.SuspensionCase` field's value that a case's name leaves out: the
+field's default when it was added (for the fields up to ``tangential``, their defaults of 2026-12-24). Frozen:
+a default that changes later must not change here, so that a case at the new default gets a new name
+instead of the name (and the cached result) of a case run at the old one. A new field goes in with its
+first default (a test checks every field is here)."""
+
+
 def _hashed_fields(case) -> dict:
-    """The canonical fields that differ from their defaults, and φ and γ̇_R always: a field added to
-    SuspensionCase later, at its default, leaves every earlier case's name as it was."""
-    fields = _case_fields()
+    """The canonical fields that differ from :data:`HASH_BASELINE`, and φ and γ̇_R always: a field added to
+    SuspensionCase later, at its default, leaves every earlier case's name as it was, and a default changed
+    later gives its cases new names."""
+    missing = sorted(set(_case_fields()) - set(HASH_BASELINE))
+    if missing:
+        raise RuntimeError(f"SuspensionCase fields {missing} have no entry in primer.sweep.HASH_BASELINE: add each "
+                           "with the default it was added with")
     return {k: v for k, v in canonical_fields(case).items()
-            if k in GRID_AXES_REQUIRED or v != fields[k].default}
+            if k in GRID_AXES_REQUIRED or v != HASH_BASELINE[k]}
 
 
 def case_hash(case) -> str:
-    """Stable 16-hex-digit name of a case: SHA-256 of its (canonical) fields that are not at their defaults
-    (and φ, γ̇_R), as sorted, compact JSON."""
+    """Stable 16-hex-digit name of a case: SHA-256 of its (canonical) fields that are not at their values in
+    :data:`HASH_BASELINE` (and φ, γ̇_R), as sorted, compact JSON."""
     text = json.dumps(_hashed_fields(case), sort_keys=True, separators=(",", ":"), allow_nan=False)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 

@@ -55,6 +55,27 @@ def test_case_hash_is_stable_and_distinguishes_cases():
     assert sw.case_hash(s.cases[0]) == sw.case_hash(a)
 
 
+def test_case_names_are_those_of_the_committed_atlas_and_follow_a_changed_default(monkeypatch):
+    """Names of three cases of lesson 11's full atlas run (its result files are named so): a field added
+    later at its default, or any refactoring of the hash, must leave them. Every SuspensionCase field has a
+    frozen baseline value, and a default that moves away from it gives the case a new name (simulated by
+    moving the baseline): a cached result run at the old default is not read as the new one's."""
+    import dataclasses
+    assert sw.case_hash(SuspensionCase(phi=0.0, shear_rate=20.0, t_end=4.0)) == "05fd153f0bb3ae77"
+    assert sw.case_hash(SuspensionCase(phi=0.1, shear_rate=20.0, t_end=4.0, drag="di_felice_paper",
+                                       force_update="every_step", sector=8)) == "0cf5c5fa25fd871a"
+    assert sw.case_hash(SuspensionCase(phi=0.1, shear_rate=100.0, t_end=4.0, buoyancy=False,
+                                       sector=8)) == "117480cad0460eff"
+    assert {f.name for f in dataclasses.fields(SuspensionCase)} == set(sw.HASH_BASELINE)
+    case = SuspensionCase(phi=0.1, shear_rate=100.0)
+    before = sw.case_hash(case)
+    monkeypatch.setitem(sw.HASH_BASELINE, "steps_per_contact", 25.0)
+    assert sw.case_hash(case) != before
+    monkeypatch.delitem(sw.HASH_BASELINE, "tangential")
+    with pytest.raises(RuntimeError, match=r"fields \['tangential'\] have no entry in primer.sweep.HASH_BASELINE"):
+        sw.case_hash(case)
+
+
 @pytest.mark.parametrize("data, words", [
     ({"shear_rate": [1.0]}, "needs phi"),
     ({"phi": [0.1], "shear_rate": [1.0], "visc": 1e-3}, "grid key 'visc' is not allowed"),

@@ -7,6 +7,7 @@ import math
 import numbers
 from dataclasses import asdict, dataclass, fields
 
+from ..dem.submodels import REGISTRY as SUBMODELS
 from ..fem.mesh import PAPER_MESHES
 from . import drag as drag_laws
 
@@ -124,9 +125,7 @@ class SuspensionCase:
         _number("lubrication_cutoff", self.lubrication_cutoff, 0.0, 1.0, lo_open=True)
         _number("lubrication_min_gap", self.lubrication_min_gap, 0.0, self.lubrication_cutoff, lo_open=True,
                 hi_open=True)
-        from ..dem.submodels.registry import REGISTRY
-        from ..dem.submodels import tangential as _registers_tangential  # noqa: F401
-        for name, value, allowed in (("tangential", self.tangential, tuple(REGISTRY["tangential"])),
+        for name, value, allowed in (("tangential", self.tangential, tuple(SUBMODELS["tangential"])),
                                      ("drag", self.drag, drag_laws.LAWS), ("void_fraction", self.void_fraction,
                                      VOID_FRACTIONS), ("force_update", self.force_update, FORCE_UPDATES),
                                      ("lubrication_model", self.lubrication_model, LUBRICATION_MODELS),

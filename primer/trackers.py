@@ -168,6 +168,12 @@ class SteadyState(Tracker):
         self.drift = None         # (mean of the window - mean of the quarter before) / combined SE
         self.drift_abs = None     # |mean of the window - mean of the quarter before|, in the signal's units
 
+    def extend(self, times, samples) -> None:
+        """Samples observed before this tracker was attached (a run continued from its history): the
+        rule's windows are fractions of the whole run, so they must hold the samples since its start."""
+        self.times.extend(float(t) for t in times)
+        self.samples.extend(float(x) for x in samples)
+
     def handle(self, t, state):
         self.times.append(float(t))
         self.samples.append(float(self.value(t, state)))

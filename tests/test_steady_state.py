@@ -211,3 +211,20 @@ def test_run_to_the_end_time_tests_the_rule_once_on_its_second_half():
     assert res["total_torque"] == pytest.approx(1.0, abs=3 * res["total_torque_error"])
     with pytest.raises(ValueError, match="verify = True is not allowed with stop_when_steady = False"):
         run_to_steady_state(case, sim=_StandIn(case, 0.0), stop_when_steady=False, verify=True)
+
+
+def test_a_continued_run_is_judged_on_its_whole_history():
+    """A run continued from its records (as a restart from a checkpoint or a run's last state gives it) must
+    get the verdict, the drift and the second-half values of the same run made in one go: the rule's
+    windows are fractions of the whole run. Before, the continuation's tracker held only its own samples:
+    its 'quarter before' the window was empty (no drift, never steady) or a part of it."""
+    from primer.coupling.rheometer import SuspensionCase, run_to_steady_state
+    case = SuspensionCase(phi=0.10, t_end=1.5, cfd_dt=1e-3)
+    one, _, _ = run_to_steady_state(case, sim=_StandIn(case, 0.0), stop_when_steady=False)
+    first = _StandIn(case, 0.0)
+    run_to_steady_state(SuspensionCase(phi=0.10, t_end=0.75, cfd_dt=1e-3), sim=first, stop_when_steady=False)
+    first.case = case
+    two, _, _ = run_to_steady_state(case, sim=first, stop_when_steady=False)
+    assert one["steady"] and two["steady"]
+    for key in ("drift_standard_errors", "total_torque", "total_torque_error", "t_end"):
+        assert two[key] == pytest.approx(one[key], rel=1e-12), key

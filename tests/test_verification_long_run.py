@@ -124,7 +124,7 @@ def test_continued_runs_replace_their_base_runs_and_restarts_name_the_packings_s
     the default's 1000-strain packing say so even when the default's row is its 2000-strain continuation."""
     monkeypatch.setattr(lr, "LESSON8_FULL", tmp_path / "none.json")
     assert lr.continuations("half_rate") == ["half_rate_long", "half_rate_longer"]
-    assert lr.continuations("default") == ["default_long"] and lr.continuations("fluid") == []
+    assert lr.continuations("default") == ["default_long", "default_longer"] and lr.continuations("fluid") == []
     relax = lambda g: 0.03 + 0.05 * np.exp(-g / 30)             # noqa: E731
     flat = lambda v: (lambda g: v + 0 * g)                     # noqa: E731
     runs = _study()
@@ -139,3 +139,15 @@ def test_continued_runs_replace_their_base_runs_and_restarts_name_the_packings_s
     assert result["restarts"]["relaxed"]["start_strain_units"] == pytest.approx(1000.0)
     page = lr.write_page(result, "long_run.png")
     assert "contact histories after 1000 strain units" in page and "up to 2000 rim strain units" in page
+    # the rule on the chain: the default (relaxed long before 1000 strain units) is steady at 1000 and at
+    # 2000; the first verdict is tested by the 2000-strain run and holds, the second is not yet tested
+    v = result["verdicts"]["default"]
+    assert [t["strain_units"] for t in v] == pytest.approx([1000.0, 2000.0])
+    assert v[0]["held"] and v[0]["moved_by_standard_errors"] < 0.1 and "held" not in v[1]
+    assert "steady by the rule after 1000 strain units" in page and "the verdict **holds**" in page
+    assert "not yet continued to twice that" in page
+    # a continuation that moved by 7 SE refutes the verdict
+    runs["default_long"] = _run(100.0, lambda g: relax(g) + 0.01, lambda g: relax(g) - 0.005, -2e-5, strain=2000)
+    v = lr.analyse(runs)["verdicts"]["default"][0]
+    assert not v["held"] and v["moved_by_standard_errors"] == pytest.approx(0.01 / np.hypot(1e-3, 1e-3), rel=1e-3)
+    assert "the verdict **does not hold**" in lr.write_page(lr.analyse(runs), "long_run.png")

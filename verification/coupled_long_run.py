@@ -72,6 +72,7 @@ RESTARTS = {
     "half_rate_long": ("half_rate", None, 800.0),
     "half_rate_longer": ("half_rate_long", None, 1600.0),
     "default_long": ("default", None, 2000.0),
+    "default_longer": ("default_long", None, 4000.0),
     "relaxed": ("default", {}, 125.0),
     "relaxed_half_rate": ("default", dict(shear_rate=50.0), 125.0),
     "relaxed_stiff10": ("default", dict(youngs_modulus=1e6), 125.0),
@@ -80,7 +81,8 @@ RESTARTS = {
     "relaxed_dt2": ("default", dict(steps_per_contact=25.0), 125.0),
 }
 """Runs from the last state of a run of :data:`RUNS`: ``half_rate`` continued (bit-identical restarts) to 800
-and then 1600 strain units and ``default`` to 2000 (does the torque settle at all?), and restarts from the default's packing after 1000 strain units (its particles and contact
+and then 1600 strain units and ``default`` to 2000 and 4000 (does the torque settle at all, and does a verdict
+on the continued run hold when it runs to twice its time?), and restarts from the default's packing after 1000 strain units (its particles and contact
 histories; the fluid starts anew, and the first half of each restart is left out of its summary) at the same
 rate, at half the rate, with E × 10, × 100 and × 1000, and with twice the DEM step (25 steps per contact time
 instead of 50) — is a relaxed packing a start that skips the transient, at two rates, and do the stiffness
@@ -205,6 +207,20 @@ def blocks(run: dict, reference_torque: float) -> dict:
             "contact": [float(run["contact"][idx == b].mean() / reference_torque) for b in full]}
 
 
+def rule(run: dict) -> tuple:
+    """Lesson 8's rule applied once to the run's whole stored history, as ``run_to_steady_state`` with
+    ``stop_when_steady=False`` applies it: (steady, drift in combined standard errors). The continued runs'
+    own summaries were judged on the continuation's samples alone (the rule's windows then missed the
+    quarter before the second half); this re-reads them from the series."""
+    from primer.coupling.case import SuspensionCase
+    from primer.coupling.rheometer import steady_min_time
+    from primer.trackers import SteadyState
+    st = SteadyState(lambda t, s: 0.0, min_time=steady_min_time(SuspensionCase(**run["case"])))
+    st.extend(run["time"], run["total"])
+    steady = bool(run["time"][-1] >= st.min_time and st.test(VERDICT_STANDARD_ERRORS))
+    return steady, st.drift
+
+
 def radial_trend(run: dict) -> float:
     """⟨r²⟩/R²'s least-squares slope per rim strain unit from :data:`TREND_FROM_STRAIN` on."""
     strain = run["time"] * run["case"]["shear_rate"]
@@ -248,9 +264,10 @@ def analyse(runs: dict) -> dict:
         run = _run_of(runs, name)
         s, rate = run["summary"], run["case"]["shear_rate"]
         T0 = refs[rate]
+        steady, drift = rule(run)
         row = {"shear_rate": rate, "sector": run["case"]["sector"], "wall_friction": run["case"].get("wall_friction"),
                "n_particles": s["n_particles"], "strain_units": s["strain_units"], "t_end": s["t_end"],
-               "steady": bool(s["steady"]), "drift_standard_errors": s["drift_standard_errors"],
+               "steady": steady, "drift_standard_errors": drift,
                "increase": s["total_torque"] / T0 - 1, "increase_error": s["total_torque_error"] / T0,
                "contact": s["contact_torque"] / T0, "contact_error": s["contact_torque_error"] / T0,
                "blocks": blocks(run, T0), "radial_start": float(run["radial"][0]), "radial_end": float(run["radial"][-1]),
@@ -276,6 +293,7 @@ def analyse(runs: dict) -> dict:
     n = min(len(k["blocks"]["increase"]), len(d["blocks"]["increase"]))
     diff = np.array(k["blocks"]["increase"][:n]) - np.array(d["blocks"]["increase"][:n])
     return {"rows": rows, "restarts": _restarts(runs, rows, refs), "reference_torque": refs, "sector": SECTOR,
+            "verdicts": {name: verdict_tests(runs, name, refs) for name in ("default", "half_rate")},
             "block_strain": BLOCK_STRAIN,
             "trend_from_strain": TREND_FROM_STRAIN,
             "sector_check": {"blocks": n, "mean_difference": float(diff.mean()) if n else None,
@@ -283,6 +301,33 @@ def analyse(runs: dict) -> dict:
                              "block_scatter": float(step.std(ddof=1) / math.sqrt(2)) if step.size > 1 else None},
             "trend_ratio_half_rate": rows["half_rate"]["radial_trend_per_strain"] / d["radial_trend_per_strain"],
             "trend_ratio_smooth": rows["smooth_plates"]["radial_trend_per_strain"] / d["radial_trend_per_strain"]}
+
+
+def verdict_tests(runs: dict, name: str, refs: dict) -> list:
+    """Each run of ``name``'s chain (the run and its :func:`continuations` that have run) that is steady by
+    :func:`rule`, tested as lesson 8 tests a verdict: the next run of the chain, if it ran to at least twice
+    the strain, must not have moved the second half's mean by more than :data:`VERDICT_STANDARD_ERRORS`
+    combined standard errors. One dict per steady run: its strain, increase and error [-] over the pure
+    fluid, and (if continued far enough) the continuation's strain, increase, the distance in combined
+    standard errors and ``held``."""
+    chain = [runs[n] for n in [name] + continuations(name) if n in runs]
+    out = []
+    for k, run in enumerate(chain):
+        if not rule(run)[0]:
+            continue
+        T0 = refs[run["case"]["shear_rate"]]
+        s = run["summary"]
+        v = {"strain_units": s["strain_units"], "increase": s["total_torque"] / T0 - 1,
+             "increase_error": s["total_torque_error"] / T0}
+        later = next((c for c in chain[k + 1:] if c["summary"]["strain_units"] >= 2 * s["strain_units"] - 1e-6), None)
+        if later is not None:
+            c = later["summary"]
+            w = {"increase": c["total_torque"] / T0 - 1, "increase_error": c["total_torque_error"] / T0}
+            v |= {"continued_to": c["strain_units"], "increase_continued": w["increase"],
+                  "increase_error_continued": w["increase_error"], "moved_by_standard_errors": _apart(v, w)}
+            v["held"] = bool(v["moved_by_standard_errors"] <= VERDICT_STANDARD_ERRORS)
+        out.append(v)
+    return out
 
 
 RESTART_AGAINST = {"relaxed": "default", "relaxed_half_rate": "half_rate", "relaxed_stiff10": "relaxed",
@@ -304,10 +349,10 @@ def _restarts(runs: dict, rows: dict, refs: dict) -> dict:
         run = runs[name]
         s, rate = run["summary"], run["case"]["shear_rate"]
         T0 = refs[rate]
+        steady, drift = rule(run)
         r = {"shear_rate": rate, "youngs_modulus": run["case"].get("youngs_modulus", default_modulus),
              "steps_per_contact": run["case"].get("steps_per_contact", default_steps),
-             "strain_units": s["strain_units"], "steady": bool(s["steady"]),
-             "drift_standard_errors": s["drift_standard_errors"],
+             "strain_units": s["strain_units"], "steady": steady, "drift_standard_errors": drift,
              "increase": s["total_torque"] / T0 - 1, "increase_error": s["total_torque_error"] / T0,
              "contact": s["contact_torque"] / T0, "contact_error": s["contact_torque_error"] / T0,
              "max_overlap": s["max_overlap"], "blocks": blocks(run, T0), "wall_seconds": s["wall_seconds"],
@@ -458,8 +503,38 @@ def write_page(result: dict, image: str) -> str:
               f"rms, block by block); one block of the default scatters by {100 * sc['block_scatter']:.2f} points about its "
               "trend (from the differences of successive blocks). Two wedges are two packings: the "
               "[sector verification](verification-sector.md) compares them over seeds."]
+    lines += _verdict_lines(result, pc)
     lines += _restart_lines(result, pc)
     return "\n".join(lines) + "\n"
+
+
+def _verdict_lines(result: dict, pc) -> list:
+    """The page's words on the rule applied to the continued runs and on each such verdict's test."""
+    said = []
+    for name, tests in (result.get("verdicts") or {}).items():
+        rate = result["rows"][name]["shear_rate"]
+        for v in tests:
+            words = (f"at {rate:g} s⁻¹ the run is steady by the rule after {v['strain_units']:.0f} strain units "
+                     f"({pc(v['increase'], v['increase_error'])} over its second half)")
+            if "held" in v:
+                words += (f"; continued to {v['continued_to']:.0f} it reads {pc(v['increase_continued'], v['increase_error_continued'])}, "
+                          f"{v['moved_by_standard_errors']:.1f} combined standard errors away: the verdict "
+                          + ("**holds**" if v["held"] else "**does not hold**"))
+            else:
+                words += "; not yet continued to twice that: a verdict not yet tested"
+            said.append(words)
+    if not said:
+        return ["", "**The rule on the continued runs:** no run of the study is steady by the rule (lesson 8's, "
+                "applied once to the second half of the whole run)."]
+    return ["", "**The rule on the continued runs** (lesson 8's, applied once to the second half of the whole run, "
+            "each verdict tested by the run continued to twice its strain): " + "; ".join(said) + "."]
+
+
+def _steadiness(rows: dict, rs: dict) -> str:
+    """Whether each long run a restart is compared with is steady by the rule, in words."""
+    against = [a for a in dict.fromkeys(r["against"] for r in rs.values()) if a in rows]
+    return "; ".join(f"{LABELS[a]} over {rows[a]['strain_units']:.0f} strain units: "
+                     + ("steady by the rule" if rows[a]["steady"] else "not steady by the rule") for a in against)
 
 
 def _within(apart: float) -> str:
@@ -475,8 +550,9 @@ def _restart_lines(result: dict, pc) -> list:
     start_strain = next(iter(rs.values()))["start_strain_units"]
     lines = ["", f"**From a relaxed packing.** Each restart starts from the default's particles and contact histories "
              f"after {start_strain:.0f} strain units (the fluid starts anew) and is summarised over "
-             "the second half of its own run, the restart's transient left out. The long runs from scratch it is "
-             "compared with are not steady by the rule themselves: these are comparisons with their second halves.", "",
+             "the second half of its own run, the restart's transient left out. It is compared with the second half "
+             "of the long run from scratch at its rate (" + _steadiness(rows, rs) + ") or with the restart at the "
+             "default stiffness and step.", "",
              "| restart | E [Pa] | DEM steps per contact time | strain units | increase, second half | contacts' part | "
              "largest overlap / d | compared with | apart [combined SE]: total, contacts |",
              "|---|---|---|---|---|---|---|---|---|"]

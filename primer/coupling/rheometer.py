@@ -466,7 +466,8 @@ def run_to_steady_state(case: SuspensionCase, out=None, snapshot_times=(), *, di
     was declared): the values are then not results. With ``out`` (a folder) the torque history is written to
     ``torque_phi{φ}_rate{γ̇}.csv`` and an interrupted run (Ctrl-C) leaves
     ``checkpoint_phi{φ}_rate{γ̇}.npz`` there for :meth:`CoupledRheometer.restart` (:func:`case_file`).
-    ``sim``: continue this :class:`CoupledRheometer` instead of starting a new one. ``stop_when_steady``
+    ``sim``: continue this :class:`CoupledRheometer` instead of starting a new one (the rule then reads its
+    records since the start, e.g. of a run restarted from its checkpoint). ``stop_when_steady``
     False: run to ``case.t_end`` whatever the verdict and test the rule once, on the whole run's second
     half, with a drift up to :data:`VERDICT_STANDARD_ERRORS` (cases compared over one and the same window;
     not with ``verify``). A DEM run that stops leaves its checkpoint in ``failure_dir`` (default: ``out``, else
@@ -480,6 +481,8 @@ def run_to_steady_state(case: SuspensionCase, out=None, snapshot_times=(), *, di
     sim.failures_to(failure_dir, failure_name or case_file(case, ".", "dem-failure", "").name)
     t_min = steady_min_time(case, diffusion_times, strain_units)
     steady = SteadyState(lambda t, s: s.records[-1].total_torque, min_time=t_min, rtol=rtol)
+    # a continued run (``sim`` restarted from a checkpoint or a run's last state): the rule reads its whole history
+    steady.extend([r.time for r in sim.records], [r.total_torque for r in sim.records])
     snaps = Snapshots(snapshot_times)
     label = f"φ = {case.phi:.2f}, γ̇ = {case.shear_rate:g}"
     bar = ProgressBar(case.t_end, label, postfix=lambda t, s: f"γ̇t = {case.shear_rate * t:.1f}"
@@ -501,8 +504,7 @@ def run_to_steady_state(case: SuspensionCase, out=None, snapshot_times=(), *, di
             break
         t_verdict, before, t1 = sim.time, res, time.perf_counter()
         check = SteadyState(lambda t, s: s.records[-1].total_torque, min_time=0.0, rtol=rtol)
-        for r in sim.records:
-            check.times.append(r.time), check.samples.append(r.total_torque)
+        check.extend([r.time for r in sim.records], [r.total_torque for r in sim.records])
         sim.run(t_end=2 * t_verdict, trackers=(check, steady, *trackers))     # steady keeps every sample for a search on
         after = check.result()
         combined = math.hypot(after.standard_error, before["total_torque_error"])

@@ -221,10 +221,10 @@ def rule(run: dict) -> tuple:
     return steady, st.drift
 
 
-def radial_trend(run: dict) -> float:
-    """⟨r²⟩/R²'s least-squares slope per rim strain unit from :data:`TREND_FROM_STRAIN` on."""
+def radial_trend(run: dict, upto: float = math.inf) -> float:
+    """⟨r²⟩/R²'s least-squares slope per rim strain unit from :data:`TREND_FROM_STRAIN` on (to ``upto``)."""
     strain = run["time"] * run["case"]["shear_rate"]
-    sel = strain >= TREND_FROM_STRAIN
+    sel = (strain >= TREND_FROM_STRAIN) & (strain <= upto)
     return float(np.polyfit(strain[sel], run["radial"][sel], 1)[0]) if sel.sum() > 2 else float("nan")
 
 
@@ -299,8 +299,16 @@ def analyse(runs: dict) -> dict:
             "sector_check": {"blocks": n, "mean_difference": float(diff.mean()) if n else None,
                              "rms_difference": float(np.sqrt((diff**2).mean())) if n else None,
                              "block_scatter": float(step.std(ddof=1) / math.sqrt(2)) if step.size > 1 else None},
-            "trend_ratio_half_rate": rows["half_rate"]["radial_trend_per_strain"] / d["radial_trend_per_strain"],
-            "trend_ratio_smooth": rows["smooth_plates"]["radial_trend_per_strain"] / d["radial_trend_per_strain"]}
+            "trend_ratio_half_rate": _trend_ratio(runs, "half_rate"), "trend_ratio_smooth": _trend_ratio(runs, "smooth_plates"),
+            "trend_upto": {n: min(rows[n]["strain_units"], d["strain_units"]) for n in ("half_rate", "smooth_plates")}}
+
+
+def _trend_ratio(runs: dict, name: str) -> float:
+    """⟨r²⟩/R²'s trend in run ``name`` over the default's, both fitted over the same strain range (from
+    :data:`TREND_FROM_STRAIN` to the shorter run's end: the migration slows as it goes)."""
+    a, b = _run_of(runs, name), _run_of(runs, "default")
+    upto = min(a["summary"]["strain_units"], b["summary"]["strain_units"])
+    return radial_trend(a, upto) / radial_trend(b, upto)
 
 
 def verdict_tests(runs: dict, name: str, refs: dict) -> list:
@@ -318,7 +326,8 @@ def verdict_tests(runs: dict, name: str, refs: dict) -> list:
         T0 = refs[run["case"]["shear_rate"]]
         s = run["summary"]
         v = {"strain_units": s["strain_units"], "increase": s["total_torque"] / T0 - 1,
-             "increase_error": s["total_torque_error"] / T0}
+             "increase_error": s["total_torque_error"] / T0,
+             "radial_trend_second_half": s.get("radial_moment_trend_per_strain")}
         later = next((c for c in chain[k + 1:] if c["summary"]["strain_units"] >= 2 * s["strain_units"] - 1e-6), None)
         if later is not None:
             c = later["summary"]
@@ -492,8 +501,10 @@ def write_page(result: dict, image: str) -> str:
               f"**What migrates.** ⟨r²⟩/R² changes by {d['radial_trend_per_strain']:+.1e} per strain unit in the default "
               f"({'toward' if d['radial_trend_per_strain'] < 0 else 'away from'} the axis). With frictionless plates it "
               "changes at "
-              f"{result['trend_ratio_smooth']:.2f} × that rate, at half the shear rate at {result['trend_ratio_half_rate']:.2f} × "
-              "(per strain unit). A migration driven by inertia — of the fluid's swirl (the radial pressure gradient "
+              f"{result['trend_ratio_smooth']:.2f} × the default's rate, at half the shear rate at "
+              f"{result['trend_ratio_half_rate']:.2f} × (per strain unit, each fitted beside the default over the same "
+              f"strain, to {result['trend_upto']['smooth_plates']:.0f} and {result['trend_upto']['half_rate']:.0f} "
+              "strain units). A migration driven by inertia — of the fluid's swirl (the radial pressure gradient "
               "ρ u_θ²/r holds a particle that moves with the fluid on its circle and pushes one that lags it inward) or "
               "of the particles' own collisions — is driven by forces ∝ Ω², so it drifts ∝ Ω per strain unit: 0.5 × at "
               "half the rate. A viscous shear-induced migration (no inertia) is the same per strain unit at both rates.",
@@ -515,7 +526,9 @@ def _verdict_lines(result: dict, pc) -> list:
         rate = result["rows"][name]["shear_rate"]
         for v in tests:
             words = (f"at {rate:g} s⁻¹ the run is steady by the rule after {v['strain_units']:.0f} strain units "
-                     f"({pc(v['increase'], v['increase_error'])} over its second half)")
+                     f"({pc(v['increase'], v['increase_error'])} over its second half")
+            trend = v.get("radial_trend_second_half")
+            words += (f", while ⟨r²⟩/R² still changes by {trend:+.1e} per strain unit there)" if trend else ")")
             if "held" in v:
                 words += (f"; continued to {v['continued_to']:.0f} it reads {pc(v['increase_continued'], v['increase_error_continued'])}, "
                           f"{v['moved_by_standard_errors']:.1f} combined standard errors away: the verdict "

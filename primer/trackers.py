@@ -174,6 +174,11 @@ class SteadyState(Tracker):
         self.times.extend(float(t) for t in times)
         self.samples.extend(float(x) for x in samples)
 
+    def judge_once(self, drift_tolerance: float) -> bool:
+        """The rule applied once to the whole series (a run to its end time, or a stored history): at least
+        :attr:`min_time` run, and :meth:`test` with the drift allowed up to ``drift_tolerance``."""
+        return bool(self.times and self.times[-1] >= self.min_time and self.test(drift_tolerance))
+
     def handle(self, t, state):
         self.times.append(float(t))
         self.samples.append(float(self.value(t, state)))

@@ -208,17 +208,16 @@ def blocks(run: dict, reference_torque: float) -> dict:
 
 
 def rule(run: dict) -> tuple:
-    """Lesson 8's rule applied once to the run's whole stored history, as ``run_to_steady_state`` with
-    ``stop_when_steady=False`` applies it: (steady, drift in combined standard errors). The continued runs'
-    own summaries were judged on the continuation's samples alone (the rule's windows then missed the
-    quarter before the second half); this re-reads them from the series."""
+    """Lesson 8's rule applied once to the run's whole stored history (``SteadyState.judge_once``, as
+    ``run_to_steady_state`` with ``stop_when_steady=False`` applies it): (steady, drift in combined standard
+    errors). Read from the series, not the stored summary: continued runs cached before the rule read their
+    whole history carry a summary judged on the continuation alone."""
     from primer.coupling.case import SuspensionCase
     from primer.coupling.rheometer import steady_min_time
     from primer.trackers import SteadyState
     st = SteadyState(lambda t, s: 0.0, min_time=steady_min_time(SuspensionCase(**run["case"])))
     st.extend(run["time"], run["total"])
-    steady = bool(run["time"][-1] >= st.min_time and st.test(VERDICT_STANDARD_ERRORS))
-    return steady, st.drift
+    return st.judge_once(VERDICT_STANDARD_ERRORS), st.drift
 
 
 def radial_trend(run: dict, upto: float = math.inf) -> float:
@@ -292,6 +291,7 @@ def analyse(runs: dict) -> dict:
     # the sector check: the two wedges over the same strain, block by block
     n = min(len(k["blocks"]["increase"]), len(d["blocks"]["increase"]))
     diff = np.array(k["blocks"]["increase"][:n]) - np.array(d["blocks"]["increase"][:n])
+    upto = {name: min(rows[name]["strain_units"], d["strain_units"]) for name in ("half_rate", "smooth_plates")}
     return {"rows": rows, "restarts": _restarts(runs, rows, refs), "reference_torque": refs, "sector": SECTOR,
             "verdicts": {name: verdict_tests(runs, name, refs) for name in ("default", "half_rate")},
             "block_strain": BLOCK_STRAIN,
@@ -299,16 +299,14 @@ def analyse(runs: dict) -> dict:
             "sector_check": {"blocks": n, "mean_difference": float(diff.mean()) if n else None,
                              "rms_difference": float(np.sqrt((diff**2).mean())) if n else None,
                              "block_scatter": float(step.std(ddof=1) / math.sqrt(2)) if step.size > 1 else None},
-            "trend_ratio_half_rate": _trend_ratio(runs, "half_rate"), "trend_ratio_smooth": _trend_ratio(runs, "smooth_plates"),
-            "trend_upto": {n: min(rows[n]["strain_units"], d["strain_units"]) for n in ("half_rate", "smooth_plates")}}
+            "trend_ratio_half_rate": _trend_ratio(runs, "half_rate", upto["half_rate"]),
+            "trend_ratio_smooth": _trend_ratio(runs, "smooth_plates", upto["smooth_plates"]), "trend_upto": upto}
 
 
-def _trend_ratio(runs: dict, name: str) -> float:
+def _trend_ratio(runs: dict, name: str, upto: float) -> float:
     """⟨r²⟩/R²'s trend in run ``name`` over the default's, both fitted over the same strain range (from
-    :data:`TREND_FROM_STRAIN` to the shorter run's end: the migration slows as it goes)."""
-    a, b = _run_of(runs, name), _run_of(runs, "default")
-    upto = min(a["summary"]["strain_units"], b["summary"]["strain_units"])
-    return radial_trend(a, upto) / radial_trend(b, upto)
+    :data:`TREND_FROM_STRAIN` to ``upto``, the shorter run's end: the migration slows as it goes)."""
+    return radial_trend(_run_of(runs, name), upto) / radial_trend(_run_of(runs, "default"), upto)
 
 
 def verdict_tests(runs: dict, name: str, refs: dict) -> list:
@@ -350,7 +348,7 @@ def _restarts(runs: dict, rows: dict, refs: dict) -> dict:
     over the pure fluid at its rate, its blocks (strain counted from the restart), the largest overlap, and
     how far it lies from what it is compared with, in combined standard errors."""
     from primer.coupling.case import SuspensionCase
-    default_modulus, default_steps = SuspensionCase().youngs_modulus, SuspensionCase().steps_per_contact
+    default = SuspensionCase()
     out = {}
     for name, against in RESTART_AGAINST.items():
         if name not in runs:
@@ -359,8 +357,8 @@ def _restarts(runs: dict, rows: dict, refs: dict) -> dict:
         s, rate = run["summary"], run["case"]["shear_rate"]
         T0 = refs[rate]
         steady, drift = rule(run)
-        r = {"shear_rate": rate, "youngs_modulus": run["case"].get("youngs_modulus", default_modulus),
-             "steps_per_contact": run["case"].get("steps_per_contact", default_steps),
+        r = {"shear_rate": rate, "youngs_modulus": run["case"].get("youngs_modulus", default.youngs_modulus),
+             "steps_per_contact": run["case"].get("steps_per_contact", default.steps_per_contact),
              "strain_units": s["strain_units"], "steady": steady, "drift_standard_errors": drift,
              "increase": s["total_torque"] / T0 - 1, "increase_error": s["total_torque_error"] / T0,
              "contact": s["contact_torque"] / T0, "contact_error": s["contact_torque_error"] / T0,

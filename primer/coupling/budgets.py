@@ -555,7 +555,8 @@ def elastic_energy(sim) -> float:
         k = (s.wall_flag[:, w] == 1) & (wov > 0)
         r, dl = s.radius[k], wov[k]
         h2 = (s.wall_hist[k, w] ** 2).sum(axis=1)
-        e += (8.0 / 15.0 * ystar * np.sqrt(r) * dl**2.5 + tangential_spring_energy(h2, 8.0 * gstar * np.sqrt(r * dl), law)).sum()
+        e += (8.0 / 15.0 * ystar * np.sqrt(r) * dl**2.5
+              + tangential_spring_energy(h2, 8.0 * gstar * np.sqrt(r * dl), law)).sum()
     return float(e)
 
 

@@ -496,7 +496,7 @@ def run_to_steady_state(case: SuspensionCase, out=None, snapshot_times=(), *, di
         if not stop_when_steady:
             # the rule once, on the second half of the whole run (not its first verdict on the way), the
             # drift allowed as a verdict's test allows it (a single test at one error fails noise 1 in 3)
-            steady.steady = bool(sim.time >= t_min and steady.test(VERDICT_STANDARD_ERRORS))
+            steady.steady = steady.judge_once(VERDICT_STANDARD_ERRORS)
             steady.at_time = sim.time if steady.steady else None
         res = _summary(case, sim, steady, t_min, time.perf_counter() - t0)
         declared = declared or bool(steady.steady)

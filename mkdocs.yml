@@ -68,4 +68,5 @@ nav:                     # the lessons, their notebooks and teacher's notes are 
       - "Solvers and layers": verification.md
       - "The sector": verification-sector.md
       - "The long run": verification-long-run.md
+      - "The paper's stiffness": verification-stiffness.md
   - Benchmarks: benchmarks.md

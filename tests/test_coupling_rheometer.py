@@ -104,6 +104,29 @@ def test_checkpoint_restart_is_bit_identical(tmp_path):
     assert [r.total_torque for r in again.records] == [r.total_torque for r in ref.records]
 
 
+def test_a_restart_with_changed_fields_keeps_the_state_and_takes_the_new_case(tmp_path):
+    """restart(path, youngs_modulus=...) continues the stored fluid, particles, time and records with the new
+    stiffness (its own DEM step); the same change made from the start of a run is the same case. Fields that
+    set the mesh or the particles are refused by name."""
+    case = SuspensionCase(**(SHORT | dict(t_end=0.0024)))
+    ref = CoupledRheometer(case)
+    ref.run(t_end=0.0012)
+    ref.save(tmp_path / "cp.npz")
+    stiff = CoupledRheometer.restart(tmp_path / "cp.npz", youngs_modulus=1e7, t_end=0.002)
+    assert stiff.case == case.replace(youngs_modulus=1e7, t_end=0.002)
+    assert stiff.sim.dt == case.replace(youngs_modulus=1e7).dem_time_step < case.dem_time_step
+    assert stiff.material.youngs_modulus == 1e7
+    np.testing.assert_array_equal(stiff.x, ref.x)
+    np.testing.assert_array_equal(stiff.state.pos, ref.state.pos)
+    assert stiff.time == ref.time and len(stiff.records) == len(ref.records)
+    stiff.run()
+    assert stiff.time == pytest.approx(0.002) and np.isfinite(stiff.records[-1].total_torque)
+    with pytest.raises(ValueError, match="phi cannot change"):
+        CoupledRheometer.restart(tmp_path / "cp.npz", phi=0.2)
+    with pytest.raises(ValueError, match="youngs_modulus"):
+        CoupledRheometer.restart(tmp_path / "cp.npz", youngs_modulus=-1.0)
+
+
 def test_interrupted_run_to_steady_state_leaves_a_checkpoint_that_continues(tmp_path, monkeypatch):
     """Ctrl-C during run_to_steady_state: the KeyboardInterrupt reaches the caller after the checkpoint
     named by case_file is written; restarting from it ends where the uninterrupted run ends."""

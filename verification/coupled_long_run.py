@@ -43,6 +43,9 @@ from primer.coupling.rheometer import VERDICT_STANDARD_ERRORS
 ROOT = Path(__file__).resolve().parents[1]
 SITE_PAGE = ROOT / "lessons" / "verification-long-run.md"
 SITE_IMAGE = ROOT / "lessons" / "img" / "verification" / "long_run.png"
+SITE_RESULTS = ROOT / "lessons" / "full-runs" / "verification-long-run" / "results.json"
+"""The page's numbers (``long_run.json``), committed with it by ``--site``: the runs stay in ``--out``, on one
+machine."""
 LESSON8_FULL = ROOT / "lessons" / "full-runs" / "lesson8" / "results.json"
 SECTOR = 16
 """The study's wedge 2π/k (lesson 8 runs 2π/8): half the particles, the same torque per unit angle."""
@@ -122,10 +125,10 @@ def _cache_path(folder, name) -> Path:
 
 
 def run_one(job) -> dict:
-    """One run of the study, ``job`` = (folder, name): the torque and ⟨r²⟩ of every coupling step, the layer
-    counts every :data:`SNAPSHOT_INTERVAL`, and the run's summary by lesson 8's rule applied once to its
-    second half. Cached in the folder (``runs/NAME.npz``, summary inside)."""
-    folder, name = job
+    """One run of the study, ``job`` = (folder, name) or (folder, name, DEM threads): the torque and ⟨r²⟩ of
+    every coupling step, the layer counts every :data:`SNAPSHOT_INTERVAL`, and the run's summary by lesson 8's
+    rule applied once to its second half. Cached in the folder (``runs/NAME.npz``, summary inside)."""
+    folder, name, *threads = job
     path = _cache_path(folder, name)
     if path.exists():
         return load(path)
@@ -135,7 +138,8 @@ def run_one(job) -> dict:
     from primer.lesson8 import profiles
     from primer.trackers import Tracker
 
-    case = SuspensionCase(**case_fields(name))
+    # the DEM's thread count changes no result (tests/test_dem_threads.py), only the wall time
+    case = SuspensionCase(**case_fields(name), dem_threads=threads[0] if threads else 1)
 
     class Layers(Tracker):
         """The counts seen from below / above (lesson 8's :func:`~primer.lesson8.profiles`) every
@@ -617,12 +621,16 @@ def main(argv=None) -> int:
     ap.add_argument("--site", action="store_true", help="also write lessons/verification-long-run.md and its figure")
     ap.add_argument("--cached-only", action="store_true", help="run nothing: report the runs already in the folder")
     ap.add_argument("--only", nargs="+", metavar="NAME", help="run only these runs (the others as --cached-only)")
+    ap.add_argument("--dem-threads", type=int, default=1,
+                    help="DEM threads per run (results do not depend on it; e.g. 2 with --workers 1)")
     args = ap.parse_args(argv)
     unknown = sorted(set(args.only or ()) - set(RUNS) - set(RESTARTS))
     if unknown:
         ap.error(f"--only {' '.join(unknown)}: not a run of the study; use names of {sorted(set(RUNS) | set(RESTARTS))}")
     if args.workers < 1:
         ap.error(f"--workers {args.workers} must be >= 1")
+    if args.dem_threads < 1:
+        ap.error(f"--dem-threads {args.dem_threads} must be >= 1")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     def cost(name):      # simulated time to run × particles in the wedge (∝ φ / k) × DEM steps per coupling step
@@ -637,9 +645,9 @@ def main(argv=None) -> int:
     with ProcessPoolExecutor(args.workers, mp_context=get_context("spawn")) as pool:
         for group in (RUNS, RESTARTS):
             names = sorted(group, key=cost, reverse=True)
-            jobs = [(str(out), n) for n in names
+            jobs = [(str(out), n, args.dem_threads) for n in names
                     if _cache_path(out, n).exists() or not (args.cached_only or (args.only and n not in args.only))]
-            for (_, name), run in zip(jobs, pool.map(run_one, jobs)):
+            for (_, name, _), run in zip(jobs, pool.map(run_one, jobs)):
                 runs[name] = run
                 s = run["summary"]
                 print(f"{name}: {s['strain_units']:.0f} strain units, T = {s['total_torque']:.5e} ± "
@@ -654,6 +662,8 @@ def main(argv=None) -> int:
     if args.site:
         SITE_IMAGE.parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(out / "long_run.png", SITE_IMAGE)
+        SITE_RESULTS.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(out / "long_run.json", SITE_RESULTS)
         SITE_PAGE.write_text(write_page(result, SITE_IMAGE.name))
     return 0
 

@@ -80,6 +80,11 @@ class CouplingRecord:
     radial_moment: float = math.nan
 
 
+GEOMETRY_FIELDS = ("phi", "plate_radius", "gap", "particle_radius", "particle_density", "mesh", "sector", "seed")
+"""The :class:`SuspensionCase` fields a continued run (:meth:`CoupledRheometer.restart`) cannot change: the
+fluid's mesh and state, the wedge and the particles (number, size, mass) are those of the checkpoint."""
+
+
 class CoupledRheometer:
     """A coupled run of a :class:`SuspensionCase`. ``run()`` advances to t_end; ``step()`` one coupling step.
 
@@ -344,12 +349,21 @@ class CoupledRheometer:
         return path
 
     @classmethod
-    def restart(cls, path) -> "CoupledRheometer":
-        """Continue from a checkpoint written by :meth:`save`."""
+    def restart(cls, path, **changes) -> "CoupledRheometer":
+        """Continue from a checkpoint written by :meth:`save`: the fluid, the particles, their contact
+        histories, the time and the records as stored. Without ``changes`` the continuation is bit-identical
+        to the run that was not stopped. ``changes`` are :class:`SuspensionCase` fields to change from here
+        on (e.g. ``youngs_modulus``: the same state with stiffer particles, the DEM step following the new
+        case; ``t_end``; ``dem_threads``), checked as the case is built; the fields that set the geometry, the
+        mesh or the particles themselves (``GEOMETRY_FIELDS``) cannot change in a continuation."""
         from .. import dem
         path = Path(path)
+        fixed = sorted(set(changes) & set(GEOMETRY_FIELDS))
+        if fixed:
+            raise ValueError(f"{', '.join(fixed)} cannot change when a run is continued (they set the fluid's mesh "
+                             f"or the particles): change only fields other than {', '.join(GEOMETRY_FIELDS)}")
         with np.load(path, allow_pickle=False) as z:
-            case = SuspensionCase(**json.loads(str(z["case"])))
+            case = SuspensionCase(**(json.loads(str(z["case"])) | changes))
             x, t, eps_prev = z["x"].copy(), float(z["time"]), z["eps_prev"].copy()
             slip_growth = z["slip_growth"].copy() if "slip_growth" in z.files else None
             records = [CouplingRecord(**r) for r in json.loads(str(z["records"]))]

@@ -43,7 +43,7 @@ from primer.coupling.rheometer import VERDICT_STANDARD_ERRORS
 ROOT = Path(__file__).resolve().parents[1]
 SITE_PAGE = ROOT / "lessons" / "verification-long-run.md"
 SITE_IMAGE = ROOT / "lessons" / "img" / "verification" / "long_run.png"
-SITE_RESULTS = ROOT / "lessons" / "full-runs" / "verification-long-run" / "results.json"
+SITE_RESULTS = ROOT / "lessons" / "full-runs" / "long-run" / "results.json"
 """The page's numbers (``long_run.json``), committed with it by ``--site``: the runs stay in ``--out``, on one
 machine."""
 LESSON8_FULL = ROOT / "lessons" / "full-runs" / "lesson8" / "results.json"

@@ -44,8 +44,9 @@ from primer.convergence import batch_means
 ROOT = Path(__file__).resolve().parents[1]
 SITE_PAGE = ROOT / "lessons" / "verification-stiffness.md"
 SITE_IMAGE = ROOT / "lessons" / "img" / "verification" / "stiffness.png"
-SITE_RESULTS = ROOT / "lessons" / "full-runs" / "verification-stiffness" / "results.json"
-"""The page's numbers, committed with it (the runs themselves stay in ``--out``)."""
+SITE_RESULTS = ROOT / "lessons" / "full-runs" / "stiffness" / "results.json"
+"""The page's numbers, committed with it (the runs themselves stay in ``--out``); pages read them as
+``{{ stiffness_full/runs/NAME/... }}``."""
 STIFFNESSES = {"default": 1e5, "stiff1000": 1e8, "paper": 3e9}
 """Young's modulus [Pa] of each continuation: the scaled default, E × 1000 and the paper's 3 GPa."""
 LABELS = {"default": "default, E = 0.1 MPa", "stiff1000": "E × 1000 (0.1 GPa)", "paper": "paper, E = 3 GPa"}

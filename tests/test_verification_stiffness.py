@@ -27,12 +27,15 @@ def _runs(shift):
 
 def test_the_window_means_leave_out_the_settling_and_the_pairs_share_their_noise():
     runs = _runs(0.0)
-    runs["paper"]["total_torque"][:50] = 5 * T0          # inside the ramp and the settling: left out
+    left_out = round(600 * cs.measured_from() / cs.WINDOW_STRAIN)
+    runs["paper"]["total_torque"][:left_out] = 5 * T0    # inside the ramp and the settling: left out
     res = cs.analyse(runs, T0)
     d, p = res["runs"]["default"], res["runs"]["paper"]
     sel = cs._strain(runs["default"]) > cs.measured_from() + 1e-9
     assert sel.sum() == 600 - round(600 * cs.measured_from() / cs.WINDOW_STRAIN)   # the ramp and settling left out
-    assert d["increase"] == pytest.approx(runs["default"]["total_torque"][sel].mean() / T0 - 1, rel=1e-12)
+    expected = cs.batch_means(runs["default"]["total_torque"][sel], cs.N_BATCHES).mean
+    assert d["increase"] == pytest.approx(expected / T0 - 1, rel=1e-12)
+    assert expected == pytest.approx(runs["default"]["total_torque"][sel].mean(), rel=1e-3)
     assert p["increase"] == pytest.approx(d["increase"], abs=1e-14)
     assert p["paired_difference"] == pytest.approx(0.0, abs=1e-14) and p["apart_standard_errors"] == pytest.approx(0.0)
     assert res["start_strain_units"] == pytest.approx(1000.0)

@@ -23,7 +23,7 @@ Run (needs the long-run study's ``default`` and ``fluid`` runs in its folder)::
     python -m verification.coupled_long_run --out LONG --only default fluid --workers 1 --dem-threads 2
     python -m verification.coupled_stiffness --long-run LONG --out OUT --dem-threads 2 --site
 
-(about half an hour on two cores, almost all of it the 3 GPa window; runs are cached in ``OUT/runs``,
+(about 50 minutes on two cores, half of it the 3 GPa window; runs are cached in ``OUT/runs``,
 each checkpointed as it goes, and an interrupted run continues from its checkpoint).
 """
 
@@ -51,8 +51,8 @@ STIFFNESSES = {"default": 1e5, "stiff1000": 1e8, "paper": 3e9}
 """Young's modulus [Pa] of each continuation: the scaled default, E × 1000 and the paper's 3 GPa."""
 LABELS = {"default": "default, E = 0.1 MPa", "stiff1000": "E × 1000 (0.1 GPa)", "paper": "paper, E = 3 GPa"}
 COLOURS = {"default": "C1", "stiff1000": "C6", "paper": "C3"}
-WINDOW_STRAIN = 48.0
-"""Rim strain units each continuation runs from the start (0.48 s at 100 1/s: about two fluid diffusion
+WINDOW_STRAIN = 96.0
+"""Rim strain units each continuation runs from the start (0.96 s at 100 1/s: about four fluid diffusion
 times). A longer window continues the cached runs where they ended."""
 SETTLE_STRAIN = 2.0
 """Rim strain units after the last switch of the stiffest run left out (see the module's docstring)."""
@@ -339,7 +339,19 @@ def _verdict(rs: dict) -> str:
     if "stiff1000" in rs:
         m = rs["stiff1000"]
         words += (f" E × 1000, between the two, reads {100 * m['increase']:+.2f} % ({m['apart_standard_errors']:+.1f} SE "
-                  "from the default).")
+                  f"from the default; paired {100 * m['paired_difference']:+.2f} ± {200 * m['paired_difference_error']:.2f} "
+                  "points).")
+        if m["paired_difference"] * p["paired_difference"] > 0:
+            words += (" Both stiffer runs lie on the same side of the default, each within its error: a change of this "
+                      "size would need a longer window to be resolved.")
+    uneven = [n for n, r in rs.items() if abs(r["halves_apart_standard_errors"]) > 2.0]
+    if uneven:
+        whose = {"default": "the default's", "stiff1000": "E × 1000's", "paper": "the 3 GPa run's"}
+        words += (" Not every window is flat: "
+                  + ", ".join(f"{whose[n]} second half lies {rs[n]['halves_apart_standard_errors']:+.1f} SE from its first"
+                              for n in uneven)
+                  + " — the torque wanders on times longer than a batch, so the errors here understate the "
+                  "uncertainty of a window this long.")
     return words
 
 

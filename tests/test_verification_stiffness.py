@@ -13,8 +13,8 @@ def _run(E, total, contact=None, start_time=10.0, rate=100.0):
     n = total.size
     t = start_time + (np.arange(n) + 1) * cs.WINDOW_STRAIN / rate / n
     return {"time": t, "total_torque": total, "contact_torque": total * 0 + 0.02 * T0 if contact is None else contact,
-            "fluid_torque": total, "max_overlap": np.full(n, 0.02 * (E / 1e5) ** (-2 / 3)), "start_time": start_time,
-            "switch_time": start_time, "dem_dt": 3e-6, "wall_seconds": 1.0,
+            "max_overlap": np.full(n, 0.02 * (E / 1e5) ** (-2 / 3)), "start_time": start_time,
+            "dem_dt": 3e-6, "wall_seconds": 1.0,
             "case": {"youngs_modulus": E, "shear_rate": rate, "cfd_dt": cs.WINDOW_STRAIN / rate / n}}
 
 
@@ -63,3 +63,10 @@ def test_the_ramp_goes_by_decades_between_the_moduli():
 def test_a_missing_start_names_the_run_to_make(tmp_path):
     with pytest.raises(FileNotFoundError, match="--only default fluid"):
         cs._start_file(tmp_path)
+
+
+def test_block_means_average_each_block_that_holds_more_than_one_sample():
+    from verification.coupled_common import block_means
+    strain = np.array([0.2, 0.6, 1.1, 1.5, 1.9, 2.5])       # the last block [2, 3) holds one sample: dropped
+    centres, y = block_means(strain, 1.0, np.array([1.0, 3.0, 2.0, 4.0, 6.0, 99.0]))
+    assert centres == [0.5, 1.5] and y == [2.0, 4.0]

@@ -30,7 +30,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import shutil
 import sys
 from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
@@ -39,6 +38,8 @@ from pathlib import Path
 import numpy as np
 
 from primer.coupling.rheometer import VERDICT_STANDARD_ERRORS
+
+from .coupled_common import block_means, publish
 
 ROOT = Path(__file__).resolve().parents[1]
 SITE_PAGE = ROOT / "lessons" / "verification-long-run.md"
@@ -201,14 +202,10 @@ def load(path) -> dict:
 def blocks(run: dict, reference_torque: float) -> dict:
     """The torque history in blocks of :data:`BLOCK_STRAIN` rim strain units: block centre [strain units],
     the increase T/T0 - 1 of the total and the contacts' part C/T0 [-]."""
-    rate = run["case"]["shear_rate"]
-    strain = run["time"] * rate
-    edges = np.arange(0.0, strain[-1] + 1e-9, BLOCK_STRAIN)
-    idx = np.digitize(strain, edges) - 1
-    full = [b for b in range(len(edges) - 1) if (idx == b).sum() > 1]
-    return {"strain": [float(0.5 * (edges[b] + edges[b + 1])) for b in full],
-            "increase": [float(run["total"][idx == b].mean() / reference_torque - 1) for b in full],
-            "contact": [float(run["contact"][idx == b].mean() / reference_torque) for b in full]}
+    centres, total, contact = block_means(run["time"] * run["case"]["shear_rate"], BLOCK_STRAIN, run["total"],
+                                          run["contact"])
+    return {"strain": centres, "increase": [t / reference_torque - 1 for t in total],
+            "contact": [c / reference_torque for c in contact]}
 
 
 def rule(run: dict) -> tuple:
@@ -660,11 +657,8 @@ def main(argv=None) -> int:
     (out / "long_run.json").write_text(json.dumps(result, indent=1))
     plot(result, runs, out / "long_run.png")
     if args.site:
-        SITE_IMAGE.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(out / "long_run.png", SITE_IMAGE)
-        SITE_RESULTS.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(out / "long_run.json", SITE_RESULTS)
-        SITE_PAGE.write_text(write_page(result, SITE_IMAGE.name))
+        publish(SITE_PAGE, write_page(result, SITE_IMAGE.name),
+                [(out / "long_run.png", SITE_IMAGE), (out / "long_run.json", SITE_RESULTS)])
     return 0
 
 

@@ -31,13 +31,14 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import shutil
 import sys
 from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
+
+from .coupled_common import publish
 
 ROOT = Path(__file__).resolve().parents[1]
 SITE_PAGE = ROOT / "lessons" / "verification-sector.md"
@@ -265,9 +266,8 @@ def main(argv=None) -> int:
               f"(seeds {', '.join(f'{100 * v:.3f}' for v in r['increase'])}), "
               f"{r['differs_by_standard_errors']:.2f} SE from the full disk: {'pass' if r['passed'] else 'FAIL'}")
     if args.site:
-        SITE_IMAGE.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(out / "sector_study.png", SITE_IMAGE)
-        SITE_PAGE.write_text(write_page(result, SECTOR_STUDY["case"], args.seeds, SITE_IMAGE.name))
+        publish(SITE_PAGE, write_page(result, SECTOR_STUDY["case"], args.seeds, SITE_IMAGE.name),
+                [(out / "sector_study.png", SITE_IMAGE)])
     return 0 if result["passed"] else 1
 
 

@@ -32,7 +32,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import shutil
 import sys
 import time
 from pathlib import Path
@@ -40,6 +39,8 @@ from pathlib import Path
 import numpy as np
 
 from primer.convergence import batch_means
+
+from .coupled_common import block_means, publish
 
 ROOT = Path(__file__).resolve().parents[1]
 SITE_PAGE = ROOT / "lessons" / "verification-stiffness.md"
@@ -102,13 +103,14 @@ def run_one(folder: Path, start: Path, name: str, dem_threads: int = 1) -> dict:
     from primer.coupling.rheometer import CoupledRheometer
     from primer.trackers import ProgressBar
     path = Path(folder) / "runs" / f"{name}.npz"
-    earlier = float(load(path)["wall_seconds"]) if path.exists() else 0.0
-    if path.exists() and float(load(path).get("window_strain", 0.0)) == WINDOW_STRAIN:
-        return load(path)
+    cached = load(path) if path.exists() else None
+    if cached is not None and float(cached.get("window_strain", 0.0)) == WINDOW_STRAIN:
+        return cached
+    earlier = float(cached["wall_seconds"]) if cached is not None else 0.0    # a shorter window, continued
     path.parent.mkdir(parents=True, exist_ok=True)
-    first = CoupledRheometer.restart(start, dem_threads=dem_threads)
-    t0, n0, rate, e0 = first.time, len(first.records), first.case.shear_rate, first.case.youngs_modulus
-    del first
+    with np.load(start, allow_pickle=False) as z:
+        t0, start_case = float(z["time"]), json.loads(str(z["case"]))
+    rate, e0 = start_case["shear_rate"], start_case["youngs_modulus"]
     target = STIFFNESSES[name]
     stages = [(e, RAMP_STRAIN) for e in ramp(target, e0)]
     stages.append((target, WINDOW_STRAIN - RAMP_STRAIN * len(stages)))
@@ -139,11 +141,10 @@ def run_one(folder: Path, start: Path, name: str, dem_threads: int = 1) -> dict:
             f.unlink(missing_ok=True)
         here = stage
     sim = CoupledRheometer.restart(here)
-    recs = sim.records[n0:]
-    h = {k: np.array([getattr(r, k) for r in recs]) for k in ("time", "total_torque", "contact_torque",
-                                                                "fluid_torque", "max_overlap", "dem_seconds")}
+    recs = [r for r in sim.records if r.time > t0 + 0.5 * sim.case.cfd_dt]
+    h = {k: np.array([getattr(r, k) for r in recs]) for k in ("time", "total_torque", "contact_torque", "max_overlap")}
     tmp = path.with_name(path.stem + ".tmp.npz")
-    np.savez(tmp, **h, start_time=t0, window_strain=WINDOW_STRAIN, switch_time=t_stage - stages[-1][1] / rate, dem_dt=sim.sim.dt,
+    np.savez(tmp, **h, start_time=t0, window_strain=WINDOW_STRAIN, dem_dt=sim.sim.dt,
              wall_seconds=earlier + time.perf_counter() - wall, case=json.dumps(sim.case.as_dict()))
     tmp.replace(path)
     return load(path)
@@ -167,6 +168,11 @@ def measured_from() -> float:
     return RAMP_STRAIN * len(RAMP_DECADES) + SETTLE_STRAIN
 
 
+def _measured(run: dict) -> np.ndarray:
+    """The samples of the measured window (after :func:`measured_from`)."""
+    return _strain(run) > measured_from() + 1e-9
+
+
 def _steps(run: dict) -> np.ndarray:
     """Coupling-step number since the start of each record (to pair the runs' samples)."""
     return np.rint((run["time"] - float(run["start_time"])) / run["case"]["cfd_dt"]).astype(int)
@@ -178,7 +184,7 @@ def analyse(runs: dict, T0: float) -> dict:
     difference's mean ± SE."""
     out = {}
     for name, run in runs.items():
-        sel = _strain(run) > measured_from() + 1e-9
+        sel = _measured(run)
         tot, con = batch_means(run["total_torque"][sel], N_BATCHES), batch_means(run["contact_torque"][sel], N_BATCHES)
         out[name] = {"youngs_modulus": run["case"]["youngs_modulus"], "dem_dt": float(run["dem_dt"]),
                      "increase": tot.mean / T0 - 1, "increase_error": tot.standard_error / T0,
@@ -196,11 +202,14 @@ def analyse(runs: dict, T0: float) -> dict:
         r["apart_standard_errors"] = (r["increase"] - b["increase"]) / math.hypot(r["increase_error"],
                                                                                  b["increase_error"])
         common, ia, ib = np.intersect1d(_steps(runs[name]), _steps(base), return_indices=True)
-        keep = _strain(runs[name])[ia] > measured_from() + 1e-9
+        keep = _measured(runs[name])[ia]
         d = batch_means((runs[name]["total_torque"][ia] - base["total_torque"][ib])[keep] / T0, N_BATCHES)
         r["paired_difference"], r["paired_difference_error"] = d.mean, d.standard_error
+    from primer.coupling.case import SuspensionCase
+    case = SuspensionCase(**next(iter(runs.values()))["case"])
     return {"reference_torque": T0, "start_strain_units": _start_strain(runs), "window_strain": WINDOW_STRAIN,
-            "measured_from": measured_from(), "ramp": list(RAMP_DECADES), "ramp_strain": RAMP_STRAIN, "runs": out}
+            "measured_from": measured_from(), "settle_strain": SETTLE_STRAIN,
+            "particle_relaxation_time": case.particle_relaxation_time, "ramp": list(RAMP_DECADES), "ramp_strain": RAMP_STRAIN, "runs": out}
 
 
 BLOCK_STRAIN = 2.0
@@ -209,12 +218,8 @@ BLOCK_STRAIN = 2.0
 
 def _blocks(run: dict, T0: float) -> tuple:
     """Block centres [strain units since the start] and the increase of each block of :data:`BLOCK_STRAIN`."""
-    s = _strain(run)
-    edges = np.arange(0.0, s[-1] + 1e-9, BLOCK_STRAIN)
-    idx = np.digitize(s, edges) - 1
-    full = [b for b in range(len(edges) - 1) if (idx == b).sum() > 1]
-    return (np.array([0.5 * (edges[b] + edges[b + 1]) for b in full]),
-            np.array([run["total_torque"][idx == b].mean() / T0 - 1 for b in full]))
+    centres, total = block_means(_strain(run), BLOCK_STRAIN, run["total_torque"])
+    return np.array(centres), np.array(total) / T0 - 1
 
 
 def _block_scatter(run: dict, T0: float) -> float:
@@ -284,18 +289,21 @@ def write_page(result: dict, image: str) -> str:
     lines = ["# Verification: the paper's stiffness at the long-time state", "",
              "Generated by `python -m verification.coupled_stiffness --site` from its runs; do not edit by hand.", "",
              "The coupled cases use a scaled stiffness, E = 0.1 MPa; the paper's spheres have E = 3 GPa, whose DEM "
-             "step is 62 times shorter. The [long-run study](verification-long-run.md) restarted the relaxed packing "
+             f"step is {rs['default']['dem_dt'] / rs['paper']['dem_dt']:.0f} times shorter. The [long-run study](verification-long-run.md) restarted the relaxed packing "
              "with E × 10, × 100 and × 1000 (the particles only, the fluid started anew). Here the whole coupled "
              "state of its default run (φ = 0.30, 100 s⁻¹, sector 2π/16) after "
              f"{result['start_strain_units']:.0f} rim strain units — fluid, particles and contact histories — is "
              f"continued for {result['window_strain']:.0f} strain units at each stiffness, the stiffer ones raised "
              f"to it by decades ({', '.join(f'{e:.0e}' for e in result['ramp'])} Pa, each held "
              f"{result['ramp_strain']:g} strain units): a packing relaxed at one modulus and made f times stiffer "
-             "at the same overlaps releases f times the elastic energy it holds, and a direct switch by 30,000 "
-             "would throw its most compressed pairs apart at metres per second. Every run is measured over the "
+             "at the same overlaps releases f times the elastic energy it holds, and a direct switch by "
+             f"{rs['paper']['youngs_modulus'] / rs['default']['youngs_modulus']:,.0f} would throw its most compressed "
+             "pairs apart at metres per second (against the few centimetres per second the DEM step is chosen for). Every run is measured over the "
              f"same window, from {result['measured_from']:g} strain units on (after the ramp, the contacts' "
-             "relaxation to the stiffer law and the fluid's damping of what that gives the particles, τ_p ≈ 2 ms, "
-             "have had 2 strain units). Values are ± 2 standard errors (batch means over the window).", "", f"![stiffness]({'img/verification/' + image})", "",
+             "relaxation to the stiffer law and the fluid's damping of what that gives the particles, "
+             f"τ_p = {1e3 * result['particle_relaxation_time']:.1f} ms, have had {result['settle_strain']:g} strain "
+             "units). Values are ± 2 standard errors (batch means over the window).", "",
+             f"![stiffness](img/verification/{image})", "",
              "| stiffness | E [Pa] | DEM step [s] | increase over the pure fluid | contacts' part | largest overlap "
              "[% of d] | second half − first [combined SE] | from the default [combined SE] | paired difference | "
              "wall time [s] |",
@@ -334,8 +342,8 @@ def _verdict(rs: dict) -> str:
     words += (f" The stiff spheres' torque is burstier: blocks of {BLOCK_STRAIN:g} strain units scatter by "
               f"{100 * p['block_scatter']:.2f} points at 3 GPa against {100 * d['block_scatter']:.2f} in the default, and in "
               f"single coupling steps the contacts' torque reaches {p['largest_step_contact']:.0%} of the pure fluid's "
-              f"({d['largest_step_contact']:.0%} in the default): a stiff sphere pressed between the plate and its "
-              "neighbours takes a large force with a small overlap. That is why the 3 GPa mean has the larger error.")
+              f"({d['largest_step_contact']:.0%} in the default) — as a stiff sphere pressed between the plate and its "
+              "neighbours would, taking a large force with a small overlap (not traced particle by particle here).")
     if "stiff1000" in rs:
         m = rs["stiff1000"]
         words += (f" E × 1000, between the two, reads {100 * m['increase']:+.2f} % ({m['apart_standard_errors']:+.1f} SE "
@@ -389,11 +397,8 @@ def main(argv=None) -> int:
         if set(runs) != set(STIFFNESSES):
             print(f"not all runs present ({sorted(runs)}): the page is not written")
             return 1
-        SITE_IMAGE.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(out / "stiffness.png", SITE_IMAGE)
-        SITE_RESULTS.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(out / "stiffness.json", SITE_RESULTS)
-        SITE_PAGE.write_text(write_page(result, SITE_IMAGE.name))
+        publish(SITE_PAGE, write_page(result, SITE_IMAGE.name),
+                [(out / "stiffness.png", SITE_IMAGE), (out / "stiffness.json", SITE_RESULTS)])
     return 0
 
 

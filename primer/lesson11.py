@@ -40,7 +40,7 @@ version of the code that runs them: a result is never reused by other code."""
 PARAMETERS = {
     # quick t_end: at 20 1/s the steady rule waits 20 strain units (1 s) and a verdict is tested to twice its
     # time, so less than 2 s could never give a steady case there
-    "quick": dict(rows=["default", "no_buoyancy", "di_felice_paper", "centre"], phis=[0.0, 0.1],
+    "quick": dict(rows=["default", "no_buoyancy", "di_felice_paper", "set_I", "centre"], phis=[0.0, 0.1],
                   rates=[100.0, 20.0], t_end=2.0, workers=2, cases=None),
     "full": dict(rows=None, phis=None, rates=None, t_end=None, workers=2, cases=None),
     # (``read_only=True`` with ``cases``: read a sweep's folder as it stands, running nothing)
@@ -345,7 +345,32 @@ def _page(res) -> dict:
         page["plate_solid_agreement"][f"{phi:.2f}"] = f"{100 * dev:.2f}"
     steady = [e for e in res["increase"] if e["steady"]]
     page["steady_count"] = f"{len(steady)} of {len(res['increase'])}"
+    page["row_count"] = str(len(res["rows"]))
+    page["against_default"] = _against_default(res)
     return page
+
+
+def _against_default(res) -> dict:
+    """Each row's increase minus the default's at the same φ and rate, per measure, in words: the difference in
+    points of T_0 with two standard errors (the two increases' errors combined; they share the pure fluid, whose
+    error is far smaller) and whether it is within them; "not steady" where either case is not."""
+    at = {(e["row"], e["phi"], e["shear_rate"]): e for e in res["increase"]}
+    out = {}
+    for (row, phi, rate), e in at.items():
+        ref = at.get(("default", phi, rate))
+        if row == "default" or ref is None:
+            continue
+        words = {}
+        for k in MEASURES:
+            diff, error = 100 * (e[k] - ref[k]), 100 * math.hypot(e[k + "_error"], ref[k + "_error"])
+            text = f"{diff:+.2f} ± {2 * error:.2f} points"
+            if not (e["steady"] and ref["steady"]):
+                words[k] = f"({text}, not steady)"
+            else:
+                words[k] = text + (", within two standard errors" if abs(diff) <= 2 * error else
+                                   ", beyond two standard errors")
+        out[f"{row}_{phi:.2f}_{rate:g}"] = words
+    return out
 
 
 def _short_error(error: str) -> str:

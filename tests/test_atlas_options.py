@@ -67,6 +67,57 @@ def test_cfdem_viscous_term_is_a_checked_choice_the_budgets_refuse():
         budgets.fluid_power_terms(sim)
 
 
+def test_exchange_load_returns_every_force_it_spreads():
+    """Spread with weights that sum to one per particle, the load's total over each component's vertex DOFs,
+    times 2π, is m Σ_i F_i to round-off (what set I's fluid takes back from the particles)."""
+    from scipy import sparse
+    from primer.coupling.forces import exchange_load
+    rng = np.random.default_rng(5)
+    W = sparse.random(40, 25, density=0.2, random_state=6, format="csr") + sparse.eye(40, 25)
+    W = sparse.diags(1.0 / np.asarray(W.sum(axis=1)).ravel()) @ W
+    F = rng.standard_normal((40, 3))
+    dofs = [np.arange(25) * 3 + c for c in range(3)]
+    load = exchange_load(W.tocsr(), F, dofs, 80, multiplicity=8)
+    totals = np.array([load[d].sum() for d in dofs]) * 2 * math.pi
+    np.testing.assert_allclose(totals, 8 * F.sum(axis=0), rtol=0, atol=1e-12 * np.abs(F).sum())
+    assert np.all(load[75:] == 0.0)
+
+
+def test_set_one_is_a_checked_choice_that_returns_the_pressure_and_viscous_forces():
+    """momentum_set = 'I': refused by name when wrong; the fluid's exchange load is the spread of the particles'
+    -V∇p - V∇·τ at the step's start (the fluid and particles the drag coefficients see), none in set II; the
+    budgets refuse it; a checkpoint continues it bit for bit (the load is made from the stored state)."""
+    import tempfile
+    from pathlib import Path
+    from primer.coupling import budgets
+    from primer.coupling import forces as fp
+    from primer.coupling.rheometer import CoupledRheometer
+    with pytest.raises(ValueError, match="momentum_set = 'III' is not allowed"):
+        SuspensionCase(momentum_set="III")
+    kw = dict(phi=0.1, shear_rate=100.0, sector=32, t_end=2.4e-3)
+    two = CoupledRheometer(SuspensionCase(**kw))
+    two.step()
+    assert two.fluid.exchange_load is None
+    one = CoupledRheometer(SuspensionCase(**kw, momentum_set="I"))
+    one.step()
+    k, th, _, _ = one._void_fraction()
+    start = one._pressure_and_stress_forces(k, one.x)
+    one.step()
+    expected = fp.exchange_load(k.weights, start, one.fluid.vertex_dofs, one.d.basis.N, one.multiplicity)
+    assert np.abs(expected).max() > 0.0
+    np.testing.assert_array_equal(one.fluid.exchange_load, expected)
+    with pytest.raises(NotImplementedError, match="momentum_set = 'I' is not in the budgets"):
+        budgets.fluid_power_terms(one)
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "cp.npz"
+        one.save(path)
+        one.run()
+        again = CoupledRheometer.restart(path)
+        again.run()
+    np.testing.assert_array_equal(again.x, one.x)
+    assert [r.total_torque for r in again.records] == [r.total_torque for r in one.records]
+
+
 def test_pure_fluid_keeps_the_fluid_and_forgets_the_particles():
     c = SuspensionCase(phi=0.3, friction=0.0, drag="stokes", mesh="M2", cfd_dt=2e-4, shear_rate=20.0, seed=3,
                        buoyancy=False, sector=8)

@@ -138,14 +138,15 @@ def test_bad_case(kwargs, name):
                          ids=["inertia", "steady-inertia", "no-inertia"])
 @pytest.mark.parametrize("law", [Newtonian(1e-3), __import__("primer.rheology", fromlist=["PowerLaw"]).PowerLaw(1e-3, 0.5)],
                          ids=["newtonian", "power"])
-@pytest.mark.parametrize("viscous_stress", ["eps_div_tau", "div_eps_tau"])
-def test_vans_fast_assembly_equals_forms(law, density, dt, viscous_stress):
+@pytest.mark.parametrize("viscous_stress, momentum_set", [("eps_div_tau", "II"), ("div_eps_tau", "II"),
+                                                           ("eps_div_tau", "I")])
+def test_vans_fast_assembly_equals_forms(law, density, dt, viscous_stress, momentum_set):
     """The numba kernels against the decorated forms on a random state with a non-uniform ε, ∂ε/∂t
     and uⁿ: the same residual and Jacobian to round-off (relative to the largest entry), for both
-    viscous terms."""
+    viscous terms and both momentum sets."""
     d = ns_discretisation(PLATE, (5, 3))
     f = VolumeAveragedFluid(d, law, density)
-    f.viscous_stress = viscous_stress
+    f.viscous_stress, f.momentum_set = viscous_stress, momentum_set
     rng = np.random.default_rng(7)
     nv = d.mesh.p.shape[1]
     f.eps, f.deps_dt, f.dt = 0.6 + 0.4 * rng.random(nv), rng.standard_normal(nv), dt
@@ -212,3 +213,32 @@ def test_vans_inputs_are_reinterpolated_when_set():
         np.testing.assert_allclose(R2, f.residual(x), rtol=0, atol=1e-12 * np.abs(R2).max())
         del f.assembly
         R1 = R2
+
+
+def test_set_one_takes_eps_off_the_stress_terms_only():
+    """Set I's residual minus set II's is the stress terms' share of the solid, (1 - ε)(-∇p + ∇·τ) tested:
+    assembled independently as set II's stress terms at a void fraction 1 - ε (their form is linear in it)
+    minus their value at ε ≡ 0; inertia and continuity, weighted by ε in both, cancel. Where ε ≡ 1 the sets
+    are identical."""
+    d = ns_discretisation(PLATE, (5, 3))
+    rng = np.random.default_rng(11)
+    nv = d.mesh.p.shape[1]
+    x = d.torsional_guess(1.0) + 1e-3 * rng.standard_normal(d.basis.N)
+    eps = 0.6 + 0.4 * rng.random(nv)
+
+    def residual(momentum_set, e, density=1000.0):
+        f = VolumeAveragedFluid(d, Newtonian(1e-3), density)
+        f.momentum_set, f.dt, f.eps = momentum_set, 1e-3, e
+        return f.residual(x)
+
+    iu, ip = d.basis.split_indices()
+    diff = residual("I", eps) - residual("II", eps)
+    # set II at no inertia is its stress terms (ε-weighted) plus continuity; continuity is the same at the same
+    # ε, so (stress at 1 - ε) = R_II(1 - ε) - cont(1 - ε), and cont(1 - ε) + cont(ε) = cont(1) (linear in ε)
+    expected = residual("II", 1.0 - eps, 0.0) - residual("II", np.zeros(nv), 0.0)
+    scale = np.abs(residual("II", eps)).max()
+    assert np.abs(diff[iu]).max() > 1e-6 * scale
+    np.testing.assert_allclose(diff[iu], expected[iu], rtol=0, atol=1e-12 * scale)
+    np.testing.assert_array_equal(diff[ip], 0.0)
+    # (to round-off: the P1 gradient of a uniform ε is ~1e-17, not 0, and set I multiplies it by 0)
+    np.testing.assert_allclose(residual("I", np.ones(nv)), residual("II", np.ones(nv)), rtol=0, atol=1e-13 * scale)

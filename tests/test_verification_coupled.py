@@ -93,7 +93,7 @@ def test_vertex_drag_is_the_lumped_drag_with_2pi_removed():
 # --- mutations of the fluid's forms -----------------------------------------------------------------
 
 def test_dropping_eps_in_the_stress_fails_the_viscous_study(monkeypatch):
-    mutate(monkeypatch, fluid_module, "_vans_residual", "ets = 2.0 * eta_q * eps_q", "ets = 2.0 * eta_q")
+    mutate(monkeypatch, fluid_module, "_vans_residual", "ets = 2.0 * eta_q * es", "ets = 2.0 * eta_q")
     assert _fails(coupled_mms.vans_study("viscous"))
 
 
@@ -128,7 +128,8 @@ def test_missigning_deps_dt_fails_the_pressure_study(monkeypatch):
 
 
 def test_dropping_u_grad_eps_in_continuity_fails_the_viscous_study(monkeypatch):
-    mutate(monkeypatch, fluid_module, "_vans_residual", "cont = eps_q * div_u + ur * er + uz * ez", "cont = eps_q * div_u")
+    mutate(monkeypatch, fluid_module, "_vans_residual", "cont = eps_q * div_u + ur * eps_r[e, q] + uz * eps_z[e, q]",
+           "cont = eps_q * div_u")
     assert _fails(coupled_mms.vans_study("viscous"))
 
 

@@ -216,6 +216,9 @@ def _check_fluid_model(rheo):
     if rheo.fluid.viscous_stress != "eps_div_tau":
         raise NotImplementedError(f"viscous_stress = {rheo.fluid.viscous_stress!r} is not in the budgets: they book "
                                   "the τ·∇ε term of ε ∇·τ (set II as Eq 27 prints it) as a source")
+    if rheo.fluid.momentum_set != "II":
+        raise NotImplementedError(f"momentum_set = {rheo.fluid.momentum_set!r} is not in the budgets: they book the "
+                                  "fluid's stress terms with ε (set II) and the drag as its only exchange")
 
 
 def _check_particle_model(rheo):

@@ -15,10 +15,11 @@ FORCE_UPDATES = ("held", "every_step")
 VOID_FRACTIONS = ("kernel", "centre")
 LUBRICATION_MODELS = ("squeeze", "full")
 VISCOUS_STRESS = ("eps_div_tau", "div_eps_tau")   # primer.coupling.fluid.VISCOUS_STRESS_FORMS
+MOMENTUM_SETS = ("II", "I")                        # primer.coupling.fluid.MOMENTUM_SETS
 
 
 FLUID_FIELDS = ("shear_rate", "plate_radius", "gap", "viscosity", "flow_index", "fluid_density", "cfd_dt", "t_end",
-                "mesh")      # (viscous_stress: the same fluid where ε ≡ 1)
+                "mesh")      # (viscous_stress, momentum_set: the same fluid where ε ≡ 1 and nothing is exchanged)
 """The fields a run without particles reads (:meth:`SuspensionCase.pure_fluid`)."""
 
 
@@ -79,6 +80,8 @@ class SuspensionCase:
     void_fraction_min: float = 0.3
     force_update: str = "held"
     viscous_stress: str = "eps_div_tau"  # "eps_div_tau": ε ∇·τ (Eq 27); "div_eps_tau": ∇·(ε τ), as CFDEM assembles it
+    momentum_set: str = "II"          # "II": -ε∇p + ε∇·τ, the drag exchanged (Eq 27, "form A"); "I": -∇p + ∇·τ, the
+    #                                   particles' -V∇p and -V∇·τ returned to the fluid too (Zhou et al. 2010)
     mesh: str = "M1"
     seed: int = 0
     dem_threads: int = 1              # DEM threads (at most numba's thread count; results do not depend on it)
@@ -130,6 +133,7 @@ class SuspensionCase:
                                      VOID_FRACTIONS), ("force_update", self.force_update, FORCE_UPDATES),
                                      ("lubrication_model", self.lubrication_model, LUBRICATION_MODELS),
                                      ("viscous_stress", self.viscous_stress, VISCOUS_STRESS),
+                                     ("momentum_set", self.momentum_set, MOMENTUM_SETS),
                                      ("mesh", self.mesh, PAPER_MESHES)):
             if not isinstance(value, str):
                 raise ValueError(f"{name} = {value!r} is not allowed: use one of {tuple(allowed)}")

@@ -14,7 +14,9 @@ and their weak forms (weight r, 2π dropped as everywhere in primer.fem) are
 from ε∇·τ = ∇·(ετ) - τ·∇ε and ε∇p = ∇(εp) - p∇ε integrated by parts (the natural conditions are
 then ε τ·n = 0 and ε p n = 0 where nothing is prescribed). ``VolumeAveragedFluid.viscous_stress =
 "div_eps_tau"`` drops the τ·∇ε term: the viscous term is then ∇·(ε τ), as CFDEM assembles it
-(:data:`VISCOUS_STRESS_FORMS`). The drag is implicit in u: the fluid
+(:data:`VISCOUS_STRESS_FORMS`). ``momentum_set = "I"`` takes ε off the stress terms (-∇p + ∇·τ; :data:`MOMENTUM_SETS`)
+and returns the particles' pressure-gradient and viscous forces to the fluid as ``exchange_load``. The drag is
+implicit in u: the fluid
 loses Σᵢ βᵢ (ũᵢ - vᵢ) sᵢ with ũᵢ = Σⱼ sᵢⱼ uⱼ (see :mod:`.kernel`), i.e. the symmetric operator
 C = Σᵢ βᵢ sᵢ sᵢᵀ on the velocity vertex DOFs minus the load Σᵢ βᵢ vᵢ sᵢ. With ε ≡ 1 and no
 particles the forms reduce to :func:`primer.fem.forms.ns_residual` (tested).
@@ -48,31 +50,49 @@ VISCOUS_STRESS_FORMS = {"eps_div_tau": 1.0, "div_eps_tau": 0.0}
 CFDEM's solvers assemble (``cfdemCloud::divVoidfractionTau``, the Laplacian of ε ν u), without the τ·∇ε body
 force. They differ only where ε varies."""
 
+MOMENTUM_SETS = {"II": 1.0, "I": 0.0}
+"""The momentum equation's set (the names of Zhou et al. 2010, the paper's ref. 47; set II is its "form A") and
+whether ε multiplies its
+stress terms: set II (the paper's Eq 27) ρ ε (∂u/∂t + u·∇u) = -ε ∇p + ε ∇·τ - F_II with F_II the drag only; set I
+ρ ε (∂u/∂t + u·∇u) = -∇p + ∇·τ - F_I, where F_I also carries the particles' -V∇p and -V∇·τ (Eqs 34-35) back
+to the fluid. With Σ V_i spread as the solid fraction 1 - ε the two are the same equation in the continuum
+(-∇p + (1 - ε) ∇p = -ε ∇p); discretely they differ where ε and the fields vary over a kernel width."""
+
 
 def _eps_terms(w):
     eps = w.eps
     return np.asarray(eps), eps.grad[0], eps.grad[1]
 
 
+def _stress_eps_terms(w):
+    """The void fraction that multiplies the stress terms (pressure and viscous) and its gradient: ε in set II,
+    1 in set I (``w.stress_weight`` 1 or 0, :data:`MOMENTUM_SETS`)."""
+    eps, er, ez = _eps_terms(w)
+    k = w.stress_weight
+    return k * eps + (1.0 - k), k * er, k * ez
+
+
 @LinearForm
 def vans_residual(v, q, w):
     r = w.x[0]
-    eps, er, ez = _eps_terms(w)
+    eps, eps_r, eps_z = _eps_terms(w)
+    es, er, ez = _stress_eps_terms(w)
     u, p = w.u_h, w.p_h
     D = strain_rate(u, r)
     tau_grad_eps = w.grad_eps_weight * 2.0 * w.eta * np.array([D[0, 0] * er + D[0, 2] * ez, D[1, 0] * er + D[1, 2] * ez,
                                                                D[2, 0] * er + D[2, 2] * ez])
     inertia = w.density * eps * (convection(u, u, r) + (np.asarray(u) - np.asarray(w.u_old)) * w.inv_dt)
     return (np.sum((inertia + tau_grad_eps) * v, axis=0)
-            + 2.0 * w.eta * eps * ddot(D, strain_rate(v, r))
-            - p * (eps * divergence(v, r) + v[0] * er + v[2] * ez)
-            - q * (eps * divergence(u, r) + u[0] * er + u[2] * ez + w.deps_dt)) * r
+            + 2.0 * w.eta * es * ddot(D, strain_rate(v, r))
+            - p * (es * divergence(v, r) + v[0] * er + v[2] * ez)
+            - q * (eps * divergence(u, r) + u[0] * eps_r + u[2] * eps_z + w.deps_dt)) * r
 
 
 @BilinearForm
 def vans_jacobian(du, dp, v, q, w):
     r = w.x[0]
-    eps, er, ez = _eps_terms(w)
+    eps, eps_r, eps_z = _eps_terms(w)
+    es, er, ez = _stress_eps_terms(w)
     u = w.u_h
     D, Ddu, Dv = strain_rate(u, r), strain_rate(du, r), strain_rate(v, r)
     tau_grad_eps = 2.0 * w.eta * np.array([Ddu[0, 0] * er + Ddu[0, 2] * ez, Ddu[1, 0] * er + Ddu[1, 2] * ez,
@@ -84,9 +104,9 @@ def vans_jacobian(du, dp, v, q, w):
     tau_grad_eps *= w.grad_eps_weight
     inertia = w.density * eps * (convection(du, u, r) + convection(u, du, r) + np.asarray(du) * w.inv_dt)
     return (np.sum((inertia + tau_grad_eps) * v, axis=0)
-            + eps * (2.0 * w.eta * ddot(Ddu, Dv) + dtau * ddot(D, Dv))
-            - dp * (eps * divergence(v, r) + v[0] * er + v[2] * ez)
-            - q * (eps * divergence(du, r) + du[0] * er + du[2] * ez)) * r
+            + es * (2.0 * w.eta * ddot(Ddu, Dv) + dtau * ddot(D, Dv))
+            - dp * (es * divergence(v, r) + v[0] * er + v[2] * ez)
+            - q * (eps * divergence(du, r) + du[0] * eps_r + du[2] * eps_z)) * r
 
 
 # --- the fast assembly: numba kernels over elements ------------------------------------------------
@@ -144,10 +164,11 @@ def _vans_points(x, dofs, comp, val, dr, dz, r):
 
 @njit(cache=True)
 def _vans_residual(dofs, comp, val, dr, dz, r, w, u, g, p, eta, eps, eps_r, eps_z, deps_dt, u_old,
-                   rho, inv_dt, n_dofs, kg):
+                   rho, inv_dt, n_dofs, kg, ks):
     """The residual vector of :func:`vans_residual` (without the drag) at the fields u, g = ∇u, p
     of :func:`_vans_points`, viscosity eta and the void fraction ε, ∇ε, ∂ε/∂t at the points; ``kg`` the
-    weight of the τ·∇ε term (1: ε ∇·τ, 0: ∇·(ε τ))."""
+    weight of the τ·∇ε term (1: ε ∇·τ, 0: ∇·(ε τ)); ``ks`` whether ε multiplies the stress terms, pressure and
+    viscous (1: set II; 0: set I, where they are -∇p + ∇·τ): their void fraction is ks ε + 1 - ks."""
     N, E = dofs.shape
     Q = val.shape[2]
     out = np.zeros(n_dofs)
@@ -158,7 +179,9 @@ def _vans_residual(dofs, comp, val, dr, dz, r, w, u, g, p, eta, eps, eps_r, eps_
             rq = r[e, q]
             ur, ut, uz = u[0, e, q], u[1, e, q], u[2, e, q]
             urr, urz, utr, utz, uzr, uzz = g[0, 0, e, q], g[0, 1, e, q], g[1, 0, e, q], g[1, 1, e, q], g[2, 0, e, q], g[2, 1, e, q]
-            eps_q, er, ez, p_q, eta_q = eps[e, q], eps_r[e, q], eps_z[e, q], p[e, q], eta[e, q]
+            eps_q, p_q, eta_q = eps[e, q], p[e, q], eta[e, q]
+            # the void fraction of the stress terms and its gradient (set I: 1 and 0)
+            es, er, ez = ks * eps_q + (1.0 - ks), ks * eps_r[e, q], ks * eps_z[e, q]
             # D(u) and div u
             d_rr, d_tt, d_zz = urr, ur / rq, uzz
             d_rt, d_rz, d_tz = 0.5 * (utr - ut / rq), 0.5 * (urz + uzr), 0.5 * utz
@@ -173,10 +196,10 @@ def _vans_residual(dofs, comp, val, dr, dz, r, w, u, g, p, eta, eps, eps_r, eps_
             ke = kg * 2.0 * eta_q
             g0, g1, g2 = ke * (d_rr * er + d_rz * ez), ke * (d_rt * er + d_tz * ez), ke * (d_rz * er + d_zz * ez)
             f0, f1, f2 = i0 + g0, i1 + g1, i2 + g2         # what multiplies v
-            ets = 2.0 * eta_q * eps_q                      # ε τ = ets D(u), tested with D(v)
-            pe = p_q * eps_q                               # p ε, tested with div v
+            ets = 2.0 * eta_q * es                         # ε τ = ets D(u), tested with D(v)
+            pe = p_q * es                                  # p ε, tested with div v
             pe_r, pe_z = p_q * er, p_q * ez                # p ∇ε, tested with v
-            cont = eps_q * div_u + ur * er + uz * ez + deps_dt[e, q]
+            cont = eps_q * div_u + ur * eps_r[e, q] + uz * eps_z[e, q] + deps_dt[e, q]
             wq = w[e, q]
             # v = φ e_r: D_rr = ∂φ/∂r, D_θθ = φ/r, D_rz = ∂φ/∂z / 2, div v = ∂φ/∂r + φ/r
             a[0, q], b[0, q], d[0, q] = (f0 + (ets * d_tt - pe) / rq - pe_r) * wq, (ets * d_rr - pe) * wq, ets * d_rz * wq
@@ -196,7 +219,7 @@ def _vans_residual(dofs, comp, val, dr, dz, r, w, u, g, p, eta, eps, eps_r, eps_
 
 
 @njit(cache=True)
-def _vans_jacobian(dofs, comp, val, dr, dz, r, w, u, g, eta, deta, eps, eps_r, eps_z, rho, inv_dt, kg):
+def _vans_jacobian(dofs, comp, val, dr, dz, r, w, u, g, eta, deta, eps, eps_r, eps_z, rho, inv_dt, kg, ks):
     """The element matrices (E, N, N) of :func:`vans_jacobian` (rows test, columns trial functions),
     deta = (dη/dγ̇)/γ̇; the other arguments as :func:`_vans_residual`."""
     N, E = dofs.shape
@@ -210,7 +233,8 @@ def _vans_jacobian(dofs, comp, val, dr, dz, r, w, u, g, eta, deta, eps, eps_r, e
             rq, wq = r[e, q], w[e, q]
             ur, ut, uz = u[0, e, q], u[1, e, q], u[2, e, q]
             urr, urz, utr, utz, uzr, uzz = g[0, 0, e, q], g[0, 1, e, q], g[1, 0, e, q], g[1, 1, e, q], g[2, 0, e, q], g[2, 1, e, q]
-            eps_q, er, ez, eta_q = eps[e, q], eps_r[e, q], eps_z[e, q], eta[e, q]
+            eps_q, eta_q = eps[e, q], eta[e, q]
+            es, er, ez = ks * eps_q + (1.0 - ks), ks * eps_r[e, q], ks * eps_z[e, q]   # the stress terms' ε
             d_rr, d_tt, d_zz = urr, ur / rq, uzz
             d_rt, d_rz, d_tz = 0.5 * (utr - ut / rq), 0.5 * (urz + uzr), 0.5 * utz
             m = rho * eps_q
@@ -240,12 +264,12 @@ def _vans_jacobian(dofs, comp, val, dr, dz, r, w, u, g, eta, deta, eps, eps_r, e
                 i2 = m * (du[0] * uzr + du[2] * uzz + ur * dgr[2] + uz * dgz[2]) + mt * du[2]
                 gr, gz = kg * er, kg * ez
                 f0, f1, f2 = i0 + t_rr * gr + t_rz * gz, i1 + t_rt * gr + t_tz * gz, i2 + t_rz * gr + t_zz * gz
-                pe, pe_r, pe_z = dp * eps_q, dp * er, dp * ez
-                a[j, 0, q], b[j, 0, q], d[j, 0, q] = ((f0 + (eps_q * t_tt - pe) / rq - pe_r) * wq,
-                                                      (eps_q * t_rr - pe) * wq, eps_q * t_rz * wq)
-                a[j, 1, q], b[j, 1, q], d[j, 1, q] = (f1 - eps_q * t_rt / rq) * wq, eps_q * t_rt * wq, eps_q * t_tz * wq
-                a[j, 2, q], b[j, 2, q], d[j, 2, q] = (f2 - pe_z) * wq, eps_q * t_rz * wq, (eps_q * t_zz - pe) * wq
-                a[j, 3, q] = -(eps_q * div_du + du[0] * er + du[2] * ez) * wq
+                pe, pe_r, pe_z = dp * es, dp * er, dp * ez
+                a[j, 0, q], b[j, 0, q], d[j, 0, q] = ((f0 + (es * t_tt - pe) / rq - pe_r) * wq,
+                                                      (es * t_rr - pe) * wq, es * t_rz * wq)
+                a[j, 1, q], b[j, 1, q], d[j, 1, q] = (f1 - es * t_rt / rq) * wq, es * t_rt * wq, es * t_tz * wq
+                a[j, 2, q], b[j, 2, q], d[j, 2, q] = (f2 - pe_z) * wq, es * t_rz * wq, (es * t_zz - pe) * wq
+                a[j, 3, q] = -(eps_q * div_du + du[0] * eps_r[e, q] + du[2] * eps_z[e, q]) * wq
         for i in range(N):
             c = comp[i]
             for j in range(N):
@@ -315,6 +339,9 @@ class VolumeAveragedFluid:
             self.vertex_dofs.append(np.array([key[tuple(np.round(c, 14))] for c in mesh.p.T]))
             self.edge_dofs.append(np.array([key[tuple(np.round(c, 14))] for c in mid.T]))
         self.drag = DragOperator.none(nv, self.vertex_dofs, b.N)
+        # set I: the fluid's share of the particles' pressure-gradient and viscous forces, a residual term
+        # (n_dofs,) on the velocity vertex DOFs held over a solve (see :func:`~.forces.exchange_load`)
+        self.exchange_load = None
 
     # the inputs the driver sets before each solve; their fields at the quadrature points are
     # interpolated once per solve, not once per residual
@@ -364,23 +391,31 @@ class VolumeAveragedFluid:
                 "eta": self.law.viscosity(rate),
                 "deta": self.law.viscosity_derivative(rate) / np.maximum(rate, TINY_RATE),
                 "eps": eps, "deps_dt": deps_dt,
-                "density": self.density, "inv_dt": self._inv_dt(), "grad_eps_weight": self._grad_eps_weight}
+                "density": self.density, "inv_dt": self._inv_dt(), "grad_eps_weight": self._grad_eps_weight,
+                "stress_weight": self._stress_weight}
 
     @property
     def _grad_eps_weight(self) -> float:
         return VISCOUS_STRESS_FORMS[self.viscous_stress]
+
+    @property
+    def _stress_weight(self) -> float:
+        return MOMENTUM_SETS[self.momentum_set]
 
     def _inv_dt(self):
         return 0.0 if not np.isfinite(self.dt) else 1.0 / self.dt
 
     assembly = "fast"   # or "forms": the decorated forms above, the readable reference
     viscous_stress = "eps_div_tau"   # or "div_eps_tau" (VISCOUS_STRESS_FORMS)
+    momentum_set = "II"              # or "I" (MOMENTUM_SETS): set I also needs ``exchange_load``
 
     def residual(self, x):
         drag = self.drag
         if self.assembly == "forms":
-            return vans_residual.assemble(self.d.basis, **self._fields(x)) + drag.matrix @ x - drag.load
-        return self._fast(x, jacobian=False) + drag.apply(x) - drag.load
+            R = vans_residual.assemble(self.d.basis, **self._fields(x)) + drag.matrix @ x - drag.load
+        else:
+            R = self._fast(x, jacobian=False) + drag.apply(x) - drag.load
+        return R if self.exchange_load is None else R + self.exchange_load
 
     def jacobian(self, x):
         if self.assembly == "forms":
@@ -396,10 +431,11 @@ class VolumeAveragedFluid:
         rho, inv_dt = float(self.density), self._inv_dt()
         if not jacobian:
             return _vans_residual(T.dofs, T.comp, T.val, T.dr, T.dz, T.r, T.w, u, g, p, eta, e, er, ez,
-                                  de, self._interpolated("u_old"), rho, inv_dt, T.n_dofs, self._grad_eps_weight)
+                                  de, self._interpolated("u_old"), rho, inv_dt, T.n_dofs, self._grad_eps_weight,
+                                  self._stress_weight)
         deta = np.ascontiguousarray(self.law.viscosity_derivative(rate) / np.maximum(rate, TINY_RATE), dtype=float)
         K = _vans_jacobian(T.dofs, T.comp, T.val, T.dr, T.dz, T.r, T.w, u, g, eta, deta, e, er, ez, rho, inv_dt,
-                           self._grad_eps_weight)
+                           self._grad_eps_weight, self._stress_weight)
         return self.d.features._matrix(K)
 
     def _kernel_inputs(self):

@@ -133,6 +133,18 @@ def drag_operator(weights, beta, particle_velocity, vertex_dofs, n_dofs, multipl
     return DragOperator(weights, np.asarray(beta, float), scale, tuple(vertex_dofs), n_dofs, load)
 
 
+def exchange_load(weights, particle_forces, vertex_dofs, n_dofs, multiplicity=1) -> np.ndarray:
+    """The residual term (n_dofs,) of forces ``particle_forces`` (n, 3) [N] (local components) that the fluid
+    returns to the particles, spread with the coupling ``weights`` s_i onto each component's vertex DOFs:
+    m/2π Σ_i s_i F_i (the fluid receives -F_i; a residual holds what it loses, as the drag's C u - load).
+    Set I's -V∇p - V∇·τ (:data:`~.fluid.MOMENTUM_SETS`); its sum over the vertices, times 2π, is m Σ_i F_i."""
+    out = np.zeros(n_dofs)
+    scale = multiplicity / (2 * math.pi)
+    for comp, dofs in enumerate(vertex_dofs):
+        out[dofs] += (weights.T @ particle_forces[:, comp]) * scale
+    return out
+
+
 def pressure_gradient_force(volume, pressure_gradient_rz):
     """-V ∇p [N] (local components) from (∂p/∂r, ∂p/∂z) (n, 2) [Pa/m]; ∂p/∂θ = 0 by symmetry."""
     return -volume[:, None] * np.column_stack([pressure_gradient_rz[:, 0], np.zeros(len(volume)),

@@ -145,6 +145,7 @@ class CoupledRheometer:
         self.fluid = VolumeAveragedFluid(self.d, self.law, c.fluid_density)
         self.fluid.dt = c.cfd_dt
         self.fluid.viscous_stress = c.viscous_stress
+        self.fluid.momentum_set = c.momentum_set
         iu, ip = self.d.basis.split_indices()
         self._pressure_vertex_dofs = ip[self.d.pbasis.nodal_dofs[0]]
         self.x = self.d.torsional_guess(self.omega)
@@ -249,6 +250,11 @@ class CoupledRheometer:
             if c.force_update == "held":
                 self._check_held_drag(beta, eps_at_particles)
             self.fluid.drag = fp.drag_operator(k.weights, beta, v_local, self.fluid.vertex_dofs, self.d.basis.N, m)
+            if c.momentum_set == "I":
+                # set I: the fluid takes back the particles' -V∇p - V∇·τ, explicit in the coupling step as the
+                # drag coefficients are (at the fluid and the particles of the step's start)
+                self.fluid.exchange_load = fp.exchange_load(k.weights, self._pressure_and_stress_forces(k, self.x),
+                                                            self.fluid.vertex_dofs, self.d.basis.N, m)
         else:
             eps, clipped, k = np.ones(self.d.mesh.p.shape[1]), 0, None
         t1 = time.perf_counter()

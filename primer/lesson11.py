@@ -152,7 +152,7 @@ def compute(params: dict, seed: int = 0, out=None) -> dict:
             "steady", "within_relaxation", "t_end", "strain_units", "total_torque", "total_torque_error", "fluid_torque",
             "motor_torque",
             "motor_fluid_torque", "contact_torque", "min_void_fraction", "max_clipped_vertices", "max_overlap",
-            "wall_seconds", "n_particles")})
+            "wall_seconds", "n_particles", "carriers")})
         b = found.get((row, 0.0, rate))
         if phi == 0.0 or b is None:
             continue
@@ -346,8 +346,33 @@ def _page(res) -> dict:
     steady = [e for e in res["increase"] if e["steady"]]
     page["steady_count"] = f"{len(steady)} of {len(res['increase'])}"
     page["row_count"] = str(len(res["rows"]))
+    page["carriers"], page["carrier_cells"] = _carrier_tables(res)
     page["against_default"] = _against_default(res)
     return page
+
+
+def _carrier_tables(res) -> dict:
+    """Per φ > 0 and rate, the table of each row's carrier split (:func:`~primer.coupling.budgets.carrier_split`):
+    the shares of the plate torque the fluid and the particles carry across the gap and what the sources take
+    within it, with two standard errors, and the budget's closure; a row the budgets do not book says so. Also
+    the cells by case (``row_φ_rate``) for the page's words."""
+    tables, cells_of = {}, {}
+    for rate in res["rates"]:
+        for phi in (p for p in res["phis"] if p > 0):
+            lines = ["| row | fluid | particles | sources | closure | steady |", "|---|---|---|---|---|---|"]
+            for c in (c for c in res["cases"] if c["phi"] == phi and c["shear_rate"] == rate):
+                split = c.get("carriers")
+                keys = ("fluid", "particles", "sources", "closure")
+                if not split or "not_booked" in split:
+                    why = "not measured" if not split else "not booked: " + split["not_booked"].split(":")[0]
+                    cells_of[f"{c['row']}_{phi:.2f}_{rate:g}"] = dict.fromkeys(keys, f"({why})")
+                    lines.append(f"| `{c['row']}` | {why} | | | | |")
+                    continue
+                cells = [f"{100 * split[k]['mean']:.1f} ± {200 * split[k]['error']:.1f} %" for k in keys]
+                cells_of[f"{c['row']}_{phi:.2f}_{rate:g}"] = dict(zip(keys, cells))
+                lines.append(f"| `{c['row']}` | " + " | ".join(cells) + f" | {'yes' if c['steady'] else 'NO'} |")
+            tables[f"{phi:.2f}_{rate:g}"] = "\n".join(lines)
+    return tables, cells_of
 
 
 def _against_default(res) -> dict:

@@ -16,6 +16,7 @@ The grid is a TOML file:
     diffusion_times = 1.0          # no steady-state verdict before this many H²ρ/η ...
     strain_units = 20.0            # ... and this many rim strain units γ̇_R t (run_to_steady_state's defaults)
     history = false                # also store the torque history of every case
+    carriers = false               # also the share of the torque the fluid and the particles carry across the gap
     verify = true                  # continue each steady case to twice its time: a verdict that moves searches on
 
     [rows.default]                 # optional: named variants, each crossed with the grid (lesson 11's atlas)
@@ -60,7 +61,11 @@ from ._toml import tomllib
 RESULT_PREFIX = "case-"
 GRID_AXES_REQUIRED = ("phi", "shear_rate")
 RUN_KEYS = {"out": str, "workers": int, "scheduler": str, "diffusion_times": float, "strain_units": float,
-            "history": bool, "verify": bool}
+            "history": bool, "verify": bool, "carriers": bool}
+CARRIER_EVERY = 5
+"""With ``carriers``: the angular-momentum budget is sampled every this many coupling steps (its cost is a tenth
+to a third of a step's; the samples are correlated over more steps than that anyway, and batch means take the
+correlation into account)."""
 
 
 class GridError(ValueError):
@@ -104,6 +109,7 @@ class Sweep:
     axes: dict = dataclasses.field(default_factory=dict)
     verify: bool = True
     rows: dict = dataclasses.field(default_factory=dict)    # name -> the fields the row changes (empty: no rows)
+    carriers: bool = False
 
     def row_case(self, row: str, **axes):
         """The case of ``row`` at the grid values ``axes`` (every axis named; φ = 0: the row's pure fluid)."""
@@ -198,7 +204,8 @@ def parse_grid(data: dict, base: Path = Path("."), *, quick: bool = False, seed:
         if not (math.isfinite(rule[key]) and rule[key] >= 0):
             raise GridError(f"{key} = {rule[key]!r} is not allowed: it must be finite and ≥ 0")
     return Sweep(cases, out, workers, run.get("scheduler"), rule["diffusion_times"], rule["strain_units"],
-                 bool(run.get("history", False)), axes, bool(run.get("verify", True)), rows)
+                 bool(run.get("history", False)), axes, bool(run.get("verify", True)), rows,
+                 bool(run.get("carriers", False)))
 
 
 def load_grid(path, **kw) -> Sweep:
@@ -283,20 +290,40 @@ def write_atomic(path: Path, payload: dict) -> Path:
 
 
 def run_one(case_fields: dict, diffusion_times: float = 1.0, strain_units: float = 20.0, history: bool = False,
-            verify: bool = True, out=None) -> dict:
+            verify: bool = True, out=None, carriers: bool = False) -> dict:
     """Run one case (in a worker); returns the JSON payload of its result file. With ``verify`` a steady
     verdict is tested as the lessons do (:func:`~primer.coupling.rheometer.run_to_steady_state`). A DEM run
     that stops leaves its checkpoint beside the case's failure record in the sweep's folder ``out``
-    (``failed-{hash}-dem-step{N}.npz``; the working folder if this worker cannot see ``out``)."""
+    (``failed-{hash}-dem-step{N}.npz``; the working folder if this worker cannot see ``out``). With
+    ``carriers`` (and particles) the result holds ``carriers``: :func:`~primer.coupling.budgets.carrier_split`
+    over the summary's window, or ``{"not_booked": why}`` for a model the budgets do not book or a window too
+    short for their batches."""
     from ._lesson import _jsonable
-    from .coupling import rheometer
+    from .coupling import budgets, rheometer
 
     case = rheometer.SuspensionCase(**case_fields)
     t0 = time.perf_counter()
     folder = out if out is not None and Path(out).is_dir() else "."
+    sim = rheometer.CoupledRheometer(case)
+    flux, why = None, None
+    if carriers and sim.n:
+        why = budgets.unbooked(sim)
+        if why is None:
+            # from the earliest start a steady window can have: half the rule's least time
+            t_min = rheometer.steady_min_time(case, diffusion_times, strain_units)
+            flux = budgets.AngularMomentumFlux(t_start=0.5 * t_min, every=CARRIER_EVERY)
     res, _, sim = rheometer.run_to_steady_state(case, None, (), diffusion_times=diffusion_times,
                                                 strain_units=strain_units, verify=verify, failure_dir=folder,
-                                                failure_name=failure_path(folder, case).stem + "-dem")
+                                                failure_name=failure_path(folder, case).stem + "-dem", sim=sim,
+                                                trackers=(flux,) if flux is not None else ())
+    if carriers and sim.n:
+        if flux is not None:
+            try:
+                res["carriers"] = budgets.carrier_split(flux, 0.5 * res["t_end"], res["t_end"])
+            except ValueError as e:
+                why = str(e)
+        if why is not None:
+            res["carriers"] = {"not_booked": why}
     payload = {"hash": case_hash(case), "case": case.as_dict(), "result": _jsonable(res),
                "host": socket.gethostname(), "pid": os.getpid(), "seconds": time.perf_counter() - t0,
                "finished": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
@@ -393,7 +420,7 @@ def run_sweep(sweep: Sweep, *, client=None, log=print) -> list[dict]:
             futures = {}
             for case in todo:
                 futures[submit(run_one, case.as_dict(), sweep.diffusion_times, sweep.strain_units, sweep.history,
-                               sweep.verify, str(out.resolve()))] = case
+                               sweep.verify, str(out.resolve()), sweep.carriers)] = case
             for i, fut in enumerate(as_completed(list(futures)), 1):
                 case = futures[fut]
                 row = rows[case_hash(case)]

@@ -95,6 +95,46 @@ def test_angular_momentum_flux_is_flat(steady):
     assert np.max(np.abs(nostore["mean"]) / nostore["error"]) > 3
 
 
+def test_carrier_split_is_the_bin_mean_of_each_medium_over_the_plate_torque(steady):
+    """carrier_split on the steady case: each medium's share is the gap-averaged sum of its carriers over the
+    window's mean plate torque (recomputed here from the raw samples), the shares and the sources add up to one
+    up to the closure, the window selects by time, and too short a window is refused."""
+    sim, flux, _ = steady
+    t = np.array(flux.times)
+    t_from = float(np.median(t))
+    split = B.carrier_split(flux, t_from)
+    keep = t > t_from
+    plate = flux.series("plate_total")[keep].mean()
+    fluid = (flux.series("fluid_viscous") + flux.series("fluid_advection"))[keep].mean(axis=1).mean() / plate
+    particles = sum(flux.series(k) for k in B.CARRIER_GROUPS["particles"])[keep].mean(axis=1).mean() / plate
+    sources = flux.series("sources")[keep].mean(axis=1).mean() / plate
+    assert split["n_samples"] == keep.sum() and split["t_from"] == t[keep][0]
+    assert split["fluid"]["mean"] == pytest.approx(fluid, rel=1e-12)
+    assert split["particles"]["mean"] == pytest.approx(particles, rel=1e-12)
+    assert split["sources"]["mean"] == pytest.approx(sources, rel=1e-12)
+    # carriers - sources = transmitted, per sample and bin; its bin mean is the plate torque up to the closure
+    total = split["fluid"]["mean"] + split["particles"]["mean"] - split["sources"]["mean"]
+    assert abs(total - 1.0) <= abs(split["closure"]["mean"]) + 1e-12
+    assert abs(split["closure"]["mean"]) <= 3 * split["closure"]["error"] + 1e-12
+    assert split["particles"]["mean"] > 3 * split["particles"]["error"] > 0     # the particles carry torque
+    with pytest.raises(ValueError, match="cannot make 10 batches"):
+        B.carrier_split(flux, t_from, t[keep][5])
+
+
+def test_a_sweep_case_carries_its_split_or_says_why_not(tmp_path):
+    """run_one(carriers=True): a model the budgets do not book says why, by name; a run too short for the
+    batches says so; a pure fluid has no split."""
+    from primer.sweep import run_one
+    short = dict(phi=0.1, sector=32, t_end=1.2e-3)
+    one = run_one(SuspensionCase(**short, momentum_set="I").as_dict(), verify=False, carriers=True)
+    assert one["result"]["carriers"]["not_booked"].startswith("momentum_set = 'I' is not in the budgets")
+    two = run_one(SuspensionCase(**short).as_dict(), verify=False, carriers=True)
+    assert "cannot make 10 batches" in two["result"]["carriers"]["not_booked"]
+    fluid = run_one(SuspensionCase(**(short | dict(phi=0.0))).as_dict(), verify=False, carriers=True)
+    assert "carriers" not in fluid["result"]
+    assert "carriers" not in run_one(SuspensionCase(**short).as_dict(), verify=False)["result"]
+
+
 def test_particle_side_alone_balances(steady):
     """The particle carriers must equal the plate contact torque plus the torque the fluid and the rim
     give the particles above each bin, minus their storage: a test of the DEM-side

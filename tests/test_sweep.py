@@ -218,3 +218,14 @@ def test_verify_is_a_run_key_and_on_by_default(tmp_path):
     assert checked["declared_steady"] and checked["verdict"]["held"] and checked["steady"]
     assert checked["verdict"]["continued_to"] == pytest.approx(2 * checked["verdict"]["declared_at"])
     assert "verdict" not in plain and plain["steady"]
+
+
+def test_carriers_is_a_run_key_off_by_default_and_on_in_the_atlas(tmp_path):
+    """[run] carriers (default false) asks every case for its carrier split (run_one's ``carriers``); the atlas
+    grid turns it on."""
+    from primer import lesson11
+    assert sw.load_grid(_grid(tmp_path)).carriers is False
+    assert sw.load_grid(_grid(tmp_path, GRID + "carriers = true\n")).carriers is True
+    with pytest.raises(sw.GridError, match="carriers = 1 is not allowed: use true or false"):
+        sw.load_grid(_grid(tmp_path, GRID + "carriers = 1\n"))
+    assert sw.parse_grid(lesson11.grid_data({}), lesson11.GRID.parent).carriers is True

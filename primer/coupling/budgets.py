@@ -232,6 +232,16 @@ def _check_particle_model(rheo):
                                   "carry the squeeze term between pairs only (no shear, rotation or wall terms)")
 
 
+def unbooked(rheo) -> str | None:
+    """Why the budgets cannot book this run's model (the message they would raise), or None if they can."""
+    for check in (_check_fluid_model, _check_particle_model):
+        try:
+            check(rheo)
+        except NotImplementedError as e:
+            return str(e)
+    return None
+
+
 def _pairs(sim):
     """Pair slots that carry a force: (i, j, x_i, x_j (image), F on i, torque on i, torque on j, self-half)."""
     s = sim.state
@@ -448,6 +458,40 @@ class AngularMomentumFlux(Tracker):
         for k, x in series.items():
             out[k] = _batch(x, n_batches)
         return out
+
+
+CARRIER_GROUPS = {"fluid": ("fluid_viscous", "fluid_advection"),
+                  "particles": ("contact", "wall_contact", "lubrication", "kinetic")}
+"""The carriers of :data:`CARRIERS` by medium: the fluid's stress and advection, the particles' contacts (pairs and
+plates), lubrication and kinetic flux."""
+
+
+def carrier_split(flux: "AngularMomentumFlux", t_from: float = 0.0, t_to: float = math.inf,
+                  n_batches: int = 10) -> dict:
+    """The share of the plate torque each medium carries across the gap, from the samples of ``flux`` at times
+    ``t_from`` < t ≤ ``t_to`` [s] (a steady summary's window: the second half of its run): per sample the carriers of :data:`CARRIER_GROUPS` and the sources, averaged over the bins
+    (the gap's layers, equal heights), over the plate torque of the window's mean; batch-means standard errors
+    [-]. ``fluid + particles - sources = 1`` per sample up to the budget's closure, reported as ``closure``
+    (the bins' largest |mean(transmitted - plate)| over the plate, with its standard error): the fluid carries a
+    share, the particles another, and what the sources (drag, the ε-gradient term, storage) take or give within
+    the gap is the rest."""
+    keep = [i for i, t in enumerate(flux.times) if t_from < t <= t_to]
+    if len(keep) < 2 * n_batches:
+        raise ValueError(f"{len(keep)} samples in {t_from:g} s < t ≤ {t_to:g} s cannot make {n_batches} batches of ≥ 2")
+    samples = [flux.samples[i] for i in keep]
+    plate = np.array([s["plate_total"] for s in samples])
+    scale = float(np.mean(plate))
+    series = {name: np.array([sum(np.mean(s[k]) for k in keys) for s in samples]) / scale
+              for name, keys in CARRIER_GROUPS.items()}
+    series["sources"] = np.array([np.mean(s["sources"]) for s in samples]) / scale
+    out = {k: _batch(x, n_batches) for k, x in series.items()}
+    deviation = np.array([s["transmitted"] - s["plate_total"] for s in samples]) / scale
+    dev = _batch(deviation, n_batches)
+    worst = int(np.argmax(np.abs(dev["mean"])))
+    out["closure"] = {"mean": float(dev["mean"][worst]), "error": float(dev["error"][worst])}
+    out.update(n_samples=len(samples), t_from=float(flux.times[keep[0]]), t_to=float(flux.times[keep[-1]]),
+               plate_total=scale)
+    return out
 
 
 def _batch(x, n_batches):

@@ -55,8 +55,10 @@ MOMENTUM_SETS = {"II": 1.0, "I": 0.0}
 whether ε multiplies its
 stress terms: set II (the paper's Eq 27) ρ ε (∂u/∂t + u·∇u) = -ε ∇p + ε ∇·τ - F_II with F_II the drag only; set I
 ρ ε (∂u/∂t + u·∇u) = -∇p + ∇·τ - F_I, where F_I also carries the particles' -V∇p and -V∇·τ (Eqs 34-35) back
-to the fluid. With Σ V_i spread as the solid fraction 1 - ε the two are the same equation in the continuum
-(-∇p + (1 - ε) ∇p = -ε ∇p); discretely they differ where ε and the fields vary over a kernel width."""
+to the fluid. With Σ V_i spread as the solid fraction 1 - ε their pressure terms are the same in the continuum
+(-∇p + (1 - ε) ∇p = -ε ∇p); their viscous terms only with the physical sign of the particles' force, +V∇·τ: with
+Eq 35's printed -V∇·τ (what :mod:`.forces` applies) set I's fluid has (2 - ε) ∇·τ. Discretely they also differ
+where ε and the fields vary over a kernel width."""
 
 
 def _eps_terms(w):

@@ -40,8 +40,8 @@ version of the code that runs them: a result is never reused by other code."""
 PARAMETERS = {
     # quick t_end: at 20 1/s the steady rule waits 20 strain units (1 s) and a verdict is tested to twice its
     # time, so less than 2 s could never give a steady case there
-    "quick": dict(rows=["default", "no_buoyancy", "di_felice_paper", "set_I", "centre"], phis=[0.0, 0.1],
-                  rates=[100.0, 20.0], t_end=2.0, workers=2, cases=None),
+    "quick": dict(rows=["default", "no_buoyancy", "di_felice_paper", "set_I", "viscous_force_physical", "centre"],
+                  phis=[0.0, 0.1], rates=[100.0, 20.0], t_end=2.0, workers=2, cases=None),
     "full": dict(rows=None, phis=None, rates=None, t_end=None, workers=2, cases=None),
     # (``read_only=True`` with ``cases``: read a sweep's folder as it stands, running nothing)
     # the notebook's run (notebooks/lesson11.py): two rows at one φ and rate for 0.05 s, far from steady
@@ -368,7 +368,7 @@ def _carrier_tables(res) -> dict:
                     cells_of[f"{c['row']}_{phi:.2f}_{rate:g}"] = dict.fromkeys(keys, f"({why})")
                     lines.append(f"| `{c['row']}` | {why} | | | | |")
                     continue
-                cells = [f"{100 * split[k]['mean']:.1f} ± {200 * split[k]['error']:.1f} %" for k in keys]
+                cells = [f"{100 * split[k]['mean']:.2f} ± {200 * split[k]['error']:.2f} %" for k in keys]
                 cells_of[f"{c['row']}_{phi:.2f}_{rate:g}"] = dict(zip(keys, cells))
                 lines.append(f"| `{c['row']}` | " + " | ".join(cells) + f" | {'yes' if c['steady'] else 'NO'} |")
             tables[f"{phi:.2f}_{rate:g}"] = "\n".join(lines)

@@ -236,6 +236,7 @@ HASH_BASELINE = {
     "void_fraction_min": 0.3, "force_update": "held", "viscous_stress": "eps_div_tau", "mesh": "M1", "seed": 0,
     "dem_threads": 1, "sector": 1, "lubrication": False, "lubrication_model": "squeeze",
     "lubrication_min_gap": 0.01, "lubrication_cutoff": 0.05, "momentum_set": "II",
+    "viscous_force": "printed",
 }
 """Each :class:`~primer.coupling.case.SuspensionCase` field's value that a case's name leaves out: the
 field's default when it was added (for the fields up to ``tangential``, their defaults of 2026-12-24). Frozen:

@@ -118,6 +118,27 @@ def test_set_one_is_a_checked_choice_that_returns_the_pressure_and_viscous_force
     assert [r.total_torque for r in again.records] == [r.total_torque for r in one.records]
 
 
+def test_the_physical_viscous_force_is_the_printed_one_reversed():
+    """viscous_force = 'physical': the first coupling step from the same particles and fluid gives held forces
+    that differ by 2 V ∇·τ (the viscous part reversed) and by nothing else; refused by name when wrong."""
+    from primer.coupling import forces as fp
+    from primer.coupling.rheometer import CoupledRheometer
+    with pytest.raises(ValueError, match="viscous_force = 'minus' is not allowed"):
+        SuspensionCase(viscous_force="minus")
+    kw = dict(phi=0.1, shear_rate=100.0, sector=32, t_end=4e-4)
+    runs = [CoupledRheometer(SuspensionCase(**kw, viscous_force=v)) for v in ("printed", "physical")]
+    for sim in runs:
+        sim.step()
+    printed, physical = runs
+    k = printed.exchange["kernel"]
+    divtau = fp.vertex_stress_divergence(printed.d, printed.law, printed.x, k.vertex_volume, printed.fluid.vertex_dofs,
+                                         printed.fluid.edge_dofs)
+    viscous = printed.volume[:, None] * k.interpolate(divtau)            # V ∇·τ, local components
+    diff = physical.exchange["pressure_viscous"] - printed.exchange["pressure_viscous"]
+    assert np.abs(viscous).max() > 0
+    np.testing.assert_allclose(diff, 2 * viscous, rtol=0, atol=1e-12 * np.abs(printed.exchange["pressure_viscous"]).max())
+
+
 def test_pure_fluid_keeps_the_fluid_and_forgets_the_particles():
     c = SuspensionCase(phi=0.3, friction=0.0, drag="stokes", mesh="M2", cfd_dt=2e-4, shear_rate=20.0, seed=3,
                        buoyancy=False, sector=8)

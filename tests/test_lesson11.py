@@ -15,7 +15,8 @@ from primer.reference import PAPER_INCREASE_AT_100
 
 PAGE = Path(__file__).resolve().parents[1] / "lessons" / "lesson11.md"
 # three coupling steps: far from steady (the lesson must say so), enough to exercise every path
-TINY = dict(lesson11.PARAMETERS["quick"], rows=["default", "no_buoyancy", "set_I"], t_end=0.0012, workers=0)
+TINY = dict(lesson11.PARAMETERS["quick"], rows=["default", "no_buoyancy", "set_I", "viscous_force_physical"], t_end=0.0012,
+            workers=0)
 
 
 def assert_page_reads(res, name):
@@ -40,12 +41,14 @@ def test_every_number_is_the_case_files_and_nothing_short_is_called_steady(tiny)
     files = {}
     for p in cases.glob("case-*.json"):
         d = json.loads(p.read_text())
-        files[(d["case"]["phi"], d["case"]["shear_rate"], d["case"]["buoyancy"], d["case"]["momentum_set"])] = d["result"]
-    assert len(files) == 2 + 6          # one pure fluid per rate (shared), three rows × two rates at φ = 0.1
-    assert len(res["increase"]) == 6 and not any(e["steady"] for e in res["increase"])
+        files[(d["case"]["phi"], d["case"]["shear_rate"], d["case"]["buoyancy"], d["case"]["momentum_set"],
+               d["case"]["viscous_force"])] = d["result"]
+    assert len(files) == 2 + 8          # one pure fluid per rate (shared), four rows × two rates at φ = 0.1
+    assert len(res["increase"]) == 8 and not any(e["steady"] for e in res["increase"])
     for e in res["increase"]:
-        r = files[(0.1, e["shear_rate"], e["row"] != "no_buoyancy", "I" if e["row"] == "set_I" else "II")]
-        b = files[(0.0, e["shear_rate"], True, "II")]
+        r = files[(0.1, e["shear_rate"], e["row"] != "no_buoyancy", "I" if e["row"] == "set_I" else "II",
+                   "physical" if e["row"] == "viscous_force_physical" else "printed")]
+        b = files[(0.0, e["shear_rate"], True, "II", "printed")]
         for key in lesson11.MEASURES:
             assert e[key] == pytest.approx(r[key] / b[key] - 1.0, rel=1e-12)
     assert all(s["status"] == "NOT STEADY" and "not steady" in s["primer"] for s in res["summary"])
@@ -197,11 +200,12 @@ def test_the_committed_full_run_holds_every_word_the_page_reads_and_its_words_fo
 
 
 def test_the_committed_full_run_lacks_only_the_rows_the_page_says_came_later():
-    """The page says the committed full run has every row of the grid but ``set_I`` (added after it ran)."""
+    """The page says the committed full run has every row of the grid but ``set_I`` and ``viscous_force_physical``
+    (added after it ran)."""
     from primer._toml import tomllib
     grid = tomllib.loads(lesson11.GRID.read_text(encoding="utf-8"))["rows"]
     committed = _committed_full_run()["rows"]
-    assert set(grid) - set(committed) == {"set_I"} and set(committed) <= set(grid)
+    assert set(grid) - set(committed) == {"set_I", "viscous_force_physical"} and set(committed) <= set(grid)
 
 
 def test_the_pages_words_on_friction_at_the_plates_hold_for_the_committed_numbers():

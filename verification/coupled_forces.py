@@ -68,7 +68,9 @@ def pressure_and_stress_forces(fluid, kernel, x, r_, theta, z_, volume, law, pla
     from primer.coupling import forces
     D = _driver()
     iu, ip = fluid.d.basis.split_indices()
+    from primer.coupling.case import SuspensionCase
     host = SimpleNamespace(d=fluid.d, n=len(r_), fluid=fluid, volume=np.asarray(volume, float), law=law,
+                           case=SimpleNamespace(viscous_force=SuspensionCase.viscous_force),   # the default sign
                            _pressure_vertex_dofs=ip[fluid.d.pbasis.nodal_dofs[0]],
                            _viscous_operator=forces.viscous_operator(fluid.d, law))
     return _to_cartesian(D._pressure_and_stress_forces(host, kernel, x), np.asarray(theta, float))

@@ -318,12 +318,14 @@ def _fluid_force_parts(rheo):
 
 
 def _viscous_force(rheo):
-    """-V ∇·τ at the particles (Cartesian, start frame) [N], recomputed from the step's fields and kernel."""
+    """The viscous force at the particles (Cartesian, start frame) [N], recomputed from the step's fields and kernel
+    with the case's sign (:data:`~.forces.VISCOUS_FORCE_SIGNS`)."""
     ex = rheo.exchange
     k = ex["kernel"]
     divtau = fp.vertex_stress_divergence(rheo.d, rheo.law, rheo.x, k.vertex_volume, rheo.fluid.vertex_dofs,
                                          rheo.fluid.edge_dofs)
-    return to_cartesian(fp.viscous_force(rheo.volume, k.interpolate(divtau)), ex["theta"])
+    sign = fp.VISCOUS_FORCE_SIGNS[rheo.case.viscous_force]
+    return to_cartesian(fp.viscous_force(rheo.volume, k.interpolate(divtau), sign), ex["theta"])
 
 
 def particle_torque_terms(rheo, edges) -> dict:

@@ -16,6 +16,7 @@ VOID_FRACTIONS = ("kernel", "centre")
 LUBRICATION_MODELS = ("squeeze", "full")
 VISCOUS_STRESS = ("eps_div_tau", "div_eps_tau")   # primer.coupling.fluid.VISCOUS_STRESS_FORMS
 MOMENTUM_SETS = ("II", "I")                        # primer.coupling.fluid.MOMENTUM_SETS
+VISCOUS_FORCES = ("printed", "physical")           # primer.coupling.forces.VISCOUS_FORCE_SIGNS
 
 
 FLUID_FIELDS = ("shear_rate", "plate_radius", "gap", "viscosity", "flow_index", "fluid_density", "cfd_dt", "t_end",
@@ -82,6 +83,8 @@ class SuspensionCase:
     viscous_stress: str = "eps_div_tau"  # "eps_div_tau": ε ∇·τ (Eq 27); "div_eps_tau": ∇·(ε τ), as CFDEM assembles it
     momentum_set: str = "II"          # "II": -ε∇p + ε∇·τ, the drag exchanged (Eq 27, "form A"); "I": -∇p + ∇·τ, the
     #                                   particles' -V∇p and -V∇·τ returned to the fluid too (Zhou et al. 2010)
+    viscous_force: str = "printed"    # the particles' viscous force: "printed" -V∇·τ (Eq 35 as printed); "physical"
+    #                                   +V∇·τ (the stress divergence's force, what CFDEM's viscForce applies)
     mesh: str = "M1"
     seed: int = 0
     dem_threads: int = 1              # DEM threads (at most numba's thread count; results do not depend on it)
@@ -134,6 +137,7 @@ class SuspensionCase:
                                      ("lubrication_model", self.lubrication_model, LUBRICATION_MODELS),
                                      ("viscous_stress", self.viscous_stress, VISCOUS_STRESS),
                                      ("momentum_set", self.momentum_set, MOMENTUM_SETS),
+                                     ("viscous_force", self.viscous_force, VISCOUS_FORCES),
                                      ("mesh", self.mesh, PAPER_MESHES)):
             if not isinstance(value, str):
                 raise ValueError(f"{name} = {value!r} is not allowed: use one of {tuple(allowed)}")

@@ -5,8 +5,9 @@ Cartesian; the fluid fields are axisymmetric, so ∂/∂θ = 0.
 
 * drag ``β (ũ - v)`` with β from a drag law of :mod:`.drag` (implicit in the fluid, see :func:`drag_operator`);
 * pressure gradient ``-V ∇p`` (Eq 34) from the P1 pressure's gradient in the particle's triangle;
-* viscous force ``-V ∇·τ`` (Eq 35, the sign as the paper prints it) with ∇·τ at the mesh vertices from
-  the lumped weak divergence of the viscous stress, interpolated with the coupling weights;
+* viscous force ``-V ∇·τ`` (Eq 35, the sign as the paper prints it; ``"physical"``: +V ∇·τ, see
+  :data:`VISCOUS_FORCE_SIGNS`) with ∇·τ at the mesh vertices from the lumped weak divergence of the viscous
+  stress, interpolated with the coupling weights;
 * buoyancy ``ρ_f V g`` (the fluid pressure carries no hydrostatic part, so it is added here).
 """
 from __future__ import annotations
@@ -195,9 +196,16 @@ def vertex_stress_divergence(discretisation, law, x, vertex_volume, vertex_dofs,
     return np.column_stack(out)
 
 
-def viscous_force(volume, stress_divergence_at_particles):
-    """-V ∇·τ [N] (Eq 35 as printed), local components."""
-    return -volume[:, None] * stress_divergence_at_particles
+VISCOUS_FORCE_SIGNS = {"printed": -1.0, "physical": 1.0}
+"""The sign of the viscous force s V ∇·τ with τ of Eq 28 (the viscous stress, positive with the strain rate):
+``"printed"`` -V ∇·τ, Eq 35 as the paper prints it; ``"physical"`` +V ∇·τ, the force of the stress divergence
+on the volume a particle displaces (the partner of -V ∇p in V ∇·σ, σ = -p I + τ), which is what CFDEM's
+``viscForce`` applies: ``-Vs·divTau`` with ``divTau`` = -∇·τ (``forceSubModel::divTauField``)."""
+
+
+def viscous_force(volume, stress_divergence_at_particles, sign: float = -1.0):
+    """``sign`` V ∇·τ [N], local components: -V ∇·τ by default (Eq 35 as printed; :data:`VISCOUS_FORCE_SIGNS`)."""
+    return sign * volume[:, None] * stress_divergence_at_particles
 
 
 def buoyancy(volume, fluid_density, gravity):

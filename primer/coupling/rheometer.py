@@ -190,7 +190,8 @@ class CoupledRheometer:
         grad_p = k.gradient_at_particles(self.d.mesh, x[self._pressure_vertex_dofs])
         divtau = fp.vertex_stress_divergence(self.d, self.law, x, k.vertex_volume, self.fluid.vertex_dofs,
                                              self.fluid.edge_dofs, self._viscous_operator)
-        return fp.pressure_gradient_force(self.volume, grad_p) + fp.viscous_force(self.volume, k.interpolate(divtau))
+        return (fp.pressure_gradient_force(self.volume, grad_p)
+                + fp.viscous_force(self.volume, k.interpolate(divtau), fp.VISCOUS_FORCE_SIGNS[self.case.viscous_force]))
 
     def _dem_substeps(self, beta, u_new, f_drag_local, th) -> None:
         """The DEM steps of one coupling step: the fluid forces held (``force_update="held"``, CFDEM's way),

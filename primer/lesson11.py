@@ -50,6 +50,10 @@ PARAMETERS = {
 }
 """None: the grid file's value (the full atlas is the whole grid)."""
 SUMMARY = "summary"
+CLOSURE_STANDARD_ERRORS = 3.0
+"""A carrier split's budget closes when its worst layer's |transmitted - plate| is within this many standard
+errors: the worst of several layers (M1 has four), so 3 (for four, a false alarm at ~1 %, as
+``tests/test_coupling_budgets.py``'s flatness test), not 2 (~17 %)."""
 
 
 def grid_data(params: dict) -> dict:
@@ -346,7 +350,7 @@ def _page(res) -> dict:
     steady = [e for e in res["increase"] if e["steady"]]
     page["steady_count"] = f"{len(steady)} of {len(res['increase'])}"
     page["row_count"] = str(len(res["rows"]))
-    page["carriers"], page["carrier_cells"] = _carrier_tables(res)
+    page["carriers"], page["carrier_cells"], page["carrier_unclosed"] = _carrier_tables(res)
     page["against_default"] = _against_default(res)
     return page
 
@@ -355,11 +359,13 @@ def _carrier_tables(res) -> dict:
     """Per φ > 0 and rate, the table of each row's carrier split (:func:`~primer.coupling.budgets.carrier_split`):
     the shares of the plate torque the fluid and the particles carry across the gap and what the sources take
     within it, with two standard errors, and the budget's closure; a row the budgets do not book says so. Also
-    the cells by case (``row_φ_rate``) for the page's words."""
-    tables, cells_of = {}, {}
+    the cells by case (``row_φ_rate``) for the page's words, and per φ and rate the rows whose budget does not
+    close within :data:`CLOSURE_STANDARD_ERRORS`, in words."""
+    tables, cells_of, unclosed = {}, {}, {}
     for rate in res["rates"]:
         for phi in (p for p in res["phis"] if p > 0):
             lines = ["| row | fluid | particles | sources | closure | steady |", "|---|---|---|---|---|---|"]
+            open_rows = []
             for c in (c for c in res["cases"] if c["phi"] == phi and c["shear_rate"] == rate):
                 split = c.get("carriers")
                 keys = ("fluid", "particles", "sources", "closure")
@@ -370,9 +376,12 @@ def _carrier_tables(res) -> dict:
                     continue
                 cells = [f"{100 * split[k]['mean']:.2f} ± {200 * split[k]['error']:.2f} %" for k in keys]
                 cells_of[f"{c['row']}_{phi:.2f}_{rate:g}"] = dict(zip(keys, cells))
+                if abs(split["closure"]["mean"]) > CLOSURE_STANDARD_ERRORS * split["closure"]["error"]:
+                    open_rows.append(f"`{c['row']}` ({cells[-1]})")
                 lines.append(f"| `{c['row']}` | " + " | ".join(cells) + f" | {'yes' if c['steady'] else 'NO'} |")
             tables[f"{phi:.2f}_{rate:g}"] = "\n".join(lines)
-    return tables, cells_of
+            unclosed[f"{phi:.2f}_{rate:g}"] = _names(open_rows, "none of the rows")
+    return tables, cells_of, unclosed
 
 
 def _against_default(res) -> dict:

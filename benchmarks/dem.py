@@ -210,7 +210,7 @@ def time_kernels(name: str, threads: int = 1, warmup: int = 200) -> dict | None:
                                            sim.overlap_limit),
         "gather_and_integrate": lambda: gather_and_integrate(
             sim._particles(), External(s.ext_force, s.ext_torque, 0, sim.gravity, 0), sim._pairs(), sim._walls(), sim.wall_model,
-            sim.dt, hdt, hw, margin, False, box, sim.overlap_limit),
+            sim.dt, hdt, hw, margin, False, box, sim.overlap_limit, np.zeros((0, 4))),
     }
     out = dict(case=name, threads=threads)
     for key, f in calls.items():

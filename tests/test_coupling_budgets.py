@@ -73,18 +73,24 @@ def test_torque_identity_of_the_fluid_is_exact(steady):
     assert np.abs(ident).max() <= 1e-9 * np.abs(plate).max()
 
 
+CLOSURE = 1e-6
+"""Per coupling step and bin, |transmitted - plate torque| ≤ CLOSURE × the plate torque: with the particles'
+terms averaged over the DEM steps (the trapezoid velocity Verlet applies) and the exact discrete kinetic flux,
+what is left is the held force's torque by the midpoint of each path, the chord's error Δθ²/8 of that force's
+torque with Δθ = Ω Δt the step's turn (6.7e-3 here: 6e-6 of the held forces' torque, a part of the plate
+torque's; 2e-8 of the plate torque measured)."""
+
+
 def test_angular_momentum_flux_is_flat(steady):
-    """At a steady state the torque transmitted across every bin (carriers - sources) equals the plate
-    torque within 3 batch-means standard errors in every bin (4 bins: a false failure at ~1 %), and
-    the error is small enough (< 0.5 % of the torque) for that to mean something. The fluid's viscous
-    flux alone is *not* flat: it differs from the plate torque by more than 5 of its standard errors in
-    some bin, because the drag hands torque to the particles, whose contacts and kinetic flux carry it."""
+    """At every sampled step the torque transmitted across every bin (carriers - sources) equals the plate
+    torque to CLOSURE: the budget closes per step, not only on average. The fluid's viscous flux alone is
+    *not* flat: it differs from the plate torque by more than 5 of its standard errors in some bin, because
+    the drag hands torque to the particles, whose contacts and kinetic flux carry it."""
     sim, flux, _ = steady
     res = flux.result()
     T = res["plate_total"]["mean"]
-    dev, err = res["deviation"]["mean"], res["deviation"]["error"]
-    assert np.all(np.abs(dev) <= 3 * err + 1e-12 * abs(T))
-    assert np.all(err < 5e-3 * abs(T))
+    dev = flux.series("transmitted") - flux.series("plate_total")[:, None]
+    assert np.abs(dev).max() <= CLOSURE * abs(T)
     fv, fv_err = res["fluid_viscous_deviation"]["mean"], res["fluid_viscous_deviation"]["error"]
     assert np.max(np.abs(fv) / fv_err) > 5
     # the particle carriers do carry load in the interior bins
@@ -93,6 +99,39 @@ def test_angular_momentum_flux_is_flat(steady):
     nostore = B._batch(flux.series("transmitted") + flux.series("particle_storage")
                        - flux.series("plate_total")[:, None], 10)
     assert np.max(np.abs(nostore["mean"]) / nostore["error"]) > 3
+
+
+def test_the_kernels_axis_torques_are_the_states_and_sum_to_the_change_of_angular_momentum():
+    """The DEM keeping its axis torques (pairs, bottom, top, rim) against a copy that does not: the motion is
+    bit-identical. One step: the kernel's sums equal the state's reading (budgets.particle_axis_torques) to
+    round-off, and with the held force's torque (linear over a step) they are each particle's change of angular
+    momentum ℓ = m (x × v)_z + I ω_z to round-off (velocity Verlet's trapezoid). Fifty steps: the same with
+    the held force at the path's midpoint, whose error is the chord's, (Ω n Δt)²/8 of that force's torque
+    (bound: twice that)."""
+    import copy
+    sim = CoupledRheometer(SuspensionCase(**SMALL))
+    sim.run(t_end=0.01)
+    dem, other = sim.sim, copy.deepcopy(sim.sim)
+    dem.keep_axis_torques(True)
+    s = dem.state
+    ell = lambda: B.axial_angular_momenta(s)
+    for n in (1, 50):
+        ell0, x0, start = ell(), s.pos.copy(), B.particle_axis_torques(dem)
+        dem.step(n, external_force=sim.forces)
+        other.step(n, external_force=sim.forces)
+        assert np.array_equal(s.pos, other.state.pos) and np.array_equal(s.vel, other.state.vel)
+        assert np.array_equal(s.omg, other.state.omg)
+        read = B.particle_axis_torques(dem)
+        if n == 1:
+            assert np.abs(dem.axis_torque - read).max() <= 1e-13 * np.abs(read).max()
+            assert all(np.count_nonzero(read[:, k]) for k in (0, 1, 2))     # pairs, bottom and top in contact
+        impulse = dem.dt * (dem.axis_torque - 0.5 * read + 0.5 * start).sum(axis=1)
+        held = n * dem.dt * B._cross_z(0.5 * (x0 + s.pos), s.ext_force)
+        miss = np.abs(ell() - ell0 - impulse - held).max()
+        if n == 1:
+            assert miss <= 1e-12 * (np.abs(impulse).max() + np.abs(held).max())
+        else:
+            assert miss <= 2 * (sim.omega * n * dem.dt) ** 2 / 8 * np.abs(held).max()
 
 
 def test_carrier_split_is_the_bin_mean_of_each_medium_over_the_plate_torque(steady):
@@ -115,7 +154,7 @@ def test_carrier_split_is_the_bin_mean_of_each_medium_over_the_plate_torque(stea
     # carriers - sources = transmitted, per sample and bin; its bin mean is the plate torque up to the closure
     total = split["fluid"]["mean"] + split["particles"]["mean"] - split["sources"]["mean"]
     assert abs(total - 1.0) <= abs(split["closure"]["mean"]) + 1e-12
-    assert abs(split["closure"]["mean"]) <= 3 * split["closure"]["error"] + 1e-12
+    assert abs(split["closure"]["mean"]) <= CLOSURE
     assert split["particles"]["mean"] > 3 * split["particles"]["error"] > 0     # the particles carry torque
     with pytest.raises(ValueError, match="cannot make 10 batches"):
         B.carrier_split(flux, t_from, t[keep][5])
@@ -138,16 +177,34 @@ def test_a_sweep_case_carries_its_split_or_says_why_not(tmp_path):
 def test_particle_side_alone_balances(steady):
     """The particle carriers must equal the plate contact torque plus the torque the fluid and the rim
     give the particles above each bin, minus their storage: a test of the DEM-side
-    carriers independent of the fluid identity. Tolerance: 3 combined standard errors."""
+    carriers independent of the fluid identity, per step to CLOSURE of the plate torque."""
     sim, flux, _ = steady
+    T = abs(flux.series("plate_total").mean())
     p = sum(flux.series(k) for k in ("contact", "wall_contact", "lubrication", "kinetic"))
     src = (flux.series("fluid_on_particles") + flux.series("rim") + flux.series("particle_storage")
            + flux.series("plate_contact")[:, None])
-    res = B._batch(p - src, 10)
-    assert np.all(np.abs(res["mean"]) <= 3 * res["error"])
+    assert np.abs(p - src).max() <= CLOSURE * T
     # and it would have said otherwise without the kinetic flux or the wall contacts
-    wrong = B._batch(p - flux.series("wall_contact") - src, 10)
-    assert np.max(np.abs(wrong["mean"]) / wrong["error"]) > 3
+    for term in ("wall_contact", "kinetic"):
+        assert np.abs(p - flux.series(term) - src).max() > 1e3 * CLOSURE * T
+
+
+def test_end_of_step_samples_miss_where_heavy_particles_rest_on_the_plate():
+    """Without the step averages (torque_profile without a step's start: the DEM terms at the coupling step's
+    end), heavy particles resting on the bottom plate (no buoyancy) leave the bottom layer's budget open by
+    more than 3 standard errors, while the step averages close it to CLOSURE: the particles' response to the
+    held force's jumps is locked to the coupling step, so one phase of it is a biased sample."""
+    sim = CoupledRheometer(SuspensionCase(**(SMALL | dict(buoyancy=False))))
+    sim.run(t_end=T_SETTLE)
+    flux = B.AngularMomentumFlux()
+    ends = []
+    sim.run(t_end=T_END, trackers=(flux, lambda t, rheo: ends.append(B.torque_profile(rheo)["transmitted"][0]
+                                                                     - B.torque_profile(rheo)["plate_total"])))
+    T = abs(flux.series("plate_total").mean())
+    exact = flux.series("transmitted")[:, 0] - flux.series("plate_total")
+    assert np.abs(exact).max() <= CLOSURE * T
+    end = B._batch(np.array(ends[-len(exact):]), 10)
+    assert abs(end["mean"]) > 3 * end["error"]
 
 
 def test_torque_profile_plot(steady, tmp_path):
@@ -247,11 +304,11 @@ def test_budgets_need_held_forces():
 @slow
 def test_budgets_with_lubrication():
     """With the squeeze lubrication (cut-off raised to 0.5 a to make it act): the flux stays flat with
-    the lubrication carrier in it, the lubrication dissipation is positive, and the power budget's
-    fluid side closes as without."""
+    the lubrication carrier in it (its term is the step end's, so the closure is statistical: 3 standard
+    errors), the lubrication dissipation is positive, and the power budget's fluid side closes as without."""
     sim, flux, power = _steady(lubrication=True, lubrication_cutoff=0.5)
     res = flux.result()
-    assert np.all(np.abs(res["deviation"]["mean"]) <= 3 * res["deviation"]["error"])
+    assert np.all(np.abs(res["deviation"]["mean"]) <= 3 * res["deviation"]["error"] + CLOSURE * abs(res["plate_total"]["mean"]))
     assert np.any(res["lubrication"]["mean"] > 3 * res["lubrication"]["error"])
     r = power.result()
     assert r["lubrication_dissipation"]["mean"] > 3 * r["lubrication_dissipation"]["error"]
@@ -263,8 +320,9 @@ def test_budgets_with_lubrication():
 @slow
 def test_budgets_in_a_sector():
     """A sector of 2π/8 (each particle stands for 8, the particle sums carry the multiplicity): the
-    profile is flat within 3 standard errors and the fluid side of the power budget closes."""
+    profile closes per step to CLOSURE and the fluid side of the power budget closes."""
     sim, flux, power = _steady(sector=8)
     res = flux.result()
-    assert np.all(np.abs(res["deviation"]["mean"]) <= 3 * res["deviation"]["error"])
+    dev = flux.series("transmitted") - flux.series("plate_total")[:, None]
+    assert np.abs(dev).max() <= CLOSURE * abs(res["plate_total"]["mean"])
     assert abs(power.result()["fluid_closure"]["mean"]) < 1e-4 * power.result()["motor_fluid"]["mean"]

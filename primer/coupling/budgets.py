@@ -42,6 +42,15 @@ exerts on the material below (positive when transmitted downwards, like the plat
   booked as sources with a minus sign. Both average to zero at a strict steady state; a slow drift of
   the particles (outward migration) leaves the second measurable when the torque is already steady.
 
+**Over a coupling step.** The tracker (:class:`AngularMomentumFlux`) books the particles' contact, wall and
+rim terms as their averages over the step's DEM steps — the trapezoid sum that velocity Verlet applies,
+which the DEM's kernel keeps per particle (:meth:`~primer.dem.Simulation.keep_axis_torques`) — each
+particle weighted by χ̄, the mean of its χ_b at the step's two ends, and the kinetic flux as the step's exact
+-Σ Δχ_b ℓ̄ / Δt (ℓ̄ the mean of ℓ at the ends). As χ_end ℓ_end - χ_start ℓ_start = χ̄ Δℓ + Δχ ℓ̄, the
+particles' part then closes per step, up to the held force's torque by the midpoint of each path.
+Values at the step's end alone sample one phase of the coupling step: biased where the particles answer
+the held force's jumps in step with it (heavy particles resting on a plate).
+
 The drag appears on both sides and cancels in the combined budget except for the kernel's smoothing
 (the fluid feels it spread over ~ the kernel width, the particle at its centre): ``drag_on_fluid`` +
 the drag part of ``fluid_on_particles`` is what is left. ``transmitted`` = carriers - sources must then
@@ -69,8 +78,8 @@ W_fluid = Σ f_held·Δx/Δt (exact work of the held force over the coupling ste
 P_lubrication = Σ F_lub·v < 0 (sampled at the end of the step, it is re-evaluated every DEM step),
 E_p the particles' kinetic energy, E_elastic the Hertz normal (8/15 Y* √R* δ^{5/2}) and tangential-spring
 (k_t |ξ|²/2, or |s|²/(2 k_t) for the force history of ``tangential = "history_force"``) energy of the
-contacts. T_contact Ω is sampled at the end of the step. The drag's own
-dissipation is the exchange P_drag - W_drag (fluid loss minus particle gain); β|ũ - v|² with the
+contacts. T_contact Ω is the top plate's contact torque averaged over the step's DEM steps (the tracker
+keeps the axis torques, as the angular-momentum one does). The drag's own dissipation is the exchange P_drag - W_drag (fluid loss minus particle gain); β|ũ - v|² with the
 velocities of the step's start is the model's instantaneous value. Both trackers need
 ``force_update="held"`` (the particle side's work is that of the held force) and no rolling friction.
 """
@@ -263,6 +272,11 @@ def _cross_z(x, F):
     return x[:, 0] * F[:, 1] - x[:, 1] * F[:, 0]
 
 
+def axial_angular_momenta(state) -> np.ndarray:
+    """ℓ_i = m_i (x_i × v_i)_z + I_i ω_{z,i} [kg m²/s]: each particle's angular momentum about the z axis."""
+    return state.mass * _cross_z(state.pos, state.vel) + state.inertia * state.omg[:, 2]
+
+
 def lubrication_pairs(sim, case):
     """The squeeze lubrication force of every listed pair as :func:`.lubrication.lubrication_forces`
     computes it: (i, j, x_i, x_j, v_j (j's image), F on i [N] (Cartesian), v_n [m/s], self-half mask)."""
@@ -328,12 +342,56 @@ def _viscous_force(rheo):
     return to_cartesian(fp.viscous_force(rheo.volume, k.interpolate(divtau), sign), ex["theta"])
 
 
-def particle_torque_terms(rheo, edges) -> dict:
+def particle_axis_torques(sim) -> np.ndarray:
+    """(N, 4) [N m]: each particle's torque about the z axis, (x × F)_z + T_z, at the end of the last DEM
+    step, from its pair contacts and the bottom, top and rim walls — the columns that
+    :meth:`~primer.dem.Simulation.keep_axis_torques` sums in the kernel — read from the state (the pairs' as
+    the total less the walls, the external force and torque: gravity has no torque about the axis)."""
+    s = sim.state
+    walls = np.empty((s.n, 3))
+    for w in (0, 1):
+        walls[:, w] = _cross_z(s.pos, s.wall_force[:, w])
+    rho = np.hypot(s.pos[:, 0], s.pos[:, 1])
+    f_theta = (-s.pos[:, 1] * s.wall_force[:, 2, 0] + s.pos[:, 0] * s.wall_force[:, 2, 1]) / np.maximum(rho, 1e-300)
+    walls[:, 2] = (rho + s.radius) * f_theta
+    total = _cross_z(s.pos, s.force - s.ext_force) + (s.torque - s.ext_torque)[:, 2]
+    return np.column_stack([total - walls.sum(axis=1), walls])
+
+
+def step_start(rheo) -> dict:
+    """What :func:`particle_torque_terms` needs of a coupling step's start for its step averages: the
+    particles' heights z [m], angular momenta ℓ [kg m²/s] and axis torques (:func:`particle_axis_torques`)."""
+    s = rheo.state
+    return {"z": s.pos[:, 2].copy(), "ell": axial_angular_momenta(s),
+            "axis_torque": particle_axis_torques(rheo.sim)}
+
+
+def _step_mean_axis_torques(rheo, start) -> np.ndarray:
+    """The (N, 4) axis torques averaged over the coupling step's DEM steps as velocity Verlet applies them
+    (the trapezoid: the kernel's sum of the steps' end values, less half the end's, plus half the start's)."""
+    sim = rheo.sim
+    if sim.axis_torque.shape != (rheo.n, 4):
+        raise RuntimeError("the DEM kept no axis torques over this step: call sim.keep_axis_torques() before it")
+    total = sim.axis_torque - 0.5 * particle_axis_torques(sim) + 0.5 * start["axis_torque"]
+    return total / rheo.case.coupling_interval
+
+
+def particle_torque_terms(rheo, edges, start=None) -> dict:
     """The particles' terms of the angular-momentum budget per bin (n_bins,) [N m]: carriers
     ``contact``, ``wall_contact``, ``lubrication``, ``kinetic`` and sources ``fluid_on_particles`` (of it
     ``viscous_on_particles`` and ``drag_on_particles``), ``rim``; with ``plate_contact`` (top plate on
     the particles). The fluid forces' torques are taken at the midpoint of each particle's path over the
-    step (exact for the held force if the path is straight); the rest at the step's end."""
+    step (exact for the held force if the path is straight).
+
+    With ``start`` (:func:`step_start` of the coupling step's start, and the DEM keeping its axis torques,
+    :meth:`~primer.dem.Simulation.keep_axis_torques`) the contact, wall and rim terms are their averages over
+    the step's DEM steps, each particle weighted by χ̄ = (χ(z_start) + χ(z_end))/2, and the kinetic flux is
+    the step's exact -Σ (χ(z_end) - χ(z_start)) ℓ̄ / Δt, ℓ̄ the mean of ℓ at the two ends: then
+    χ_end ℓ_end - χ_start ℓ_start = χ̄ Δℓ + Δχ ℓ̄ makes the particles' part of the budget close per step
+    up to the held force's midpoint rule. Without it, all but the fluid force are the values at the step's
+    end: samples at one phase of the coupling step, which miss by a bias where the particles' response
+    to the held force's jumps does not die out within the step (heavy particles resting on the bottom
+    plate, ``tests/test_coupling_budgets.py``). The lubrication term is that of the step's end either way."""
     _check_particle_model(rheo)
     nb = len(edges) - 1
     zero = np.zeros(nb)
@@ -369,13 +427,23 @@ def particle_torque_terms(rheo, edges) -> dict:
     else:
         out["lubrication"] = zero.copy()
     # kinetic (Reynolds) flux
-    ell = s.mass * _cross_z(s.pos, s.vel) + s.inertia * s.omg[:, 2]
+    ell = axial_angular_momenta(s)
     dchi = ramps(s.pos[:, 2], edges)[1]
     out["kinetic"] = -mult * dchi @ (s.vel[:, 2] * ell)
     # the held fluid force, at the midpoint of the step's path
     x0, x1 = _unfolded_end_positions(rheo)
     xm = 0.5 * (x0 + x1)
     cm = ramps(xm[:, 2], edges)[0]
+    if start is not None:
+        # the step averages (see the docstring): every term of a particle weighted by its χ̄
+        tau = _step_mean_axis_torques(rheo, start)
+        chi0 = ramps(start["z"], edges)[0]
+        cm = 0.5 * (chi0 + chi)
+        out["contact"] = -mult * cm @ tau[:, 0]
+        out["wall_contact"] = mult * ((1.0 - cm) @ tau[:, 2] - cm @ tau[:, 1])
+        out["rim"] = mult * cm @ tau[:, 3]
+        out["plate_contact"] = float(mult * tau[:, 2].sum())
+        out["kinetic"] = -mult * (chi - chi0) @ (0.5 * (ell + start["ell"])) / rheo.case.cfd_dt
     drag, pv, buoy = _fluid_force_parts(rheo)
     out["fluid_on_particles"] = mult * cm @ _cross_z(xm, drag + pv + buoy)
     out["drag_on_particles"] = mult * cm @ _cross_z(xm, drag)
@@ -383,13 +451,14 @@ def particle_torque_terms(rheo, edges) -> dict:
     return out
 
 
-def torque_profile(rheo, edges=None) -> dict:
+def torque_profile(rheo, edges=None, start=None) -> dict:
     """All terms of the angular-momentum budget of the current coupling step (see the module docstring):
     per-bin arrays [N m], ``carriers`` and ``sources`` sums, ``transmitted`` = carriers - sources, and
     the plate torques ``plate_fluid`` (reaction), ``plate_fluid_stress`` (Eq 7, the record's),
-    ``plate_contact`` and ``plate_total`` = plate_fluid + plate_contact."""
+    ``plate_contact`` and ``plate_total`` = plate_fluid + plate_contact. ``start``: the particles' terms as
+    step averages (:func:`particle_torque_terms`)."""
     edges = layer_edges(rheo.d.mesh) if edges is None else np.asarray(edges, float)
-    out = fluid_torque_terms(rheo, edges) | particle_torque_terms(rheo, edges)
+    out = fluid_torque_terms(rheo, edges) | particle_torque_terms(rheo, edges, start)
     out["particle_storage"] = np.zeros(len(edges) - 1)   # a difference over the step: AngularMomentumFlux adds it
     out["carriers"] = sum(out[k] for k in CARRIERS)
     out["sources"] = sum(out[k] for k in SOURCES)
@@ -405,12 +474,14 @@ def particle_angular_momentum(rheo, edges) -> np.ndarray:
     if not rheo.n:
         return np.zeros(len(edges) - 1)
     s = rheo.state
-    ell = s.mass * _cross_z(s.pos, s.vel) + s.inertia * s.omg[:, 2]
+    ell = axial_angular_momenta(s)
     return rheo.multiplicity * ramps(s.pos[:, 2], edges)[0] @ ell
 
 
 class AngularMomentumFlux(Tracker):
-    """Accumulate :func:`torque_profile` at every coupling step after ``t_start`` [s]; :meth:`result`
+    """Accumulate :func:`torque_profile` at every ``every``-th coupling step after ``t_start`` [s], the
+    particles' terms as averages over the step's DEM steps (it has the DEM keep its axis torques,
+    :meth:`~primer.dem.Simulation.keep_axis_torques`, which does not change the motion); :meth:`result`
     gives batch-means means and standard errors of every term per bin (z [m] the bin centres)."""
 
     def __init__(self, t_start: float = 0.0, every: int = 1):
@@ -424,16 +495,21 @@ class AngularMomentumFlux(Tracker):
         _check_particle_model(rheo)
         self.edges = layer_edges(rheo.d.mesh)
         self._L = particle_angular_momentum(rheo, self.edges)
+        self._start = None
+        if rheo.n:
+            rheo.sim.keep_axis_torques(True)
+            self._start = step_start(rheo)
 
     def handle(self, t, rheo):
         L, L_prev = particle_angular_momentum(rheo, self.edges), self._L
         self._L = L
+        start, self._start = self._start, (step_start(rheo) if rheo.n else None)
         if t <= self.t_start:
             return
         self._count += 1
         if self._count % self.every:
             return
-        out = torque_profile(rheo, self.edges)
+        out = torque_profile(rheo, self.edges, start)
         # the particles' storage over the coupling step (a source with the minus sign of storage)
         out["particle_storage"] = -(L - L_prev) / rheo.case.cfd_dt
         out["sources"] = out["sources"] + out["particle_storage"]
@@ -614,9 +690,10 @@ def particle_kinetic_energy(sim) -> float:
     return 0.0 if sim is None else sim.kinetic_energy()
 
 
-def particle_power_terms(rheo) -> dict:
+def particle_power_terms(rheo, start=None) -> dict:
     """The particles' powers over the current coupling step [W], times the sector multiplicity:
-    ``motor_contact`` (record's contact torque × Ω, at the step's end), ``drag_work_particles``,
+    ``motor_contact`` (the top plate's contact torque × Ω: averaged over the step's DEM steps with ``start``, as
+    :func:`particle_torque_terms` takes it, else the record's, at the step's end), ``drag_work_particles``,
     ``pressure_viscous_work``, ``buoyancy_work`` (held forces · Δx / Δt), ``gravity_work``,
     ``lubrication_power`` (Σ F_lub·v at the end, ≤ 0) and ``lubrication_dissipation`` (Σ over pairs
     6π η a*²/h v_n², = -lubrication_power), ``drag_dissipation_model`` (Σ β|ũ - v|², start velocities)
@@ -628,6 +705,9 @@ def particle_power_terms(rheo) -> dict:
         return dict.fromkeys(keys, 0.0)
     mult, dt, s = rheo.multiplicity, rheo.case.cfd_dt, rheo.state
     out = {"motor_contact": rheo.records[-1].contact_torque * rheo.omega}
+    if start is not None:
+        # the top plate's work over the step: Ω times its contact torque averaged over the DEM steps
+        out["motor_contact"] = mult * float(_step_mean_axis_torques(rheo, start)[:, 2].sum()) * rheo.omega
     x0, x1 = _unfolded_end_positions(rheo)
     dx = (x1 - x0) / dt
     drag, pv, buoy = _fluid_force_parts(rheo)
@@ -685,14 +765,19 @@ class PowerBudget(Tracker):
     def initialize(self, t, rheo):
         _check_particle_model(rheo)
         self._prev = self._energies(rheo)
+        self._start = None
+        if rheo.n:
+            rheo.sim.keep_axis_torques(True)
+            self._start = step_start(rheo)
 
     def handle(self, t, rheo):
         now = self._energies(rheo)
         prev, self._prev = self._prev, now
+        start, self._start = self._start, (step_start(rheo) if rheo.n else None)
         if t <= self.t_start:
             return
         dt = rheo.case.cfd_dt
-        out = fluid_power_terms(rheo) | particle_power_terms(rheo)
+        out = fluid_power_terms(rheo) | particle_power_terms(rheo, start)
         out["motor_total"] = out["motor_fluid"] + out["motor_contact"]
         out["fluid_ke_rate"] = (now["E_f"] - prev["E_f"]) / dt
         # K = [E(u, ε^n) - E(u_old, ε^n)]/Δt + N; E(u_old, ε^n) - E(u_old, ε^{n-1}) is the ε part

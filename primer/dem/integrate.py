@@ -190,7 +190,7 @@ def _wall_contact(w, i, pos, vel, omg, force, torque, radius, mass, inv_mass, in
 
 @njit(cache=True, parallel=True)
 def gather_and_integrate(particles, external, pairs, walls, wall_model, dt, hdt, hw, margin, do_next, box,
-                         overlap_limit):
+                         overlap_limit, axis_torque):
     """Gather pair forces (the chunk sums of :func:`~primer.dem.forces.pair_forces` in ``pairs.acc``,
     :class:`~primer.dem.records.PairList`, read in chunk order and cleared), add walls
     (:class:`~primer.dem.records.Walls`, by the composed particle–wall law ``wall_model``, their
@@ -198,7 +198,12 @@ def gather_and_integrate(particles, external, pairs, walls, wall_model, dt, hdt,
     kick and (if ``do_next``) the next step's half kick and drift. Wall contacts see
     ``v + hdt F_old/m`` (``hdt``, ``hw`` and ``margin`` as in :func:`~primer.dem.forces.pair_forces`;
     walls closer than the radius + ``margin`` are tested). Returns (largest |v|^2 of the drift
-    [m^2/s^2], 0 if ``do_next`` is false; wall contacts; bad wall overlaps)."""
+    [m^2/s^2], 0 if ``do_next`` is false; wall contacts; bad wall overlaps).
+
+    ``axis_torque`` (N, 4) [N m], if it has rows: each particle's torque about the z axis, (x × F)_z + T_z,
+    from its pair contacts (column 0) and the bottom, top and rim walls (1-3) is added to it (the
+    budgets' time averages over the steps of a call, :mod:`primer.coupling.budgets`); read by nothing
+    here, so the motion does not depend on it."""
     # the arrays out of the records before the prange loop (see primer.dem.records)
     n = particles.pos.shape[0]
     pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia = particles
@@ -218,6 +223,7 @@ def gather_and_integrate(particles, external, pairs, walls, wall_model, dt, hdt,
     vmax2 = 0.0
     nwall = 0
     nbad = 0
+    track = axis_torque.shape[0] > 0
     for i in prange(n):
         ri = radius[i]
         fx = 0.0
@@ -244,6 +250,8 @@ def gather_and_integrate(particles, external, pairs, walls, wall_model, dt, hdt,
                     acc[k, col] = 0.0
             mask >>= one
             c += 1
+        if track:
+            axis_torque[i, 0] += pos[i, 0] * fy - pos[i, 1] * fx + tz
         # walls: cheap distance tests first, collected in a bit mask; most particles touch no wall,
         # so the common case is one well-predicted branch
         zi = pos[i, 2]
@@ -274,6 +282,8 @@ def gather_and_integrate(particles, external, pairs, walls, wall_model, dt, hdt,
                 tx += wtx
                 ty += wty
                 tz += wtz
+                if track:
+                    axis_torque[i, 1 + w] += pos[i, 0] * wfy - pos[i, 1] * wfx + wtz
                 if code > 0:
                     touching += 1
                 if code > 1:
@@ -377,7 +387,7 @@ def damping_window(dt, vmax, wall_speed, average):
 
 @njit(cache=True)
 def run_steps(nsteps, particles, pairs, walls, box, model, external, travel, dt, predict, average,
-              wall_speed, overlap_limit, step_forces):
+              wall_speed, overlap_limit, step_forces, axis_torque):
     """Advance ``nsteps`` velocity-Verlet steps of ``particles`` (:class:`~primer.dem.records.Particles`)
     with the neighbour list ``pairs`` (:class:`~primer.dem.records.PairList`), the wall contacts ``walls``
     (:class:`~primer.dem.records.Walls`) in ``box`` (:class:`~primer.dem.records.Box`), by the composed
@@ -401,7 +411,8 @@ def run_steps(nsteps, particles, pairs, walls, box, model, external, travel, dt,
 
     ``step_forces`` (:class:`~primer.dem.step_forces.StepForces`): if active, the external force is
     re-evaluated at the start of every step (:func:`~primer.dem.step_forces.apply_step_forces`), and
-    in a sector its base and fluid velocity are turned with the folds."""
+    in a sector its base and fluid velocity are turned with the folds. ``axis_torque``: as in
+    :func:`gather_and_integrate` (summed over the steps' ends; empty: not kept)."""
     pos, vel, omg, force, torque, radius, mass, inv_mass, inv_inertia = particles
     nb_start, pair_i, nb_j, nb_m, pair_flag, pair_hist, pair_ft, chunk_lo, chunk_offset, chunk_mask, acc = pairs
     wall_flag, wall_hist, wall_force, wp, wflags, wall_model = walls
@@ -452,7 +463,7 @@ def run_steps(nsteps, particles, pairs, walls, box, model, external, travel, dt,
         ncontact, nbad = pair_forces(particles, pairs, model, hdt, dt, hw, margin, box, overlap_limit)
         fuse_next = s < nsteps - 1 and not per_step     # the next step's kick and drift in the same loop
         vmax2, nwall, nbadw = gather_and_integrate(particles, external, pairs, walls, wall_model, dt, hdt, hw, margin,
-                                                   fuse_next, box, overlap_limit)
+                                                   fuse_next, box, overlap_limit, axis_torque)
         vmax = math.sqrt(vmax2)
         travel += vmax * dt
         info[1] = s + 1

@@ -43,6 +43,8 @@ __all__ = ["Simulation", "SimulationError", "Recorder"]
 TANGENTIAL_QUADRATURES = {"midpoint": "history", "endpoint": "history_endpoint"}
 """The tangential sub-model (:mod:`primer.dem.submodels.tangential`) of each ``tangential_quadrature``."""
 _NO_STEP_FORCES = StepForces.none()
+NO_AXIS_TORQUE = np.zeros((0, 4))
+"""An empty ``axis_torque``: the kernels keep no axis torques (:meth:`Simulation.keep_axis_torques`)."""
 
 
 class SimulationError(RuntimeError):
@@ -175,6 +177,7 @@ class Simulation:
         """The particle–wall contact law: :attr:`model` with the walls' friction coefficient."""
         self._fit_history_width(state)
         self.overlap_limit = float(overlap_limit)
+        self.axis_torque = NO_AXIS_TORQUE
         self.failure_dir = Path(failure_dir)
         self.failure_name = str(failure_name)
         self.periodic = np.array([int(domain.periodic_x), int(domain.periodic_y), 0], np.int64)
@@ -301,9 +304,25 @@ class Simulation:
         pair_forces(self._particles(), self._pairs(), self.model, 0.0, 0.0, hw, margin, box,
                     self.overlap_limit)
         gather_and_integrate(self._particles(), self._external(self._has_ext()), self._pairs(), self._walls(), self.wall_model,
-                             0.0, 0.0, hw, margin, False, box, self.overlap_limit)
+                             0.0, 0.0, hw, margin, False, box, self.overlap_limit, NO_AXIS_TORQUE)
         s.list_built = True
         s.meta["list_for"] = self._list_key()
+
+    def keep_axis_torques(self, on: bool = True) -> None:
+        """Keep, per call of :meth:`step`, each particle's torque about the z axis from its pair contacts and
+        the bottom, top and rim walls summed over the call's steps (each step's end value) in
+        ``axis_torque`` (N, 4) [N m] (:func:`~primer.dem.integrate.gather_and_integrate`): with the values at
+        the call's two ends, the trapezoid sum that velocity Verlet applies, for time averages over the
+        call (:class:`~primer.coupling.budgets.AngularMomentumFlux`). Off (the default) nothing is kept;
+        the motion is the same either way."""
+        self.axis_torque = np.zeros((self.state.n, 4)) if on else NO_AXIS_TORQUE
+
+    def _axis_torque_for_call(self) -> np.ndarray:
+        if self.axis_torque.shape[0]:
+            if self.axis_torque.shape[0] != self.state.n:
+                self.axis_torque = np.zeros((self.state.n, 4))
+            self.axis_torque[:] = 0.0
+        return self.axis_torque
 
     def _has_ext(self) -> int:
         s = self.state
@@ -350,7 +369,8 @@ class Simulation:
             info, travel, pairs = run_steps(
                 int(nsteps), self._particles(), self._pairs(), self._walls(), self._box(), self.model,
                 self._external(int(step_forces.active) or self._has_ext()), s.list_travel, self.dt,
-                self.predict, self.average, self.wall_speed, self.overlap_limit, step_forces)
+                self.predict, self.average, self.wall_speed, self.overlap_limit, step_forces,
+                self._axis_torque_for_call())
         s.nb_start, s.pair_i, s.nb_j, s.nb_m, s.pair_flag, s.pair_hist, s.pair_ft, *chunks = pairs
         self._chunks = tuple(chunks)
         s.list_travel = float(travel)

@@ -91,6 +91,10 @@ def test_angular_momentum_flux_is_flat(steady):
     T = res["plate_total"]["mean"]
     dev = flux.series("transmitted") - flux.series("plate_total")[:, None]
     assert np.abs(dev).max() <= CLOSURE * abs(T)
+    # the plate's contact torque is the record's (both the step average over the DEM steps)
+    record = {r.time: r.contact_torque for r in sim.records}
+    assert np.allclose(flux.series("plate_contact"), [record[t] for t in flux.times], rtol=1e-12, atol=0)
+    assert np.count_nonzero(flux.series("plate_contact"))
     fv, fv_err = res["fluid_viscous_deviation"]["mean"], res["fluid_viscous_deviation"]["error"]
     assert np.max(np.abs(fv) / fv_err) > 5
     # the particle carriers do carry load in the interior bins
@@ -103,29 +107,32 @@ def test_angular_momentum_flux_is_flat(steady):
 
 def test_the_kernels_axis_torques_are_the_states_and_sum_to_the_change_of_angular_momentum():
     """The DEM keeping its axis torques (pairs, bottom, top, rim) against a copy that does not: the motion is
-    bit-identical. One step: the kernel's sums equal the state's reading (budgets.particle_axis_torques) to
+    bit-identical. One step: the kernel's sums equal the state's reading (Simulation.axis_torques) to
     round-off, and with the held force's torque (linear over a step) they are each particle's change of angular
     momentum ℓ = m (x × v)_z + I ω_z to round-off (velocity Verlet's trapezoid). Fifty steps: the same with
     the held force at the path's midpoint, whose error is the chord's, (Ω n Δt)²/8 of that force's torque
-    (bound: twice that)."""
+    (bound: twice that), in one call or five."""
     import copy
     sim = CoupledRheometer(SuspensionCase(**SMALL))
     sim.run(t_end=0.01)
     dem, other = sim.sim, copy.deepcopy(sim.sim)
     dem.keep_axis_torques(True)
+    other.keep_axis_torques(False)
     s = dem.state
     ell = lambda: B.axial_angular_momenta(s)
-    for n in (1, 50):
-        ell0, x0, start = ell(), s.pos.copy(), B.particle_axis_torques(dem)
-        dem.step(n, external_force=sim.forces)
-        other.step(n, external_force=sim.forces)
+    for n, calls in ((1, 1), (50, 1), (50, 5)):
+        ell0, x0 = ell(), s.pos.copy()
+        dem.begin_axis_average()
+        for _ in range(calls):                     # an average spans calls (a coupling step stepped one by one)
+            dem.step(n // calls, external_force=sim.forces)
+            other.step(n // calls, external_force=sim.forces)
         assert np.array_equal(s.pos, other.state.pos) and np.array_equal(s.vel, other.state.vel)
         assert np.array_equal(s.omg, other.state.omg)
-        read = B.particle_axis_torques(dem)
+        read = dem.axis_torques()
         if n == 1:
             assert np.abs(dem.axis_torque - read).max() <= 1e-13 * np.abs(read).max()
             assert all(np.count_nonzero(read[:, k]) for k in (0, 1, 2))     # pairs, bottom and top in contact
-        impulse = dem.dt * (dem.axis_torque - 0.5 * read + 0.5 * start).sum(axis=1)
+        impulse = n * dem.dt * dem.mean_axis_torques().sum(axis=1)
         held = n * dem.dt * B._cross_z(0.5 * (x0 + s.pos), s.ext_force)
         miss = np.abs(ell() - ell0 - impulse - held).max()
         if n == 1:

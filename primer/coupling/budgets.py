@@ -44,7 +44,8 @@ exerts on the material below (positive when transmitted downwards, like the plat
 
 **Over a coupling step.** The tracker (:class:`AngularMomentumFlux`) books the particles' contact, wall and
 rim terms as their averages over the step's DEM steps — the trapezoid sum that velocity Verlet applies,
-which the DEM's kernel keeps per particle (:meth:`~primer.dem.Simulation.keep_axis_torques`) — each
+which the DEM's kernel keeps per particle and the rheometer averages every coupling step
+(:meth:`~primer.dem.Simulation.mean_axis_torques`) — each
 particle weighted by χ̄, the mean of its χ_b at the step's two ends, and the kinetic flux as the step's exact
 -Σ Δχ_b ℓ̄ / Δt (ℓ̄ the mean of ℓ at the ends). As χ_end ℓ_end - χ_start ℓ_start = χ̄ Δℓ + Δχ ℓ̄, the
 particles' part then closes per step, up to the held force's torque by the midpoint of each path.
@@ -78,8 +79,8 @@ W_fluid = Σ f_held·Δx/Δt (exact work of the held force over the coupling ste
 P_lubrication = Σ F_lub·v < 0 (sampled at the end of the step, it is re-evaluated every DEM step),
 E_p the particles' kinetic energy, E_elastic the Hertz normal (8/15 Y* √R* δ^{5/2}) and tangential-spring
 (k_t |ξ|²/2, or |s|²/(2 k_t) for the force history of ``tangential = "history_force"``) energy of the
-contacts. T_contact Ω is the top plate's contact torque averaged over the step's DEM steps (the tracker
-keeps the axis torques, as the angular-momentum one does). The drag's own dissipation is the exchange P_drag - W_drag (fluid loss minus particle gain); β|ũ - v|² with the
+contacts. T_contact Ω is the record's: the top plate's contact torque averaged over the step's DEM steps
+(:class:`~primer.coupling.rheometer.CouplingRecord`). The drag's own dissipation is the exchange P_drag - W_drag (fluid loss minus particle gain); β|ũ - v|² with the
 velocities of the step's start is the model's instantaneous value. Both trackers need
 ``force_update="held"`` (the particle side's work is that of the held force) and no rolling friction.
 """
@@ -342,38 +343,11 @@ def _viscous_force(rheo):
     return to_cartesian(fp.viscous_force(rheo.volume, k.interpolate(divtau), sign), ex["theta"])
 
 
-def particle_axis_torques(sim) -> np.ndarray:
-    """(N, 4) [N m]: each particle's torque about the z axis, (x × F)_z + T_z, at the end of the last DEM
-    step, from its pair contacts and the bottom, top and rim walls — the columns that
-    :meth:`~primer.dem.Simulation.keep_axis_torques` sums in the kernel — read from the state (the pairs' as
-    the total less the walls, the external force and torque: gravity has no torque about the axis)."""
-    s = sim.state
-    walls = np.empty((s.n, 3))
-    for w in (0, 1):
-        walls[:, w] = _cross_z(s.pos, s.wall_force[:, w])
-    rho = np.hypot(s.pos[:, 0], s.pos[:, 1])
-    f_theta = (-s.pos[:, 1] * s.wall_force[:, 2, 0] + s.pos[:, 0] * s.wall_force[:, 2, 1]) / np.maximum(rho, 1e-300)
-    walls[:, 2] = (rho + s.radius) * f_theta
-    total = _cross_z(s.pos, s.force - s.ext_force) + (s.torque - s.ext_torque)[:, 2]
-    return np.column_stack([total - walls.sum(axis=1), walls])
-
-
 def step_start(rheo) -> dict:
     """What :func:`particle_torque_terms` needs of a coupling step's start for its step averages: the
-    particles' heights z [m], angular momenta ℓ [kg m²/s] and axis torques (:func:`particle_axis_torques`)."""
+    particles' heights z [m] and angular momenta ℓ [kg m²/s]."""
     s = rheo.state
-    return {"z": s.pos[:, 2].copy(), "ell": axial_angular_momenta(s),
-            "axis_torque": particle_axis_torques(rheo.sim)}
-
-
-def _step_mean_axis_torques(rheo, start) -> np.ndarray:
-    """The (N, 4) axis torques averaged over the coupling step's DEM steps as velocity Verlet applies them
-    (the trapezoid: the kernel's sum of the steps' end values, less half the end's, plus half the start's)."""
-    sim = rheo.sim
-    if sim.axis_torque.shape != (rheo.n, 4):
-        raise RuntimeError("the DEM kept no axis torques over this step: call sim.keep_axis_torques() before it")
-    total = sim.axis_torque - 0.5 * particle_axis_torques(sim) + 0.5 * start["axis_torque"]
-    return total / rheo.case.coupling_interval
+    return {"z": s.pos[:, 2].copy(), "ell": axial_angular_momenta(s)}
 
 
 def particle_torque_terms(rheo, edges, start=None) -> dict:
@@ -383,9 +357,9 @@ def particle_torque_terms(rheo, edges, start=None) -> dict:
     the particles). The fluid forces' torques are taken at the midpoint of each particle's path over the
     step (exact for the held force if the path is straight).
 
-    With ``start`` (:func:`step_start` of the coupling step's start, and the DEM keeping its axis torques,
-    :meth:`~primer.dem.Simulation.keep_axis_torques`) the contact, wall and rim terms are their averages over
-    the step's DEM steps, each particle weighted by χ̄ = (χ(z_start) + χ(z_end))/2, and the kinetic flux is
+    With ``start`` (:func:`step_start` of the coupling step's start; the DEM's axis torques averaged over
+    the step, :meth:`~primer.dem.Simulation.mean_axis_torques`, as the rheometer begins them) the contact,
+    wall and rim terms are their averages over the step's DEM steps, each particle weighted by χ̄ = (χ(z_start) + χ(z_end))/2, and the kinetic flux is
     the step's exact -Σ (χ(z_end) - χ(z_start)) ℓ̄ / Δt, ℓ̄ the mean of ℓ at the two ends: then
     χ_end ℓ_end - χ_start ℓ_start = χ̄ Δℓ + Δχ ℓ̄ makes the particles' part of the budget close per step
     up to the held force's midpoint rule. Without it, all but the fluid force are the values at the step's
@@ -436,7 +410,7 @@ def particle_torque_terms(rheo, edges, start=None) -> dict:
     cm = ramps(xm[:, 2], edges)[0]
     if start is not None:
         # the step averages (see the docstring): every term of a particle weighted by its χ̄
-        tau = _step_mean_axis_torques(rheo, start)
+        tau = sim.mean_axis_torques()
         chi0 = ramps(start["z"], edges)[0]
         cm = 0.5 * (chi0 + chi)
         out["contact"] = -mult * cm @ tau[:, 0]
@@ -480,8 +454,8 @@ def particle_angular_momentum(rheo, edges) -> np.ndarray:
 
 class AngularMomentumFlux(Tracker):
     """Accumulate :func:`torque_profile` at every ``every``-th coupling step after ``t_start`` [s], the
-    particles' terms as averages over the step's DEM steps (it has the DEM keep its axis torques,
-    :meth:`~primer.dem.Simulation.keep_axis_torques`, which does not change the motion); :meth:`result`
+    particles' terms as averages over the step's DEM steps (the rheometer's average of the axis torques,
+    :meth:`~primer.dem.Simulation.mean_axis_torques`, which it begins every coupling step); :meth:`result`
     gives batch-means means and standard errors of every term per bin (z [m] the bin centres)."""
 
     def __init__(self, t_start: float = 0.0, every: int = 1):
@@ -495,10 +469,7 @@ class AngularMomentumFlux(Tracker):
         _check_particle_model(rheo)
         self.edges = layer_edges(rheo.d.mesh)
         self._L = particle_angular_momentum(rheo, self.edges)
-        self._start = None
-        if rheo.n:
-            rheo.sim.keep_axis_torques(True)
-            self._start = step_start(rheo)
+        self._start = step_start(rheo) if rheo.n else None
 
     def handle(self, t, rheo):
         L, L_prev = particle_angular_momentum(rheo, self.edges), self._L
@@ -690,10 +661,10 @@ def particle_kinetic_energy(sim) -> float:
     return 0.0 if sim is None else sim.kinetic_energy()
 
 
-def particle_power_terms(rheo, start=None) -> dict:
+def particle_power_terms(rheo) -> dict:
     """The particles' powers over the current coupling step [W], times the sector multiplicity:
-    ``motor_contact`` (the top plate's contact torque × Ω: averaged over the step's DEM steps with ``start``, as
-    :func:`particle_torque_terms` takes it, else the record's, at the step's end), ``drag_work_particles``,
+    ``motor_contact`` (the record's contact torque × Ω: the top plate's, averaged over the step's DEM steps),
+    ``drag_work_particles``,
     ``pressure_viscous_work``, ``buoyancy_work`` (held forces · Δx / Δt), ``gravity_work``,
     ``lubrication_power`` (Σ F_lub·v at the end, ≤ 0) and ``lubrication_dissipation`` (Σ over pairs
     6π η a*²/h v_n², = -lubrication_power), ``drag_dissipation_model`` (Σ β|ũ - v|², start velocities)
@@ -705,9 +676,6 @@ def particle_power_terms(rheo, start=None) -> dict:
         return dict.fromkeys(keys, 0.0)
     mult, dt, s = rheo.multiplicity, rheo.case.cfd_dt, rheo.state
     out = {"motor_contact": rheo.records[-1].contact_torque * rheo.omega}
-    if start is not None:
-        # the top plate's work over the step: Ω times its contact torque averaged over the DEM steps
-        out["motor_contact"] = mult * float(_step_mean_axis_torques(rheo, start)[:, 2].sum()) * rheo.omega
     x0, x1 = _unfolded_end_positions(rheo)
     dx = (x1 - x0) / dt
     drag, pv, buoy = _fluid_force_parts(rheo)
@@ -765,19 +733,14 @@ class PowerBudget(Tracker):
     def initialize(self, t, rheo):
         _check_particle_model(rheo)
         self._prev = self._energies(rheo)
-        self._start = None
-        if rheo.n:
-            rheo.sim.keep_axis_torques(True)
-            self._start = step_start(rheo)
 
     def handle(self, t, rheo):
         now = self._energies(rheo)
         prev, self._prev = self._prev, now
-        start, self._start = self._start, (step_start(rheo) if rheo.n else None)
         if t <= self.t_start:
             return
         dt = rheo.case.cfd_dt
-        out = fluid_power_terms(rheo) | particle_power_terms(rheo, start)
+        out = fluid_power_terms(rheo) | particle_power_terms(rheo)
         out["motor_total"] = out["motor_fluid"] + out["motor_contact"]
         out["fluid_ke_rate"] = (now["E_f"] - prev["E_f"]) / dt
         # K = [E(u, ε^n) - E(u_old, ε^n)]/Δt + N; E(u_old, ε^n) - E(u_old, ε^{n-1}) is the ε part

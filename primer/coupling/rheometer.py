@@ -28,6 +28,7 @@ from ..geometry import ParallelPlate
 from ..rheology import Newtonian, PowerLaw
 from .._threads import numba_threads
 from ..convergence import batch_means
+from ..dem.simulation import AXIS_TOP
 from ..dem.step_forces import StepForces
 from ..trackers import ProgressBar, SteadyState, Tracker, TrackerCollection
 from . import drag as drag_laws
@@ -57,7 +58,9 @@ class CouplingRecord:
 
     time: float
     fluid_torque: float           # Eq 7 on the top plate [N m]
-    contact_torque: float         # particle–top-plate contacts, torque the motor supplies [N m]
+    contact_torque: float         # particle–top-plate contacts, torque the motor supplies [N m], averaged over
+    # the coupling step's DEM steps as velocity Verlet applies it (a value at the step's end alone samples one
+    # phase of the particles' answer to the held force's jumps)
     total_torque: float
     min_void_fraction: float
     clipped_vertices: int
@@ -137,6 +140,8 @@ class CoupledRheometer:
                                                           failure_name=failure_name,
                                                           **({"min_parallel_n": 0} if c.dem_threads > 1 else {}))
         self._step_forces = None     # the StepForces of the last coupling step (its wall_load: lubrication)
+        if self.n:
+            self.sim.keep_axis_torques(True)     # the record's contact torque: its average over the DEM steps
         if fresh and self.n:
             # particles in cell order: neighbours close in memory
             self.sim.sort_spatially()
@@ -291,14 +296,16 @@ class CoupledRheometer:
         # hold the DEM's thread count over the substeps (changing it per one-step call costs a new
         # thread team each time)
         if self.n:
+            self.sim.begin_axis_average()
             with numba_threads(min(int(c.dem_threads), numba.config.NUMBA_NUM_THREADS)):
                 self._dem_substeps(beta, u_new, f_drag_local, th)
         t4 = time.perf_counter()
         self.time += c.cfd_dt
         fluid_T = self.d.plate_torque(self.law, self.x, "top")
         motor_fluid_T = self.d.reaction_torque(report.residual, "top")
-        # the torque the motor supplies against the particles' contacts: -(torque on the plate) per copy
-        contact_T = -m * self.sim.wall_torque_z(1) if self.n else 0.0
+        # the torque the motor supplies against the particles' contacts, per copy: the particles' torque from the
+        # top plate (= -(torque on the plate)), averaged over the DEM steps
+        contact_T = m * float(self.sim.mean_axis_torques()[:, AXIS_TOP].sum()) if self.n else 0.0
         # and against the lubrication of the top plate (full model; its load of the last DEM step)
         lub_T = (-m * float(self._step_forces.wall_load[1, 3])
                  if self.n and c.lubrication and c.lubrication_model == "full" else 0.0)

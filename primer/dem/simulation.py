@@ -43,6 +43,8 @@ __all__ = ["Simulation", "SimulationError", "Recorder"]
 TANGENTIAL_QUADRATURES = {"midpoint": "history", "endpoint": "history_endpoint"}
 """The tangential sub-model (:mod:`primer.dem.submodels.tangential`) of each ``tangential_quadrature``."""
 _NO_STEP_FORCES = StepForces.none()
+AXIS_PAIRS, AXIS_BOTTOM, AXIS_TOP, AXIS_RIM = range(4)
+"""The columns of the axis torques (:meth:`Simulation.axis_torques`): pair contacts, then the walls."""
 NO_AXIS_TORQUE = np.zeros((0, 4))
 """An empty ``axis_torque``: the kernels keep no axis torques (:meth:`Simulation.keep_axis_torques`)."""
 
@@ -178,6 +180,7 @@ class Simulation:
         self._fit_history_width(state)
         self.overlap_limit = float(overlap_limit)
         self.axis_torque = NO_AXIS_TORQUE
+        self._axis_steps, self._axis_start = 0, None
         self.failure_dir = Path(failure_dir)
         self.failure_name = str(failure_name)
         self.periodic = np.array([int(domain.periodic_x), int(domain.periodic_y), 0], np.int64)
@@ -309,20 +312,51 @@ class Simulation:
         s.meta["list_for"] = self._list_key()
 
     def keep_axis_torques(self, on: bool = True) -> None:
-        """Keep, per call of :meth:`step`, each particle's torque about the z axis from its pair contacts and
-        the bottom, top and rim walls summed over the call's steps (each step's end value) in
-        ``axis_torque`` (N, 4) [N m] (:func:`~primer.dem.integrate.gather_and_integrate`): with the values at
-        the call's two ends, the trapezoid sum that velocity Verlet applies, for time averages over the
-        call (:class:`~primer.coupling.budgets.AngularMomentumFlux`). Off (the default) nothing is kept;
-        the motion is the same either way."""
-        self.axis_torque = np.zeros((self.state.n, 4)) if on else NO_AXIS_TORQUE
+        """Keep each particle's torque about the z axis from its pair contacts and the bottom, top and rim walls
+        (:meth:`axis_torques`), summed over the steps (each step's end value) in ``axis_torque`` (N, 4) [N m]
+        by the kernel (:func:`~primer.dem.integrate.gather_and_integrate`), for averages over a span of steps
+        (:meth:`begin_axis_average`, :meth:`mean_axis_torques`). Off (the default) nothing is kept; the motion
+        is the same either way. Turning it on begins an average."""
+        if on:
+            self.axis_torque = np.zeros((self.state.n, 4))
+            self.begin_axis_average()
+        else:
+            self.axis_torque = NO_AXIS_TORQUE
 
-    def _axis_torque_for_call(self) -> np.ndarray:
-        if self.axis_torque.shape[0]:
-            if self.axis_torque.shape[0] != self.state.n:
-                self.axis_torque = np.zeros((self.state.n, 4))
-            self.axis_torque[:] = 0.0
-        return self.axis_torque
+    def begin_axis_average(self) -> None:
+        """Begin a new average of the axis torques at the present state (:meth:`mean_axis_torques`)."""
+        if self.axis_torque.shape != (self.state.n, 4):
+            raise RuntimeError("the DEM keeps no axis torques: call keep_axis_torques() first")
+        self.axis_torque[:] = 0.0
+        self._axis_steps = 0
+        self._axis_start = self.axis_torques()
+
+    def axis_torques(self) -> np.ndarray:
+        """(N, 4) [N m]: each particle's torque about the z axis, (x × F)_z + T_z, at the end of the last step,
+        from its pair contacts and the bottom, top and rim walls (columns :data:`AXIS_PAIRS` ...
+        :data:`AXIS_RIM`), read from the state: the pairs' as the total less the walls and the external force
+        and torque (gravity has no torque about the axis)."""
+        s = self.state
+        walls = np.empty((s.n, 3))
+        for w in (WALL_BOTTOM, WALL_TOP):
+            walls[:, w] = s.pos[:, 0] * s.wall_force[:, w, 1] - s.pos[:, 1] * s.wall_force[:, w, 0]
+        # the rim's at the particle's outer point (x (1 + r/ρ)): its spin torque is r e_ρ × F, as the kernel's
+        rho = np.maximum(np.hypot(s.pos[:, 0], s.pos[:, 1]), 1e-300)
+        orbital = s.pos[:, 0] * s.wall_force[:, WALL_RIM, 1] - s.pos[:, 1] * s.wall_force[:, WALL_RIM, 0]
+        walls[:, WALL_RIM] = (1.0 + s.radius / rho) * orbital
+        f, t = s.force - s.ext_force, s.torque - s.ext_torque
+        total = s.pos[:, 0] * f[:, 1] - s.pos[:, 1] * f[:, 0] + t[:, 2]
+        return np.column_stack([total - walls.sum(axis=1), walls])
+
+    def mean_axis_torques(self) -> np.ndarray:
+        """(N, 4) [N m]: the axis torques (:meth:`axis_torques`) averaged over the steps since
+        :meth:`begin_axis_average` as velocity Verlet applies them — the trapezoid: the kept sum of the steps'
+        end values, less half the last one's, plus half the first state's — over the number of steps."""
+        if self.axis_torque.shape != (self.state.n, 4):
+            raise RuntimeError("the DEM keeps no axis torques: call keep_axis_torques() first")
+        if not self._axis_steps:
+            raise RuntimeError("no step since begin_axis_average(): there is nothing to average")
+        return (self.axis_torque - 0.5 * self.axis_torques() + 0.5 * self._axis_start) / self._axis_steps
 
     def _has_ext(self) -> int:
         s = self.state
@@ -369,11 +403,12 @@ class Simulation:
             info, travel, pairs = run_steps(
                 int(nsteps), self._particles(), self._pairs(), self._walls(), self._box(), self.model,
                 self._external(int(step_forces.active) or self._has_ext()), s.list_travel, self.dt,
-                self.predict, self.average, self.wall_speed, self.overlap_limit, step_forces,
-                self._axis_torque_for_call())
+                self.predict, self.average, self.wall_speed, self.overlap_limit, step_forces, self.axis_torque)
         s.nb_start, s.pair_i, s.nb_j, s.nb_m, s.pair_flag, s.pair_hist, s.pair_ft, *chunks = pairs
         self._chunks = tuple(chunks)
         s.list_travel = float(travel)
+        if self.axis_torque.shape[0]:
+            self._axis_steps += int(info[1])
         s.step += int(info[1])
         s.time = s.step * self.dt
         self.rebuilds += int(info[5])

@@ -386,7 +386,7 @@ def _carrier_tables(res) -> dict:
                     open_rows.append(f"`{c['row']}` ({cells[-1]})")
                 lines.append(f"| `{c['row']}` | " + " | ".join(cells) + f" | {'yes' if c['steady'] else 'NO'} |")
             tables[f"{phi:.2f}_{rate:g}"] = "\n".join(lines)
-            unclosed[f"{phi:.2f}_{rate:g}"] = _names(open_rows, "none of the rows")
+            unclosed[f"{phi:.2f}_{rate:g}"] = _names(open_rows, "none")
     return tables, cells_of, unclosed
 
 

@@ -54,11 +54,8 @@ CLOSURE_STANDARD_ERRORS = 3.0
 """A carrier split's budget closes when its worst layer's |transmitted - plate| is within this many standard
 errors (a lubricated run's term is sampled at the step's end, so its closure is statistical): the worst of
 several layers (M1 has four), so 3 (for four, a false alarm at ~1 %), not 2 (~17 %) — or within
-:data:`CLOSURE_SHARE`."""
-CLOSURE_SHARE = 1e-6
-"""... or within this share of the plate torque [-]: the budget closes per step up to the held force's torque
-by the midpoint of each path (``tests/test_coupling_budgets.py``'s ``CLOSURE``), a deterministic remainder
-that its own tiny standard error would call open."""
+:data:`~primer.coupling.budgets.PER_STEP_CLOSURE` of the plate torque, the deterministic remainder of a budget
+that closes per step, which its own tiny standard error would call open."""
 
 
 def grid_data(params: dict) -> dict:
@@ -365,7 +362,9 @@ def _carrier_tables(res) -> dict:
     the shares of the plate torque the fluid and the particles carry across the gap and what the sources take
     within it, with two standard errors, and the budget's closure; a row the budgets do not book says so. Also
     the cells by case (``row_φ_rate``) for the page's words, and per φ and rate the rows whose budget does not
-    close within :data:`CLOSURE_STANDARD_ERRORS` or :data:`CLOSURE_SHARE`, in words."""
+    close within :data:`CLOSURE_STANDARD_ERRORS` or :data:`~primer.coupling.budgets.PER_STEP_CLOSURE`, in
+    words."""
+    from .coupling import budgets
     tables, cells_of, unclosed = {}, {}, {}
     for rate in res["rates"]:
         for phi in (p for p in res["phis"] if p > 0):
@@ -382,7 +381,7 @@ def _carrier_tables(res) -> dict:
                 cells = [f"{100 * split[k]['mean']:.2f} ± {200 * split[k]['error']:.2f} %" for k in keys]
                 cells_of[f"{c['row']}_{phi:.2f}_{rate:g}"] = dict(zip(keys, cells))
                 if abs(split["closure"]["mean"]) > max(CLOSURE_STANDARD_ERRORS * split["closure"]["error"],
-                                                       CLOSURE_SHARE):
+                                                       budgets.PER_STEP_CLOSURE):
                     open_rows.append(f"`{c['row']}` ({cells[-1]})")
                 lines.append(f"| `{c['row']}` | " + " | ".join(cells) + f" | {'yes' if c['steady'] else 'NO'} |")
             tables[f"{phi:.2f}_{rate:g}"] = "\n".join(lines)

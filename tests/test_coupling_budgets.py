@@ -73,12 +73,7 @@ def test_torque_identity_of_the_fluid_is_exact(steady):
     assert np.abs(ident).max() <= 1e-9 * np.abs(plate).max()
 
 
-CLOSURE = 1e-6
-"""Per coupling step and bin, |transmitted - plate torque| ≤ CLOSURE × the plate torque: with the particles'
-terms averaged over the DEM steps (the trapezoid velocity Verlet applies) and the exact discrete kinetic flux,
-what is left is the held force's torque by the midpoint of each path, the chord's error Δθ²/8 of that force's
-torque with Δθ = Ω Δt the step's turn (6.7e-3 here: 6e-6 of the held forces' torque, a part of the plate
-torque's; 2e-8 of the plate torque measured)."""
+CLOSURE = B.PER_STEP_CLOSURE    # per coupling step and bin, as a share of the plate torque (its docstring says why)
 
 
 def test_angular_momentum_flux_is_flat(steady):
@@ -205,8 +200,12 @@ def test_end_of_step_samples_miss_where_heavy_particles_rest_on_the_plate():
     sim.run(t_end=T_SETTLE)
     flux = B.AngularMomentumFlux()
     ends = []
-    sim.run(t_end=T_END, trackers=(flux, lambda t, rheo: ends.append(B.torque_profile(rheo)["transmitted"][0]
-                                                                     - B.torque_profile(rheo)["plate_total"])))
+
+    def at_the_end(t, rheo):
+        profile = B.torque_profile(rheo)
+        ends.append(profile["transmitted"][0] - profile["plate_total"])
+
+    sim.run(t_end=T_END, trackers=(flux, at_the_end))
     T = abs(flux.series("plate_total").mean())
     exact = flux.series("transmitted")[:, 0] - flux.series("plate_total")
     assert np.abs(exact).max() <= CLOSURE * T

@@ -310,7 +310,7 @@ def test_the_kernels_solid_on_the_plate_accounts_for_the_fluid_readings_shortfal
 
 
 def test_a_carrier_split_whose_budget_does_not_close_is_named():
-    """The carrier tables name the rows whose closure lies beyond CLOSURE_STANDARD_ERRORS and CLOSURE_SHARE (not
+    """The carrier tables name the rows whose closure lies beyond CLOSURE_STANDARD_ERRORS and PER_STEP_CLOSURE (not
     those within either — a per-step closure's remainder of 2e-8 has a far smaller standard error —, nor rows
     the budgets do not book or did not measure)."""
     def split(closure, error):
@@ -322,7 +322,6 @@ def test_a_carrier_split_whose_budget_does_not_close_is_named():
              {"row": "e", "phi": 0.1, "shear_rate": 100.0, "steady": True, "carriers": split(2e-8, 1e-10)},
              {"row": "d", "phi": 0.1, "shear_rate": 100.0, "steady": True}]
     tables, cells, unclosed = lesson11._carrier_tables({"rates": [100.0], "phis": [0.0, 0.1], "cases": cases})
-    assert lesson11.CLOSURE_STANDARD_ERRORS == 3.0 and lesson11.CLOSURE_SHARE == 1e-6
     assert unclosed == {"0.10_100": "`b` (0.10 ± 0.06 %)"}
     assert cells["c_0.10_100"]["fluid"] == "(not booked: x)" and cells["d_0.10_100"]["fluid"] == "(not measured)"
     assert "| `a` | 50.00 ± 2.00 % |" in tables["0.10_100"]

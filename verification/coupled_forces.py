@@ -66,9 +66,9 @@ def pressure_and_stress_forces(fluid, kernel, x, r_, theta, z_, volume, law, pla
     """The driver's −V∇p − V∇·τ on particles at (r, θ, z) [m] with volumes ``volume`` [m³] for the
     fluid DOF vector x: Cartesian (n, 3) [N], the driver's own method on a minimal host object."""
     from primer.coupling import forces
+    from primer.coupling.case import SuspensionCase
     D = _driver()
     iu, ip = fluid.d.basis.split_indices()
-    from primer.coupling.case import SuspensionCase
     host = SimpleNamespace(d=fluid.d, n=len(r_), fluid=fluid, volume=np.asarray(volume, float), law=law,
                            case=SimpleNamespace(viscous_force=SuspensionCase.viscous_force),   # the default sign
                            _pressure_vertex_dofs=ip[fluid.d.pbasis.nodal_dofs[0]],

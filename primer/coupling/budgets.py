@@ -45,8 +45,8 @@ exerts on the material below (positive when transmitted downwards, like the plat
 **Over a coupling step.** The tracker (:class:`AngularMomentumFlux`) books the particles' contact, wall and
 rim terms as their averages over the step's DEM steps — the trapezoid sum that velocity Verlet applies,
 which the DEM's kernel keeps per particle and the rheometer averages every coupling step
-(:meth:`~primer.dem.Simulation.mean_axis_torques`) — each
-particle weighted by χ̄, the mean of its χ_b at the step's two ends, and the kinetic flux as the step's exact
+(:meth:`~primer.dem.Simulation.mean_axis_torques`) — each particle weighted by χ̄, the mean of its χ_b at
+the step's two ends, and the kinetic flux as the step's exact
 -Σ Δχ_b ℓ̄ / Δt (ℓ̄ the mean of ℓ at the ends). As χ_end ℓ_end - χ_start ℓ_start = χ̄ Δℓ + Δχ ℓ̄, the
 particles' part then closes per step, up to the held force's torque by the midpoint of each path.
 Values at the step's end alone sample one phase of the coupling step: biased where the particles answer
@@ -80,8 +80,9 @@ P_lubrication = Σ F_lub·v < 0 (sampled at the end of the step, it is re-evalua
 E_p the particles' kinetic energy, E_elastic the Hertz normal (8/15 Y* √R* δ^{5/2}) and tangential-spring
 (k_t |ξ|²/2, or |s|²/(2 k_t) for the force history of ``tangential = "history_force"``) energy of the
 contacts. T_contact Ω is the record's: the top plate's contact torque averaged over the step's DEM steps
-(:class:`~primer.coupling.rheometer.CouplingRecord`). The drag's own dissipation is the exchange P_drag - W_drag (fluid loss minus particle gain); β|ũ - v|² with the
-velocities of the step's start is the model's instantaneous value. Both trackers need
+(:class:`~primer.coupling.rheometer.CouplingRecord`). The drag's own dissipation is the exchange
+P_drag - W_drag (fluid loss minus particle gain); β|ũ - v|² with the velocities of the step's start is the
+model's instantaneous value. Both trackers need
 ``force_update="held"`` (the particle side's work is that of the held force) and no rolling friction.
 """
 from __future__ import annotations
@@ -93,6 +94,7 @@ from skfem.helpers import ddot
 
 from ..convergence import batch_means
 from ..fem.forms import convection, divergence, strain_rate
+from ..dem.simulation import AXIS_BOTTOM, AXIS_PAIRS, AXIS_RIM, AXIS_TOP
 from ..dem.submodels.tangential import TANGENTIAL_FORCE
 from ..trackers import Tracker
 from . import forces as fp
@@ -252,23 +254,6 @@ def unbooked(rheo) -> str | None:
     return None
 
 
-def _pairs(sim):
-    """Pair slots that carry a force: (i, j, x_i, x_j (image), F on i, torque on i, torque on j, self-half)."""
-    s = sim.state
-    on = s.pair_flag != 0
-    i = s.pair_i[on].astype(np.int64)
-    j = s.nb_j[on].astype(np.int64)
-    xi, xj = s.pos[i], s.pos[j].copy()
-    half = np.zeros(i.size, bool)
-    if sim.nsec:
-        m = s.nb_m[on].astype(np.int64)
-        c, sn = sim.rot[m, 0], sim.rot[m, 1]
-        xj[:, 0], xj[:, 1] = c * s.pos[j, 0] - sn * s.pos[j, 1], sn * s.pos[j, 0] + c * s.pos[j, 1]
-        half = (i == j) & (2 * m == sim.nsec)
-    F, tq = s.pair_ft[on, :3], s.pair_ft[on, 3:]
-    return i, j, xi, xj, F, s.radius[i] * tq[:, 2], s.radius[j] * tq[:, 2], half, on
-
-
 def _cross_z(x, F):
     return x[:, 0] * F[:, 1] - x[:, 1] * F[:, 0]
 
@@ -359,8 +344,9 @@ def particle_torque_terms(rheo, edges, start=None) -> dict:
 
     With ``start`` (:func:`step_start` of the coupling step's start; the DEM's axis torques averaged over
     the step, :meth:`~primer.dem.Simulation.mean_axis_torques`, as the rheometer begins them) the contact,
-    wall and rim terms are their averages over the step's DEM steps, each particle weighted by χ̄ = (χ(z_start) + χ(z_end))/2, and the kinetic flux is
-    the step's exact -Σ (χ(z_end) - χ(z_start)) ℓ̄ / Δt, ℓ̄ the mean of ℓ at the two ends: then
+    wall and rim terms are their averages over the step's DEM steps, each particle weighted by
+    χ̄ = (χ(z_start) + χ(z_end))/2, and the kinetic flux is the step's exact -Σ (χ(z_end) - χ(z_start)) ℓ̄ / Δt,
+    ℓ̄ the mean of ℓ at the two ends: then
     χ_end ℓ_end - χ_start ℓ_start = χ̄ Δℓ + Δχ ℓ̄ makes the particles' part of the budget close per step
     up to the held force's midpoint rule. Without it, all but the fluid force are the values at the step's
     end: samples at one phase of the coupling step, which miss by a bias where the particles' response
@@ -373,26 +359,24 @@ def particle_torque_terms(rheo, edges, start=None) -> dict:
         return {k: zero.copy() for k in ("contact", "wall_contact", "lubrication", "kinetic", "fluid_on_particles",
                                          "viscous_on_particles", "drag_on_particles", "rim")} | {"plate_contact": 0.0}
     sim, s, mult = rheo.sim, rheo.state, rheo.multiplicity
-    out = {}
-    # contacts
-    i, j, xi, xj, F, ti, tj, half, _ = _pairs(sim)
-    Tij = _cross_z(xi, F) + ti
-    Tji = -_cross_z(xj, F) + tj
-    Tji[half] = 0.0
-    ci, cj = ramps(s.pos[i, 2], edges)[0], ramps(s.pos[j, 2], edges)[0]
-    out["contact"] = -mult * (ci @ Tij + cj @ Tji)
-    # plates and rim
     chi = ramps(s.pos[:, 2], edges)[0]
-    wf, flag = s.wall_force, s.wall_flag
-    T_top = np.where(flag[:, 1] != 0, _cross_z(s.pos, wf[:, 1]), 0.0)
-    T_bot = np.where(flag[:, 0] != 0, _cross_z(s.pos, wf[:, 0]), 0.0)
-    rho = np.hypot(s.pos[:, 0], s.pos[:, 1])
-    f_theta = (-s.pos[:, 1] * wf[:, 2, 0] + s.pos[:, 0] * wf[:, 2, 1]) / np.maximum(rho, 1e-300)
-    T_rim = np.where(flag[:, 2] != 0, (rho + s.radius) * f_theta, 0.0)
-    out["wall_contact"] = mult * ((1.0 - chi) @ T_top - chi @ T_bot)
-    out["rim"] = mult * chi @ T_rim
-    out["plate_contact"] = float(mult * T_top.sum())
-    # lubrication
+    ell = axial_angular_momenta(s)
+    x0, x1 = _unfolded_end_positions(rheo)
+    xm = 0.5 * (x0 + x1)                         # the held fluid force acts along the step's path
+    if start is None:
+        # values at the step's end; the fluid force's weight at the path's midpoint
+        tau, w, w_fluid = sim.axis_torques(), chi, ramps(xm[:, 2], edges)[0]
+        kinetic = -mult * ramps(s.pos[:, 2], edges)[1] @ (s.vel[:, 2] * ell)
+    else:
+        # the step averages (see the docstring): every term of a particle weighted by its χ̄
+        chi0 = ramps(start["z"], edges)[0]
+        tau, w = sim.mean_axis_torques(), 0.5 * (chi0 + chi)
+        w_fluid = w
+        kinetic = -mult * (chi - chi0) @ (0.5 * (ell + start["ell"])) / rheo.case.cfd_dt
+    out = {"contact": -mult * w @ tau[:, AXIS_PAIRS],
+           "wall_contact": mult * ((1.0 - w) @ tau[:, AXIS_TOP] - w @ tau[:, AXIS_BOTTOM]),
+           "rim": mult * w @ tau[:, AXIS_RIM], "plate_contact": float(mult * tau[:, AXIS_TOP].sum()),
+           "kinetic": kinetic}
     if rheo.case.lubrication:
         i, j, xi, xj, vj, F, vn, half = lubrication_pairs(sim, rheo.case)
         Tij, Tji = _cross_z(xi, F), -_cross_z(xj, F)
@@ -400,28 +384,10 @@ def particle_torque_terms(rheo, edges, start=None) -> dict:
         out["lubrication"] = -mult * (ramps(s.pos[i, 2], edges)[0] @ Tij + ramps(s.pos[j, 2], edges)[0] @ Tji)
     else:
         out["lubrication"] = zero.copy()
-    # kinetic (Reynolds) flux
-    ell = axial_angular_momenta(s)
-    dchi = ramps(s.pos[:, 2], edges)[1]
-    out["kinetic"] = -mult * dchi @ (s.vel[:, 2] * ell)
-    # the held fluid force, at the midpoint of the step's path
-    x0, x1 = _unfolded_end_positions(rheo)
-    xm = 0.5 * (x0 + x1)
-    cm = ramps(xm[:, 2], edges)[0]
-    if start is not None:
-        # the step averages (see the docstring): every term of a particle weighted by its χ̄
-        tau = sim.mean_axis_torques()
-        chi0 = ramps(start["z"], edges)[0]
-        cm = 0.5 * (chi0 + chi)
-        out["contact"] = -mult * cm @ tau[:, 0]
-        out["wall_contact"] = mult * ((1.0 - cm) @ tau[:, 2] - cm @ tau[:, 1])
-        out["rim"] = mult * cm @ tau[:, 3]
-        out["plate_contact"] = float(mult * tau[:, 2].sum())
-        out["kinetic"] = -mult * (chi - chi0) @ (0.5 * (ell + start["ell"])) / rheo.case.cfd_dt
     drag, pv, buoy = _fluid_force_parts(rheo)
-    out["fluid_on_particles"] = mult * cm @ _cross_z(xm, drag + pv + buoy)
-    out["drag_on_particles"] = mult * cm @ _cross_z(xm, drag)
-    out["viscous_on_particles"] = mult * cm @ _cross_z(xm, _viscous_force(rheo))
+    out["fluid_on_particles"] = mult * w_fluid @ _cross_z(xm, drag + pv + buoy)
+    out["drag_on_particles"] = mult * w_fluid @ _cross_z(xm, drag)
+    out["viscous_on_particles"] = mult * w_fluid @ _cross_z(xm, _viscous_force(rheo))
     return out
 
 
@@ -442,16 +408,6 @@ def torque_profile(rheo, edges=None, start=None) -> dict:
     return out
 
 
-def particle_angular_momentum(rheo, edges) -> np.ndarray:
-    """L_b = k Σ χ_b(z_i) ℓ_i [kg m²/s] per bin: the particles' angular momentum about the axis
-    (orbital + spin) weighted by the ramp of each bin (times the sector multiplicity k)."""
-    if not rheo.n:
-        return np.zeros(len(edges) - 1)
-    s = rheo.state
-    ell = axial_angular_momenta(s)
-    return rheo.multiplicity * ramps(s.pos[:, 2], edges)[0] @ ell
-
-
 class AngularMomentumFlux(Tracker):
     """Accumulate :func:`torque_profile` at every ``every``-th coupling step after ``t_start`` [s], the
     particles' terms as averages over the step's DEM steps (the rheometer's average of the axis torques,
@@ -468,12 +424,16 @@ class AngularMomentumFlux(Tracker):
     def initialize(self, t, rheo):
         _check_particle_model(rheo)
         self.edges = layer_edges(rheo.d.mesh)
-        self._L = particle_angular_momentum(rheo, self.edges)
         self._start = step_start(rheo) if rheo.n else None
 
+    def _angular_momentum(self, snapshot, rheo) -> np.ndarray:
+        """L_b = k Σ χ_b(z_i) ℓ_i [kg m²/s] per bin of a :func:`step_start` snapshot: the particles' angular
+        momentum about the axis weighted by each bin's ramp (times the sector multiplicity k)."""
+        if snapshot is None:
+            return np.zeros(len(self.edges) - 1)
+        return rheo.multiplicity * ramps(snapshot["z"], self.edges)[0] @ snapshot["ell"]
+
     def handle(self, t, rheo):
-        L, L_prev = particle_angular_momentum(rheo, self.edges), self._L
-        self._L = L
         start, self._start = self._start, (step_start(rheo) if rheo.n else None)
         if t <= self.t_start:
             return
@@ -482,7 +442,8 @@ class AngularMomentumFlux(Tracker):
             return
         out = torque_profile(rheo, self.edges, start)
         # the particles' storage over the coupling step (a source with the minus sign of storage)
-        out["particle_storage"] = -(L - L_prev) / rheo.case.cfd_dt
+        out["particle_storage"] = -(self._angular_momentum(self._start, rheo)
+                                    - self._angular_momentum(start, rheo)) / rheo.case.cfd_dt
         out["sources"] = out["sources"] + out["particle_storage"]
         out["transmitted"] = out["carriers"] - out["sources"]
         self.samples.append(out)
@@ -508,6 +469,13 @@ class AngularMomentumFlux(Tracker):
             out[k] = _batch(x, n_batches)
         return out
 
+
+PER_STEP_CLOSURE = 1e-6
+"""How far the angular-momentum budget of one coupling step may miss, per bin, as a share of the plate torque
+[-], with the particles' terms as step averages (:class:`AngularMomentumFlux`): what is left is the held
+force's torque by the midpoint of each path, the chord's error Δθ²/8 of that force's torque, Δθ = Ω Δt the
+step's turn (~1e-3 to 1e-2 in the suite's cases: below 1e-5 of the held forces' torque, a part of the plate
+torque). A lubricated run's term is the step end's, so its closure is statistical instead."""
 
 CARRIER_GROUPS = {"fluid": ("fluid_viscous", "fluid_advection"),
                   "particles": ("contact", "wall_contact", "lubrication", "kinetic")}

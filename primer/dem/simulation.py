@@ -546,17 +546,6 @@ class Simulation:
                 out[w] = np.cross(self.contact_points(w), -s.wall_force[:, w]).sum(0)
         return out
 
-    def wall_torque_z(self, wall: int) -> float:
-        """Torque about the z axis on ``wall`` (0 bottom, 1 top, 2 rim) from its particle contacts [N m]:
-        Σ (c × (-F))_z over the particles touching it (cheaper than :meth:`wall_torques`)."""
-        s = self.state
-        m = s.wall_flag[:, wall] != 0
-        if not m.any():
-            return 0.0
-        c = self.contact_points(wall)[m] if wall == WALL_RIM else s.pos[m]
-        f = s.wall_force[m, wall]
-        return float(-(c[:, 0] * f[:, 1] - c[:, 1] * f[:, 0]).sum())
-
     def max_overlap_ratio(self) -> float:
         """Largest overlap of the current step [-]: pairs over r_i + r_j, walls over the diameter."""
         s = self.state
